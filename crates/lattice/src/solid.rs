@@ -1,0 +1,218 @@
+//! The 3D plate solids of a panel: extruded slabs or revolved shells cut into convex pieces.
+
+use ricochet_units::{Real, Vec2, Vec3};
+
+use crate::{cell_range, Lattice, Plate, Role, Solid};
+
+/// The geometry of one plate solid (SI).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Shape3 {
+    /// A box: `axes` are unit vectors along the centre line, along y and along the normal;
+    /// `half` the half-extents along them.
+    Slab {
+        centre: Vec3,
+        axes: [Vec3; 3],
+        half: Vec3,
+    },
+    /// A surface of revolution about the z axis: the section normal `normal_rz` (r, z) of its
+    /// straight centre line, and convex pieces (point sets) that tile the shell in azimuth.
+    Revolved {
+        normal_rz: Vec2,
+        pieces: Vec<Vec<Vec3>>,
+    },
+}
+
+impl Shape3 {
+    /// Unit surface normal at (or near) `p`, either orientation: exact for both kinds, so impact
+    /// angles do not depend on how the shell was cut into pieces.
+    pub fn normal_at(&self, p: Vec3) -> Vec3 {
+        match self {
+            Shape3::Slab { axes, .. } => axes[2],
+            Shape3::Revolved { normal_rz, .. } => {
+                let r = p.x.hypot(p.y);
+                let (c, s) = if r > 1e-12 {
+                    (p.x / r, p.y / r)
+                } else {
+                    (1.0, 0.0)
+                };
+                Vec3::new(normal_rz.x * c, normal_rz.x * s, normal_rz.y).normalize()
+            }
+        }
+    }
+}
+
+/// One plate solid of a panel.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Solid3 {
+    /// The section plate's name, with `[i]` for cells other than the central one.
+    pub name: String,
+    /// Index of the section plate in [`Lattice::plates`].
+    pub section_plate: usize,
+    /// Cell index along x (0 is the cell on the origin).
+    pub cell: i32,
+    pub role: Role,
+    pub material: String,
+    /// Thickness (m).
+    pub thickness: Real,
+    pub shape: Shape3,
+}
+
+/// All plate solids of a lattice panel.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Panel {
+    pub solids: Vec<Solid3>,
+    /// x and y extent of the panel (m).
+    pub extent: ((Real, Real), (Real, Real)),
+    /// z of the front face (the bumpers' front surface, m).
+    pub front_z: Real,
+    /// z of the back face (the rear walls' back surface, m).
+    pub back_z: Real,
+}
+
+impl Plate {
+    /// The four corners of the plate's section rectangle (x, z), shifted by `dx`.
+    pub fn section_corners(&self, dx: Real) -> [Vec2; 4] {
+        let n = self.normal() * (self.thickness / 2.0);
+        let s = Vec2::new(dx, 0.0);
+        [
+            self.from + n + s,
+            self.to + n + s,
+            self.to - n + s,
+            self.from - n + s,
+        ]
+    }
+}
+
+pub(crate) fn build(l: &Lattice) -> Panel {
+    let extent = l.panel_extent();
+    let mut solids: Vec<Solid3> = Vec::new();
+    match l.solid {
+        Solid::Extrude { .. } => {
+            let (lo, hi) = cell_range(l.repeat.0);
+            let (y0, y1) = extent.1;
+            for cell in lo..=hi {
+                let dx = cell as Real * l.cell_width;
+                for (k, p) in l.plates.iter().enumerate() {
+                    let a = p.from + Vec2::new(dx, 0.0);
+                    let b = p.to + Vec2::new(dx, 0.0);
+                    // Neighbouring cells may repeat a plate on their common edge: keep one.
+                    let dup = solids.iter().any(|s| {
+                        let q = &l.plates[s.section_plate];
+                        let (qa, qb) = (
+                            q.from + Vec2::new(s.cell as Real * l.cell_width, 0.0),
+                            q.to + Vec2::new(s.cell as Real * l.cell_width, 0.0),
+                        );
+                        let close = |u: Vec2, v: Vec2| (u - v).norm() < 1e-9;
+                        q.role == p.role
+                            && (q.thickness - p.thickness).abs() < 1e-12
+                            && ((close(qa, a) && close(qb, b)) || (close(qa, b) && close(qb, a)))
+                    });
+                    if dup {
+                        continue;
+                    }
+                    let u2 = p.direction();
+                    let c2 = (a + b) / 2.0;
+                    let u = Vec3::new(u2.x, 0.0, u2.y);
+                    let v = Vec3::new(0.0, 1.0, 0.0);
+                    let n = Vec3::new(-u2.y, 0.0, u2.x);
+                    solids.push(Solid3 {
+                        name: cell_name(&p.name, cell),
+                        section_plate: k,
+                        cell,
+                        role: p.role,
+                        material: p.material.clone(),
+                        thickness: p.thickness,
+                        shape: Shape3::Slab {
+                            centre: Vec3::new(c2.x, (y0 + y1) / 2.0, c2.y),
+                            axes: [u, v, n],
+                            half: Vec3::new(p.length() / 2.0, (y1 - y0) / 2.0, p.thickness / 2.0),
+                        },
+                    });
+                }
+            }
+        }
+        Solid::Revolve { segments } => {
+            for (k, p) in l.plates.iter().enumerate() {
+                // Each plate right of the axis is revolved once; its mirror image is the same shell.
+                let (a, b) = (p.from, p.to);
+                let (a, b) = if a.x >= -1e-12 && b.x >= -1e-12 {
+                    (a, b)
+                } else if a.x <= 1e-12 && b.x <= 1e-12 {
+                    continue;
+                } else {
+                    // A self-mirrored plate across the axis (a bumper, a rear wall): its right half.
+                    let t = a.x / (a.x - b.x);
+                    let m = a + (b - a) * t;
+                    if a.x > 0.0 {
+                        (m, a)
+                    } else {
+                        (m, b)
+                    }
+                };
+                solids.push(Solid3 {
+                    name: p.name.clone(),
+                    section_plate: k,
+                    cell: 0,
+                    role: p.role,
+                    material: p.material.clone(),
+                    thickness: p.thickness,
+                    shape: revolved(a, b, p.thickness, segments),
+                });
+            }
+        }
+    }
+    let front_z = solids
+        .iter()
+        .filter(|s| s.role == Role::Bumper)
+        .map(|s| {
+            let p = &l.plates[s.section_plate];
+            p.from.y.min(p.to.y) - p.thickness / 2.0
+        })
+        .fold(Real::INFINITY, Real::min);
+    let back_z = solids
+        .iter()
+        .filter(|s| s.role == Role::RearWall)
+        .map(|s| {
+            let p = &l.plates[s.section_plate];
+            p.from.y.max(p.to.y) + p.thickness / 2.0
+        })
+        .fold(Real::NEG_INFINITY, Real::max);
+    Panel {
+        solids,
+        extent,
+        front_z,
+        back_z,
+    }
+}
+
+fn cell_name(name: &str, cell: i32) -> String {
+    if cell == 0 {
+        name.to_string()
+    } else {
+        format!("{name}[{cell}]")
+    }
+}
+
+/// The shell swept by the section segment a-b (r >= 0) of thickness t, cut into `n` pieces.
+fn revolved(a: Vec2, b: Vec2, t: Real, n: u32) -> Shape3 {
+    let u = (b - a).normalize();
+    let normal_rz = Vec2::new(-u.y, u.x);
+    let off = normal_rz * (t / 2.0);
+    // The four section corners in (r, z); radii below zero are clamped onto the axis.
+    let corners = [a + off, b + off, b - off, a - off].map(|c| Vec2::new(c.x.max(0.0), c.y));
+    let mut pieces = Vec::with_capacity(n as usize);
+    for k in 0..n {
+        let mut pts: Vec<Vec3> = Vec::with_capacity(8);
+        for phi in [k, k + 1].map(|j| std::f64::consts::TAU * j as Real / n as Real) {
+            let (s, c) = phi.sin_cos();
+            for q in corners {
+                let p = Vec3::new(q.x * c, q.x * s, q.y);
+                if !pts.iter().any(|r| (r - p).norm() < 1e-12) {
+                    pts.push(p);
+                }
+            }
+        }
+        pieces.push(pts);
+    }
+    Shape3::Revolved { normal_rz, pieces }
+}
