@@ -18,6 +18,8 @@ pub enum Shape3 {
     /// straight centre line, and convex pieces (point sets) that tile the shell in azimuth.
     Revolved {
         normal_rz: Vec2,
+        /// A point of the section centre line (r, z).
+        origin_rz: Vec2,
         pieces: Vec<Vec<Vec3>>,
     },
 }
@@ -36,6 +38,22 @@ impl Shape3 {
                     (1.0, 0.0)
                 };
                 Vec3::new(normal_rz.x * c, normal_rz.x * s, normal_rz.y).normalize()
+            }
+        }
+    }
+
+    /// Signed distance of `p` from the plate's mid-surface along [`Shape3::normal_at`]:
+    /// +-t/2 on the faces, in between inside the thickness.
+    pub fn mid_offset(&self, p: Vec3) -> Real {
+        match self {
+            Shape3::Slab { centre, axes, .. } => (p - centre).dot(&axes[2]),
+            Shape3::Revolved {
+                normal_rz,
+                origin_rz,
+                ..
+            } => {
+                let q = Vec2::new(p.x.hypot(p.y), p.z);
+                (q - origin_rz).dot(normal_rz)
             }
         }
     }
@@ -214,5 +232,9 @@ fn revolved(a: Vec2, b: Vec2, t: Real, n: u32) -> Shape3 {
         }
         pieces.push(pts);
     }
-    Shape3::Revolved { normal_rz, pieces }
+    Shape3::Revolved {
+        normal_rz,
+        origin_rz: a,
+        pieces,
+    }
 }

@@ -15,8 +15,8 @@ use ricochet_units::{Real, Vec3};
 
 use crate::RaytraceError;
 
-/// A ray entering material at less than this distance (m) from its origin, in a solid it is just
-/// leaving, is the same crossing seen again from its boundary, not a new hit.
+/// Material of a solid the ray is just leaving that ends within this distance (m) of its origin
+/// is the same crossing seen again from its boundary (a corner graze), not a new hit.
 const SELF_HIT: Real = 1e-6;
 /// Intervals ending this close behind or at the origin (m) are behind the ray.
 const BEHIND: Real = 1e-12;
@@ -143,7 +143,7 @@ impl Scene {
     }
 
     /// The first crossing of material along `origin + t dir` (dir unit, t in (0, max_t]),
-    /// ignoring the solids in `leaving` where the ray re-enters them within 1 um of its origin.
+    /// ignoring slivers (under 1 um) of the solids in `leaving` at its origin.
     ///
     /// All parts whose box the ray crosses are cast (entry by a solid cast, exit by a cast back
     /// from beyond the part), then the earliest interval is merged with every interval that
@@ -187,7 +187,9 @@ impl Scene {
                 continue;
             }
             let solid = self.part_solid[leaf as usize];
-            if t_in < SELF_HIT && leaving.contains(&solid) {
+            // Leaving a solid, the ray may graze its boundary for a sliver; a real re-entry
+            // (a child that turns back into material it came out of at a joint) is a hit.
+            if t_out < SELF_HIT && leaving.contains(&solid) {
                 continue;
             }
             buf.intervals.push((t_in, t_out, solid));
@@ -197,13 +199,26 @@ impl Scene {
         }
         buf.intervals
             .sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.2.cmp(&b.2)));
-        let (t_in, mut t_out, first) = buf.intervals[0];
+        // Entries within MERGE of the first are a tie (a joint met exactly): the lower index wins.
+        let t_first = buf.intervals[0].0;
+        let first = buf
+            .intervals
+            .iter()
+            .take_while(|i| i.0 <= t_first + MERGE)
+            .map(|i| i.2)
+            .min()
+            .unwrap_or(buf.intervals[0].2);
+        let (t_in, mut t_out) = (t_first, buf.intervals[0].1);
         let mut group = [first, 0, 0, 0];
         let mut count = 1;
         // The rear wall is the target: material shared with it at a joint is not merged into
         // another plate's crossing; the ray stops at the wall's face and the next cast meets it.
         let is_wall = |s: u32| self.panel.solids[s as usize].role == Role::RearWall;
-        for &(a, b, s) in &buf.intervals[1..] {
+        for &(a, b, s) in &buf.intervals {
+            if s == first {
+                t_out = t_out.max(b);
+                continue;
+            }
             if is_wall(first) || a > t_out + MERGE {
                 break;
             }

@@ -9,7 +9,10 @@
 //! energy they carried.
 
 use ricochet_lattice::Role;
-use ricochet_schonberg::{trajectory_angles, CoefficientSet, Impact, Regime, Warnings};
+use ricochet_schonberg::{
+    trajectory_angles, CoefficientSet, Impact, Regime, Warnings, RICOCHET_ONSET_DEG,
+    TRANSMISSION_CUTOFF_DEG,
+};
 use ricochet_units::{Real, Vec3};
 
 use crate::model::{DebrisModel, ImpactContext};
@@ -408,7 +411,7 @@ pub fn trace_with(
             cos_t = -cos_t;
         }
         let cos_t = cos_t.min(1.0);
-        let theta = cos_t.acos();
+        let theta = snap_to_regime_boundary(cos_t.acos());
         seg.impact_angle = Some(theta);
         if ray.main {
             out.main_path.plates.push(hit.solid);
@@ -475,11 +478,15 @@ pub fn trace_with(
         // Ricochet first on the stack so the transmitted (main) branch is traced first.
         if let Some(c) = outcome.ricochet {
             let a = angles.ricochet;
+            // The ricochet leaves the entry face; a ray that entered through an edge (along the
+            // plate, or at a joint) starts it from the entry face next to where it came in.
+            let s_n = solid.shape.mid_offset(p_in) * n.dot(&solid.shape.normal_at(p_in)).signum();
+            let origin = p_in - n * (solid.thickness / 2.0 + s_n).max(0.0);
             let child = Pending {
                 parent: Some(id),
                 kind: SegmentKind::Ricochet,
                 depth: ray.depth + 1,
-                origin: p_in,
+                origin,
                 dir: (t_hat * a.cos() - n * a.sin()).normalize(),
                 mass: ray.mass * c.mass_ratio,
                 speed: ray.speed * c.speed_ratio,
@@ -553,6 +560,18 @@ fn push_child(
         stack.push(child);
     }
     Ok(())
+}
+
+/// Angles within 1e-9 rad of the 45 and 75 deg regime boundaries are put on them: a plate
+/// drawn at exactly 45 deg ricochets whatever the last bit of its coordinates.
+fn snap_to_regime_boundary(theta: Real) -> Real {
+    for b in [RICOCHET_ONSET_DEG, TRANSMISSION_CUTOFF_DEG] {
+        let b = b.to_radians();
+        if (theta - b).abs() < 1e-9 {
+            return b;
+        }
+    }
+    theta
 }
 
 fn any_perpendicular(n: Vec3) -> Vec3 {
