@@ -2,6 +2,7 @@
 //! resolves materials, calls the libraries and writes reports; it holds no physics of its own.
 
 mod design_cmd;
+mod trace_cmd;
 
 use std::path::{Path, PathBuf};
 
@@ -33,6 +34,10 @@ enum Command {
     AnglePlot(AnglePlotArgs),
     /// List the materials with their sound speeds, or show one with the source of every value.
     Materials(MaterialsArgs),
+    /// Trace the debris ray tree of one impact through a lattice (the paper's Fig. 6).
+    Trace(trace_cmd::TraceArgs),
+    /// Map the rear-wall normal energy over incidence angle and impact offset.
+    Sweep(trace_cmd::SweepArgs),
 }
 
 #[derive(clap::Args)]
@@ -310,6 +315,8 @@ fn main() {
         Command::Design(a) => design_cmd::run(a),
         Command::AnglePlot(a) => angle_plot(a),
         Command::Materials(a) => materials(a),
+        Command::Trace(a) => trace_cmd::run_trace(a),
+        Command::Sweep(a) => trace_cmd::run_sweep(a),
     };
     if let Err(e) = r {
         eprintln!("error: {e:#}");

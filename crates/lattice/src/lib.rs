@@ -431,6 +431,12 @@ impl Lattice {
         (x, y)
     }
 
+    /// Cell indices along x (cell 0 has its axis at x = 0).
+    pub fn cells_x(&self) -> std::ops::RangeInclusive<i32> {
+        let (lo, hi) = cell_range(self.repeat.0);
+        lo..=hi
+    }
+
     /// Builds the 3D solids of the whole panel.
     pub fn panel(&self) -> Panel {
         solid::build(self)

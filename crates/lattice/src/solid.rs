@@ -72,6 +72,9 @@ pub struct Solid3 {
     pub material: String,
     /// Thickness (m).
     pub thickness: Real,
+    /// Centre-line ends in the section plane, (x, z) with the cell shift, or (r, z) when
+    /// revolved, before any joint fill (m).
+    pub ends: (Vec2, Vec2),
     pub shape: Shape3,
 }
 
@@ -85,6 +88,16 @@ pub struct Panel {
     pub front_z: Real,
     /// z of the back face (the rear walls' back surface, m).
     pub back_z: Real,
+}
+
+impl Panel {
+    /// Whether solids `i` and `j` are joined end to end (a V, an inverted V, an L or a butt
+    /// joint): their material at the joint is one piece. T joints do not count.
+    pub fn joined_end_to_end(&self, i: usize, j: usize) -> bool {
+        let (a, b) = (&self.solids[i].ends, &self.solids[j].ends);
+        let close = |p: Vec2, q: Vec2| (p - q).norm() < 1e-6;
+        i != j && (close(a.0, b.0) || close(a.0, b.1) || close(a.1, b.0) || close(a.1, b.1))
+    }
 }
 
 impl Plate {
@@ -129,6 +142,16 @@ pub(crate) fn build(l: &Lattice) -> Panel {
                         continue;
                     }
                     let u2 = p.direction();
+                    // Fill the outer corner of end-to-end joints (a V, an inverted V, an L):
+                    // without it the faces stop short of the apex and a ray there would cross
+                    // half the material.
+                    let (ea, eb) = (
+                        joint_extension(l, k, p.from, u2),
+                        joint_extension(l, k, p.to, -u2),
+                    );
+                    let ends = (a, b);
+                    let (a, b) = (a - u2 * ea, b + u2 * eb);
+                    let len = (b - a).norm();
                     let c2 = (a + b) / 2.0;
                     let u = Vec3::new(u2.x, 0.0, u2.y);
                     let v = Vec3::new(0.0, 1.0, 0.0);
@@ -140,10 +163,11 @@ pub(crate) fn build(l: &Lattice) -> Panel {
                         role: p.role,
                         material: p.material.clone(),
                         thickness: p.thickness,
+                        ends,
                         shape: Shape3::Slab {
                             centre: Vec3::new(c2.x, (y0 + y1) / 2.0, c2.y),
                             axes: [u, v, n],
-                            half: Vec3::new(p.length() / 2.0, (y1 - y0) / 2.0, p.thickness / 2.0),
+                            half: Vec3::new(len / 2.0, (y1 - y0) / 2.0, p.thickness / 2.0),
                         },
                     });
                 }
@@ -174,6 +198,7 @@ pub(crate) fn build(l: &Lattice) -> Panel {
                     role: p.role,
                     material: p.material.clone(),
                     thickness: p.thickness,
+                    ends: (a, b),
                     shape: revolved(a, b, p.thickness, segments),
                 });
             }
@@ -201,6 +226,30 @@ pub(crate) fn build(l: &Lattice) -> Panel {
         front_z,
         back_z,
     }
+}
+
+/// How far to extend plate `k` beyond its end `e` (m) so its outer face meets that of a plate
+/// joined end to end there: `t/2 tan(delta/2)`, delta the turn between the two centre lines
+/// (`u` points from the end into plate `k`); zero at T joints and free ends. Turns above 120 deg
+/// are capped there, so the extension never exceeds `0.87 t`.
+fn joint_extension(l: &Lattice, k: usize, e: Vec2, u: Vec2) -> Real {
+    let p = &l.plates[k];
+    let mut ext: Real = 0.0;
+    for (j, q) in l.plates.iter().enumerate() {
+        if j == k {
+            continue;
+        }
+        for (qe, qu) in [(q.from, q.direction()), (q.to, -q.direction())] {
+            if (qe - e).norm() < 1e-6 {
+                // Both directions point away from the joint; the turn is pi minus their angle.
+                let cos_between = u.dot(&qu).clamp(-1.0, 1.0);
+                let turn = std::f64::consts::PI - cos_between.acos();
+                let turn = turn.min(120.0_f64.to_radians());
+                ext = ext.max(p.thickness.max(q.thickness) / 2.0 * (turn / 2.0).tan());
+            }
+        }
+    }
+    ext
 }
 
 fn cell_name(name: &str, cell: i32) -> String {

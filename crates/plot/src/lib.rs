@@ -4,6 +4,10 @@
 //! once, so plots render the same on any machine and need no system font library. This crate
 //! knows nothing of the physics: callers hand it named series of (x, y) points.
 
+mod figures;
+
+pub use figures::{colormap, diagram, heatmap, Diagram, HeatMap, Polygon, Stroke};
+
 use std::path::Path;
 use std::sync::Once;
 

@@ -14,7 +14,8 @@
 //!    `m / (m + m_p) = 1 / (1 + P)` with `P = m_p / m`. Each ray is treated as a cloud with the
 //!    projectile's areal density `rho_p (2/3) d` (a sphere's mass over its cross-section) and a
 //!    footprint `k^2` times its cross-section; the plate along an oblique path has areal density
-//!    `rho_t t / cos(theta)`, so `P = k^2 (3/2) (rho_t / rho_p) (t / d) / cos(theta)`. The
+//!    `rho_t t / cos(theta)`, so `P = k^2 (3/2) (rho_t / rho_p) (t / d) / cos(theta)`, with `t`
+//!    the material the ray actually crosses (more at a joint, less across a corner). The
 //!    default `k = 1` takes the plug as the plate in the projectile's shadow. The lost energy
 //!    goes to fragmentation, heating and the plate; it is reported as dissipated.
 
@@ -30,9 +31,13 @@ pub struct ImpactContext {
     pub regime: Regime,
     /// Speed of the incoming ray (m/s).
     pub speed: Real,
-    /// Plate density (kg/m3) and thickness (m).
+    /// Plate density (kg/m3) and nominal thickness (m).
     pub plate_density: Real,
     pub plate_thickness: Real,
+    /// Material actually crossed, as a normal thickness (m): the path length through the
+    /// plate (and any plate joined to it along the ray) times cos(theta). Equal to the plate
+    /// thickness for a face-to-face crossing; more at a joint, less across a corner.
+    pub crossed_thickness: Real,
     /// Projectile density (kg/m3) and diameter (m).
     pub projectile_density: Real,
     pub projectile_diameter: Real,
@@ -92,7 +97,7 @@ impl PlugModel {
         let k2 = self.footprint_ratio * self.footprint_ratio;
         k2 * 1.5
             * (c.plate_density / c.projectile_density)
-            * (c.plate_thickness / c.projectile_diameter)
+            * (c.crossed_thickness / c.projectile_diameter)
             / c.incidence.cos().max(1e-12)
     }
 }
@@ -139,6 +144,7 @@ mod tests {
             speed: 6230.0,
             plate_density: 2670.0,
             plate_thickness: 1.25e-3,
+            crossed_thickness: 1.25e-3,
             projectile_density: 2700.0,
             projectile_diameter: 5e-3,
         }

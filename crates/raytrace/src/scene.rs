@@ -73,6 +73,8 @@ pub struct Scene {
     parts: Vec<(Pose, Part)>,
     part_solid: Vec<u32>,
     part_size: Vec<Real>,
+    /// For each solid, the solids joined to it end to end (their crossings merge).
+    joined: Vec<Vec<u32>>,
     bvh: Bvh,
 }
 
@@ -122,7 +124,17 @@ impl Scene {
             .map(|(pose, part)| part.shape().compute_aabb(pose))
             .collect();
         let bvh = Bvh::from_leaves(BvhBuildStrategy::Binned, &aabbs);
+        let n = panel.solids.len();
+        let joined = (0..n)
+            .map(|i| {
+                (0..n)
+                    .filter(|&j| panel.joined_end_to_end(i, j))
+                    .map(|j| j as u32)
+                    .collect()
+            })
+            .collect();
         Ok(Self {
+            joined,
             panel,
             props,
             parts,
@@ -199,32 +211,43 @@ impl Scene {
         }
         buf.intervals
             .sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.2.cmp(&b.2)));
-        // Entries within MERGE of the first are a tie (a joint met exactly): the lower index wins.
+        // Entries within MERGE of the first are a tie (a joint met exactly): a rear wall wins
+        // (it is the target), then the lower index.
+        let is_wall = |s: u32| self.panel.solids[s as usize].role == Role::RearWall;
         let t_first = buf.intervals[0].0;
         let first = buf
             .intervals
             .iter()
             .take_while(|i| i.0 <= t_first + MERGE)
             .map(|i| i.2)
-            .min()
+            .min_by_key(|&s| (!is_wall(s), s))
             .unwrap_or(buf.intervals[0].2);
         let (t_in, mut t_out) = (t_first, buf.intervals[0].1);
         let mut group = [first, 0, 0, 0];
         let mut count = 1;
-        // The rear wall is the target: material shared with it at a joint is not merged into
-        // another plate's crossing; the ray stops at the wall's face and the next cast meets it.
-        let is_wall = |s: u32| self.panel.solids[s as usize].role == Role::RearWall;
+        // Only plates joined end to end (one piece of material at a V or an L) merge into the
+        // crossing. At a T joint the ray leaves the first plate inside the second and meets it
+        // next, as its own impact; the rear wall, the target, is always met on its own: a
+        // crossing stops where the wall's material starts.
         for &(a, b, s) in &buf.intervals {
             if s == first {
                 t_out = t_out.max(b);
                 continue;
             }
-            if is_wall(first) || a > t_out + MERGE {
+            if a > t_out + MERGE {
                 break;
             }
-            if is_wall(s) {
-                t_out = t_out.min(a.max(t_in));
-                break;
+            let merges = !is_wall(first)
+                && !is_wall(s)
+                && group[..count]
+                    .iter()
+                    .any(|&g| self.joined[g as usize].contains(&s));
+            if !merges {
+                if is_wall(s) && !is_wall(first) {
+                    t_out = t_out.min(a.max(t_in));
+                    break;
+                }
+                continue;
             }
             t_out = t_out.max(b);
             if count < group.len() && !group[..count].contains(&s) {

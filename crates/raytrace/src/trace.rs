@@ -464,6 +464,7 @@ pub fn trace_with(
             speed: opts.velocity * ray.speed,
             plate_density: props.density,
             plate_thickness: solid.thickness,
+            crossed_thickness: (hit.t_out - hit.t_in) * cos_t,
             projectile_density: opts.projectile_density,
             projectile_diameter: opts.diameter,
         });
