@@ -254,3 +254,132 @@ fn angle_plot_writes_png_and_svg() {
     assert!(err.contains("unsupported extension"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+fn lattice_path() -> String {
+    format!(
+        "{}/../../data/lattices/zheng2025.json",
+        env!("CARGO_MANIFEST_DIR")
+    )
+}
+
+#[test]
+fn trace_json_has_the_relied_on_fields_and_the_papers_angles() {
+    let dir = std::env::temp_dir().join(format!("ricochet-trace-{}", std::process::id()));
+    let (svg, png) = (dir.join("t.svg"), dir.join("t.png"));
+    let (code, out, err) = ricochet(&[
+        "trace",
+        &lattice_path(),
+        "--angle",
+        "0",
+        "--velocity",
+        "6.23",
+        "--diameter",
+        "5",
+        "--json",
+        "--svg",
+        svg.to_str().unwrap(),
+        "--png",
+        png.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    for k in [
+        "incidence_deg",
+        "offset_mm",
+        "segments",
+        "main_path",
+        "rear_wall",
+        "pruned",
+    ] {
+        assert!(v.get(k).is_some(), "missing `{k}`");
+    }
+    for k in [
+        "id",
+        "parent",
+        "kind",
+        "start_mm",
+        "end_mm",
+        "plate",
+        "impact_angle_deg",
+        "energy_fraction",
+    ] {
+        assert!(v["segments"][0].get(k).is_some(), "segment misses `{k}`");
+    }
+    assert_eq!(v["segments"][0]["kind"], "incident");
+    let plates = v["main_path"]["plates"].as_array().unwrap();
+    let angles = v["main_path"]["impact_angles_deg"].as_array().unwrap();
+    assert_eq!(plates[0], "bumper");
+    assert_eq!(plates.len(), angles.len());
+    // Zheng et al. Fig. 6a: 20, 50, 51, 65 deg and about 45 deg deflection (3 deg, the issue's).
+    for (a, want) in angles[1..5].iter().zip([20.0, 50.0, 51.0, 65.0]) {
+        assert!((a.as_f64().unwrap() - want).abs() < 3.0, "{angles:?}");
+    }
+    assert!((v["main_path"]["final_deflection_deg"].as_f64().unwrap() - 45.0).abs() < 3.0);
+    assert_eq!(v["rear_wall"]["reached"], true);
+    assert!(v["rear_wall"]["normal_energy_fraction"].as_f64().unwrap() >= 0.0);
+    assert!(std::fs::read_to_string(&svg)
+        .unwrap()
+        .contains("transmitted"));
+    assert_eq!(&std::fs::read(&png).unwrap()[1..4], b"PNG");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn sweep_maps_angles_by_offsets() {
+    let dir = std::env::temp_dir().join(format!("ricochet-sweep-{}", std::process::id()));
+    let png = dir.join("s.png");
+    let (code, out, err) = ricochet(&[
+        "sweep",
+        "zheng2025",
+        "--angles",
+        "0:60:30",
+        "--offsets",
+        "-22,0,12.5,22",
+        "--json",
+        "--png",
+        png.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let grid = v["normal_energy_fraction"].as_array().unwrap();
+    assert_eq!(grid.len(), 3);
+    assert_eq!(grid[0].as_array().unwrap().len(), 4);
+    assert_eq!(v["cells"].as_array().unwrap().len(), 12);
+    let worst = v["worst"]["normal_energy_fraction"].as_f64().unwrap();
+    assert!(grid
+        .iter()
+        .flat_map(|r| r.as_array().unwrap())
+        .all(|e| e.as_f64().unwrap() <= worst));
+    assert_eq!(&std::fs::read(&png).unwrap()[1..4], b"PNG");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn trace_and_sweep_reject_bad_input_naming_the_field() {
+    for (args, needle) in [
+        (vec!["trace", "zheng2025", "--angle", "95"], "incidence_deg"),
+        (
+            vec!["trace", "zheng2025", "--angle", "0", "--offset", "500"],
+            "offset_mm",
+        ),
+        (
+            vec!["trace", "zheng2025", "--angle", "0", "--velocity", "-1"],
+            "velocity_km_s",
+        ),
+        (
+            vec!["trace", "zheng2025", "--angle", "0", "--svg", "x.png"],
+            "--svg",
+        ),
+        (
+            vec!["trace", "/nonexistent/l.json", "--angle", "0"],
+            "/nonexistent/l.json",
+        ),
+        (vec!["sweep", "zheng2025", "--angles", "10:0:1"], "--angles"),
+        (vec!["sweep", "zheng2025", "--offsets", "a,b"], "--offsets"),
+    ] {
+        let (code, _, err) = ricochet(&args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+}

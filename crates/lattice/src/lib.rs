@@ -124,7 +124,7 @@ pub struct SolidFile {
     /// Revolve the section about the cell axis (x = 0).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub revolve: Option<bool>,
-    /// Azimuthal pieces per revolved plate (8 to 1024; default 64).
+    /// Azimuthal pieces per revolved plate (8 to 512; default 64).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub segments: Option<u32>,
 }
@@ -255,8 +255,10 @@ impl Lattice {
             }
             (None, true) => {
                 let segments = f.solid.segments.unwrap_or(DEFAULT_SEGMENTS);
-                if !(8..=1024).contains(&segments) {
-                    return Err(invalid("solid.segments", segments, "[8, 1024]"));
+                // Above 512 the pieces near a cone tip are slivers whose hulls parry cannot
+                // build reliably (the benchmark shows the error jump at 1024).
+                if !(8..=512).contains(&segments) {
+                    return Err(invalid("solid.segments", segments, "[8, 512]"));
                 }
                 Solid::Revolve { segments }
             }

@@ -265,14 +265,26 @@ fn revolved(a: Vec2, b: Vec2, t: Real, n: u32) -> Shape3 {
     let u = (b - a).normalize();
     let normal_rz = Vec2::new(-u.y, u.x);
     let off = normal_rz * (t / 2.0);
-    // The four section corners in (r, z); radii below zero are clamped onto the axis.
-    let corners = [a + off, b + off, b - off, a - off].map(|c| Vec2::new(c.x.max(0.0), c.y));
+    // The section rectangle in (r, z), clipped to r >= 0 where a plate reaches the axis (the tip
+    // of a cone then lies where its faces cross the axis).
+    let quad = [a + off, b + off, b - off, a - off];
+    let mut corners: Vec<Vec2> = Vec::with_capacity(6);
+    for i in 0..4 {
+        let (p, q) = (quad[i], quad[(i + 1) % 4]);
+        if p.x >= 0.0 {
+            corners.push(p);
+        }
+        if (p.x >= 0.0) != (q.x >= 0.0) {
+            let s = p.x / (p.x - q.x);
+            corners.push(Vec2::new(0.0, p.y + (q.y - p.y) * s));
+        }
+    }
     let mut pieces = Vec::with_capacity(n as usize);
     for k in 0..n {
-        let mut pts: Vec<Vec3> = Vec::with_capacity(8);
+        let mut pts: Vec<Vec3> = Vec::with_capacity(12);
         for phi in [k, k + 1].map(|j| std::f64::consts::TAU * j as Real / n as Real) {
             let (s, c) = phi.sin_cos();
-            for q in corners {
+            for q in &corners {
                 let p = Vec3::new(q.x * c, q.x * s, q.y);
                 if !pts.iter().any(|r| (r - p).norm() < 1e-12) {
                     pts.push(p);

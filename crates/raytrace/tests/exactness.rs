@@ -76,7 +76,7 @@ fn name_of<'a>(scene: &'a Scene, s: &Segment) -> Option<&'a str> {
     s.plate.map(|p| scene.solid(p).name.as_str())
 }
 
-fn children<'a>(t: &'a Trace, id: u32) -> impl Iterator<Item = &'a Segment> {
+fn children(t: &Trace, id: u32) -> impl Iterator<Item = &Segment> {
     t.segments.iter().filter(move |s| s.parent == Some(id))
 }
 
@@ -94,6 +94,12 @@ fn only_hit<'a>(scene: &Scene, t: &'a Trace, plate: &str) -> &'a Segment {
 /// Every segment stays out of every plate's interior: no plate was passed through unseen.
 fn assert_no_plate_missed(scene: &Scene, t: &Trace) {
     for s in &t.segments {
+        assert!(s.energy.is_finite() && s.direction.iter().all(|c| c.is_finite()));
+        // A ray that leaves one plate inside another (a T joint) meets it at once: that
+        // segment has zero length and starts in the joint's shared material.
+        if (s.end - s.start).norm() < 1e-12 {
+            continue;
+        }
         for f in [0.25, 0.5, 0.75] {
             let p = s.start + (s.end - s.start) * f;
             for (k, solid) in scene.panel.solids.iter().enumerate() {
@@ -151,7 +157,7 @@ fn one_inclined_plate_is_hit_where_and_at_the_angle_the_geometry_says() {
         // It then meets the rear wall and nothing else.
         let next: Vec<_> = children(&t, tr[0].id).collect();
         assert!(next.is_empty());
-        assert_eq!(name_of(&sc, &tr[0]), Some("rear"));
+        assert_eq!(name_of(&sc, tr[0]), Some("rear"));
         assert_eq!(tr[0].end_kind, SegmentEnd::RearWall);
     }
 }
@@ -288,5 +294,34 @@ fn the_out_of_plane_component_is_kept_in_the_plane_of_incidence() {
             };
             assert!((cos_n - want).abs() < 1e-12, "{:?}", s.kind);
         }
+    }
+}
+
+#[test]
+fn a_ray_through_a_t_joint_meets_both_plates_once_each_in_order() {
+    // Plate "bar" at 20 deg through (0, 15); plate "leg" from its centre line down at 60 deg.
+    let (s, c) = deg(60.0).sin_cos();
+    let sc = scene(&[
+        tilted("bar", 20.0, 15.0, 15.0),
+        ("leg", [0.0, 15.0], [12.0 * c, 15.0 + 12.0 * s], 1.0),
+    ]);
+    for x0 in [0.0, 0.2, 0.4] {
+        let t = run(&sc, 0.0, 0.0, (x0, 0.0));
+        assert_no_plate_missed(&sc, &t);
+        let names: Vec<_> = t
+            .main_path
+            .plates
+            .iter()
+            .map(|&p| sc.solid(p).name.clone())
+            .collect();
+        assert_eq!(names, ["bumper", "bar", "leg", "rear"], "offset {x0}");
+        // Each plate's own normal sets its impact angle.
+        assert!((t.main_path.impact_angles[1] - deg(20.0)).abs() < 1e-9);
+        // The main path meets each plate once (the leg's ricochet may come back to the bar
+        // from the joint: that is another ray).
+        let into_leg = &t.segments[t.main_path.segments[2] as usize];
+        let n_leg = Vec3::new(-s, 0.0, c);
+        let want = into_leg.direction.dot(&n_leg).abs().acos();
+        assert!((t.main_path.impact_angles[2] - want).abs() < 1e-9);
     }
 }
