@@ -53,7 +53,15 @@ fn deps(dir: &str) -> String {
 /// The invariants of docs/ARCHITECTURE.md that manifests can show.
 #[test]
 fn dependency_invariants_hold() {
-    for lib in ["units", "materials", "schonberg", "design", "plot"] {
+    for lib in [
+        "units",
+        "materials",
+        "schonberg",
+        "design",
+        "plot",
+        "lattice",
+        "raytrace",
+    ] {
         let d = deps(&format!("crates/{lib}"));
         assert!(!d.contains("anyhow"), "library crate `{lib}` uses anyhow");
         assert!(!d.contains("clap"), "library crate `{lib}` uses clap");
@@ -82,6 +90,45 @@ fn dependency_invariants_hold() {
             assert!(
                 !d.contains("nalgebra"),
                 "{crate_dir}: vector types come from ricochet-units"
+            );
+        }
+    }
+}
+
+/// parry3d is wrapped in one module: only crates/raytrace/src/scene.rs names it, so a parry
+/// upgrade (five breaking minors in 2026) touches one file.
+#[test]
+fn parry_lives_in_one_module() {
+    fn walk(dir: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
+        for e in std::fs::read_dir(dir).unwrap().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                walk(&p, out);
+            } else if p.extension().is_some_and(|x| x == "rs") {
+                out.push(p);
+            }
+        }
+    }
+    let mut files = Vec::new();
+    for d in ["crates", "xtask", "tests"] {
+        walk(&root().join(d), &mut files);
+    }
+    let users: Vec<_> = files
+        .iter()
+        .filter(|f| !f.ends_with("tests/architecture.rs"))
+        .filter(|f| std::fs::read_to_string(f).unwrap().contains("parry3d_f64"))
+        .map(|f| f.strip_prefix(root()).unwrap().display().to_string())
+        .collect();
+    assert_eq!(
+        users,
+        ["crates/raytrace/src/scene.rs"],
+        "parry outside its seam"
+    );
+    for crate_dir in workspace_dirs() {
+        if crate_dir != "crates/raytrace" && crate_dir.starts_with("crates/") {
+            assert!(
+                !deps(&crate_dir).contains("parry3d"),
+                "{crate_dir} depends on parry3d"
             );
         }
     }
