@@ -390,6 +390,13 @@ pub fn trace_with(
             end_kind: SegmentEnd::Escaped,
         };
         let Some(hit) = hit else {
+            if ray.kind == SegmentKind::Incident {
+                return Err(crate::invalid(
+                    "offset_mm",
+                    format!("({}, {})", ox * 1e3, oy * 1e3),
+                    "a point on a bumper; the incident ray meets no plate",
+                ));
+            }
             seg.end = ray.origin + ray.dir * exit_distance(ray.origin, ray.dir, lo, hi);
             out.pruned.left_structure += 1;
             out.pruned.left_structure_energy += energy;
@@ -399,6 +406,16 @@ pub fn trace_with(
             }
             continue;
         };
+        if ray.kind == SegmentKind::Incident && scene.role(hit.solid) != Role::Bumper {
+            return Err(crate::invalid(
+                "offset_mm",
+                format!("({}, {})", ox * 1e3, oy * 1e3),
+                &format!(
+                    "a point on a bumper; the incident ray meets `{}` first",
+                    scene.solid(hit.solid).name
+                ),
+            ));
+        }
         let p_in = ray.origin + ray.dir * hit.t_in;
         let p_out = ray.origin + ray.dir * hit.t_out;
         seg.end = p_in;

@@ -325,3 +325,26 @@ fn a_ray_through_a_t_joint_meets_both_plates_once_each_in_order() {
         assert!((t.main_path.impact_angles[2] - want).abs() < 1e-9);
     }
 }
+
+/// Stress: a 5 um foil and a plate at 88.9 deg: finite numbers, closed budget, no panic.
+#[test]
+fn foils_and_near_grazing_plates_stay_finite() {
+    let (s, c) = deg(60.0).sin_cos();
+    let foil = (
+        "foil",
+        [-10.0 * c, 10.0 + 10.0 * s],
+        [10.0 * c, 10.0 - 10.0 * s],
+        0.005,
+    );
+    let sc = scene(&[foil, tilted("steep", 88.9, 28.0, 10.0)]);
+    for (a, x) in [
+        (0.0, 0.0),
+        (30.0, 3.0),
+        (60.0, -4.0),
+        (88.0, 1.0),
+        (-88.0, 0.0),
+    ] {
+        let t = run(&sc, a, 0.0, (x, 0.0));
+        assert_no_plate_missed(&sc, &t);
+    }
+}

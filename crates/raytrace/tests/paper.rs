@@ -137,6 +137,18 @@ fn thirty_degrees_is_the_critical_incidence_on_the_axis() {
 }
 
 /// The cell is mirror-symmetric: (angle, offset) and (-angle, -offset) give the same scores.
+/// An impact point off the bumper (the revolved cell is round) is refused, naming the field.
+#[test]
+fn an_impact_point_off_the_bumper_is_refused() {
+    let e = trace(revolved(), &opts(), 0.0, 0.0, (mm(37.0), mm(37.0))).unwrap_err();
+    assert!(
+        e.to_string().contains("offset_mm") && e.to_string().contains("bumper"),
+        "{e}"
+    );
+    let e = trace(scene(), &opts(), 0.0, 0.0, (mm(500.0), 0.0)).unwrap_err();
+    assert!(e.to_string().contains("offset_mm"), "{e}");
+}
+
 #[test]
 fn mirror_images_trace_the_same() {
     for (a, x) in [(0.0, 7.0), (30.0, 0.0), (45.0, 12.5), (60.0, -22.0)] {
@@ -211,5 +223,21 @@ proptest! {
         }
         let r = trace(revolved(), &opts(), deg(angle), deg(az), (mm(x * 0.7), mm(y * 0.7))).unwrap();
         prop_assert!((r.budget.total() - 1.0).abs() < 1e-12);
+    }
+
+    /// Stress: extreme speeds (0.1-30 km/s), projectile sizes (0.1-20 mm), near-grazing
+    /// incidence, any azimuth, anywhere on the panel: the trace finishes with finite numbers
+    /// and a closed budget, or returns an error naming the field; it never panics.
+    #[test]
+    fn extreme_impacts_stay_finite(
+        v in 0.1..30.0_f64, d in 0.1..20.0_f64, angle in -88.9..88.9_f64,
+        az in -180.0..180.0_f64, x in -113.0..113.0_f64, y in -113.0..113.0_f64,
+    ) {
+        let model = MODEL.get_or_init(PlugModel::default);
+        let o = TraceOptions::new(v * 1e3, d * 1e-3, 2700.0, coefficient_set("printed").unwrap(), model);
+        let t = trace(scene(), &o, deg(angle), deg(az), (mm(x), mm(y))).unwrap();
+        prop_assert!((t.budget.total() - 1.0).abs() < 1e-12);
+        prop_assert!(t.rear_wall.normal_energy.is_finite() && t.rear_wall.normal_energy <= 1.0);
+        prop_assert!(t.main_path.final_deflection.is_finite());
     }
 }
