@@ -103,9 +103,14 @@ where
         .axis_desc_style(("sans-serif", 15))
         .draw()
         .map_err(|e| e.to_string())?;
+    let view = (d.x_range, d.y_range);
     for p in &d.polygons {
+        let pts = clip_polygon(&p.points, view);
+        if pts.len() < 3 {
+            continue;
+        }
         c.draw_series(std::iter::once(plotters::element::Polygon::new(
-            p.points.clone(),
+            pts,
             rgb(p.fill).filled(),
         )))
         .map_err(|e| e.to_string())?;
@@ -114,13 +119,18 @@ where
     let head = 0.015 * (d.x_range.1 - d.x_range.0).abs();
     for s in &d.strokes {
         let style = rgb(s.color).stroke_width(s.width);
-        c.draw_series(std::iter::once(PathElement::new(vec![s.from, s.to], style)))
+        let Some((from, to)) = clip_segment(s.from, s.to, view) else {
+            continue;
+        };
+        c.draw_series(std::iter::once(PathElement::new(vec![from, to], style)))
             .map_err(|e| e.to_string())?;
         let (dx, dy) = (s.to.0 - s.from.0, s.to.1 - s.from.1);
         let len = dx.hypot(dy);
-        if s.arrow && len > 2.0 * head {
+        let (mx, my) = (s.from.0 + dx * 0.6, s.from.1 + dy * 0.6);
+        let inside =
+            |x: f64, y: f64| x >= view.0 .0 && x <= view.0 .1 && y >= view.1 .0 && y <= view.1 .1;
+        if s.arrow && len > 2.0 * head && inside(mx, my) {
             let (ux, uy) = (dx / len, dy / len);
-            let (mx, my) = (s.from.0 + dx * 0.6, s.from.1 + dy * 0.6);
             let back = (mx - ux * head, my - uy * head);
             let wing = 0.5 * head;
             let tri = vec![
@@ -243,6 +253,84 @@ where
     root.present().map_err(|e| e.to_string())
 }
 
+type View = ((f64, f64), (f64, f64));
+
+/// The part of a convex or concave polygon inside the view (Sutherland-Hodgman): plotters does
+/// not clip shapes to the plotting area.
+fn clip_polygon(pts: &[(f64, f64)], ((x0, x1), (y0, y1)): View) -> Vec<(f64, f64)> {
+    let mut out: Vec<(f64, f64)> = pts.to_vec();
+    // Each edge of the view as (inside test, intersection with the boundary line).
+    let edges: [(usize, f64, bool); 4] =
+        [(0, x0, true), (0, x1, false), (1, y0, true), (1, y1, false)];
+    for (axis, bound, lower) in edges {
+        let inside = |p: (f64, f64)| {
+            let v = if axis == 0 { p.0 } else { p.1 };
+            if lower {
+                v >= bound
+            } else {
+                v <= bound
+            }
+        };
+        let cut = |a: (f64, f64), b: (f64, f64)| {
+            let (va, vb) = if axis == 0 { (a.0, b.0) } else { (a.1, b.1) };
+            let s = (bound - va) / (vb - va);
+            (a.0 + (b.0 - a.0) * s, a.1 + (b.1 - a.1) * s)
+        };
+        let input = std::mem::take(&mut out);
+        for i in 0..input.len() {
+            let (a, b) = (input[i], input[(i + 1) % input.len()]);
+            match (inside(a), inside(b)) {
+                (true, true) => out.push(b),
+                (true, false) => out.push(cut(a, b)),
+                (false, true) => {
+                    out.push(cut(a, b));
+                    out.push(b);
+                }
+                (false, false) => {}
+            }
+        }
+        if out.is_empty() {
+            break;
+        }
+    }
+    out
+}
+
+/// The part of a segment inside the view (Liang-Barsky), if any.
+fn clip_segment(
+    a: (f64, f64),
+    b: (f64, f64),
+    ((x0, x1), (y0, y1)): View,
+) -> Option<((f64, f64), (f64, f64))> {
+    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+    let (mut t0, mut t1) = (0.0_f64, 1.0_f64);
+    for (p, q) in [
+        (-dx, a.0 - x0),
+        (dx, x1 - a.0),
+        (-dy, a.1 - y0),
+        (dy, y1 - a.1),
+    ] {
+        if p == 0.0 {
+            if q < 0.0 {
+                return None;
+            }
+        } else {
+            let r = q / p;
+            if p < 0.0 {
+                t0 = t0.max(r);
+            } else {
+                t1 = t1.min(r);
+            }
+        }
+    }
+    (t0 <= t1).then(|| {
+        (
+            (a.0 + dx * t0, a.1 + dy * t0),
+            (a.0 + dx * t1, a.1 + dy * t1),
+        )
+    })
+}
+
 macro_rules! render {
     ($path:expr, $size:expr, $f:ident, $data:expr) => {{
         init();
@@ -333,6 +421,22 @@ mod tests {
             Err(PlotError::Data(_))
         ));
         assert_eq!(colormap(0.0), (68, 1, 84));
+        // Shapes are clipped to the view: a square half outside keeps its inside half.
+        let view = ((0.0, 1.0), (0.0, 1.0));
+        let sq = clip_polygon(&[(0.5, 0.2), (1.5, 0.2), (1.5, 0.8), (0.5, 0.8)], view);
+        let area: f64 = (0..sq.len())
+            .map(|i| {
+                let (a, b) = (sq[i], sq[(i + 1) % sq.len()]);
+                a.0 * b.1 - b.0 * a.1
+            })
+            .sum::<f64>()
+            / 2.0;
+        assert!((area.abs() - 0.3).abs() < 1e-12);
+        assert_eq!(
+            clip_segment((-1.0, 0.5), (2.0, 0.5), view),
+            Some(((0.0, 0.5), (1.0, 0.5)))
+        );
+        assert_eq!(clip_segment((2.0, 2.0), (3.0, 3.0), view), None);
         assert_eq!(colormap(1.0), (253, 231, 37));
         std::fs::remove_dir_all(&dir).ok();
     }
