@@ -61,6 +61,7 @@ fn dependency_invariants_hold() {
         "plot",
         "lattice",
         "raytrace",
+        "ballistic",
     ] {
         let d = deps(&format!("crates/{lib}"));
         assert!(!d.contains("anyhow"), "library crate `{lib}` uses anyhow");
@@ -77,6 +78,11 @@ fn dependency_invariants_hold() {
     assert!(
         !deps("crates/plot").contains("ricochet-"),
         "plot must not know the physics crates"
+    );
+    assert!(
+        !deps("crates/ballistic").contains("ricochet-materials")
+            && !deps("crates/ballistic").contains("ricochet-plot"),
+        "ballistic depends on units only"
     );
     let ws = std::fs::read_to_string(root().join("Cargo.toml")).unwrap();
     let plotters = ws.lines().find(|l| l.starts_with("plotters")).unwrap();

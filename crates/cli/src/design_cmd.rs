@@ -32,7 +32,7 @@ pub struct DesignArgs {
 }
 
 /// Writes via a temporary file and a rename, so an interrupted run never leaves a torn file.
-fn write_atomic(path: &Path, text: &str) -> Result<()> {
+pub(crate) fn write_atomic(path: &Path, text: &str) -> Result<()> {
     let tmp = path.with_extension("tmp");
     std::fs::write(&tmp, text).with_context(|| format!("writing {}", tmp.display()))?;
     std::fs::rename(&tmp, path).with_context(|| format!("renaming to {}", path.display()))?;
@@ -356,6 +356,7 @@ pub fn angle_chart(
         x_range: (0.0, 90.0),
         y_range: (0.0, 90.0),
         series,
+        ..LineChart::default()
     })
 }
 
@@ -419,5 +420,6 @@ fn envelope_chart(
         ),
         y_range: (0.0, 1.05),
         series,
+        ..LineChart::default()
     })
 }

@@ -1,6 +1,7 @@
 //! `ricochet`: the command-line face of the toolkit. It parses arguments in the engineer's units,
 //! resolves materials, calls the libraries and writes reports; it holds no physics of its own.
 
+mod ble_cmd;
 mod design_cmd;
 mod trace_cmd;
 
@@ -38,6 +39,10 @@ enum Command {
     Trace(trace_cmd::TraceArgs),
     /// Map the rear-wall normal energy over incidence angle and impact offset.
     Sweep(trace_cmd::SweepArgs),
+    /// Ballistic-limit equations against test data (`ble score`).
+    Ble(ble_cmd::BleArgs),
+    /// Critical diameter or ballistic-limit curve of a Whipple shield, with the BLC plot.
+    Whipple(ble_cmd::WhippleArgs),
 }
 
 #[derive(clap::Args)]
@@ -317,6 +322,8 @@ fn main() {
         Command::Materials(a) => materials(a),
         Command::Trace(a) => trace_cmd::run_trace(a),
         Command::Sweep(a) => trace_cmd::run_sweep(a),
+        Command::Ble(a) => ble_cmd::run_ble(a),
+        Command::Whipple(a) => ble_cmd::run_whipple(a),
     };
     if let Err(e) = r {
         eprintln!("error: {e:#}");

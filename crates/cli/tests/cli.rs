@@ -383,3 +383,93 @@ fn trace_and_sweep_reject_bad_input_naming_the_field() {
         assert!(!err.contains("panicked"), "{err}");
     }
 }
+
+#[test]
+fn ble_score_json_has_the_relied_on_fields() {
+    let db = format!(
+        "{}/../../data/pyblossum/database_whipple_pyBLOSSUM.csv",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let (code, out, err) = ricochet(&["ble", "score", &db, "--equation", "nno", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    // physics-reference 2.13: 399/431/178/127, accuracy 0.731.
+    assert_eq!(v["shots"], 1135);
+    assert_eq!(v["true_positive"], 399);
+    assert_eq!(v["true_negative"], 431);
+    assert_eq!(v["false_positive"], 178);
+    assert_eq!(v["false_negative"], 127);
+    assert!((v["accuracy"].as_f64().unwrap() - 0.7313).abs() < 1e-4);
+    let bands = v["by_band"].as_array().unwrap();
+    assert!(bands
+        .iter()
+        .any(|b| b["band"] == "3_to_7" && b["kind"] == "velocity"));
+    for eq in ["cour-palais", "christiansen-kerr"] {
+        let (code, out, err) = ricochet(&["ble", "score", "--equation", eq, "--json"]);
+        assert_eq!(code, 0, "{eq}: {err}");
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        assert_eq!(v["shots"], 1135, "{eq}");
+    }
+    let (code, _, err) = ricochet(&["ble", "score", "--equation", "magic"]);
+    assert!(code == 2 && err.contains("--equation"), "{err}");
+}
+
+#[test]
+fn whipple_point_curve_csv_and_plot() {
+    // physics-reference 2.5: 0.4453 cm at 6.5 km/s, 0 deg (40 ksi = 275.79 MPa).
+    let base = [
+        "whipple",
+        "--bumper-thickness",
+        "1",
+        "--wall-thickness",
+        "2.5",
+        "--spacing",
+        "100",
+        "--wall-yield-mpa",
+        "275.79",
+    ];
+    let mut args = base.to_vec();
+    args.extend(["--angle", "0", "--velocity", "6.5", "--json"]);
+    let (code, out, err) = ricochet(&args);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert!((v["critical_diameter_mm"].as_f64().unwrap() - 4.453).abs() < 1e-3);
+    assert_eq!(v["regime"], "shatter");
+    assert!(v["warnings"].as_array().unwrap().is_empty());
+    let dir = std::env::temp_dir().join(format!("ricochet-blc-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (csv, png, svg) = (dir.join("c.csv"), dir.join("c.png"), dir.join("c.svg"));
+    let mut args = base.to_vec();
+    args.extend([
+        "--angle",
+        "0,30,45,60",
+        "--velocities",
+        "1:15:0.5",
+        "--json",
+    ]);
+    args.extend([
+        "--csv",
+        csv.to_str().unwrap(),
+        "--png",
+        png.to_str().unwrap(),
+        "--svg",
+        svg.to_str().unwrap(),
+    ]);
+    let (code, out, err) = ricochet(&args);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["curve"].as_array().unwrap().len(), 4 * 29);
+    assert_eq!(
+        std::fs::read_to_string(&csv).unwrap().lines().count(),
+        1 + 4 * 29
+    );
+    assert_eq!(&std::fs::read(&png).unwrap()[1..4], b"PNG");
+    assert!(std::fs::read_to_string(&svg)
+        .unwrap()
+        .contains("critical projectile diameter"));
+    let mut args = base.to_vec();
+    args.extend(["--angle", "0", "--velocity", "-3"]);
+    let (code, _, err) = ricochet(&args);
+    assert!(code == 2 && err.contains("velocity_km_s"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -54,8 +54,18 @@ pub struct Series {
     pub dash: Dash,
 }
 
-/// A line chart: title, axis labels, axis ranges and series.
+/// Scattered points drawn as circles, filled or open (e.g. test shots: failed / passed).
 #[derive(Debug, Clone, PartialEq)]
+pub struct Markers {
+    pub label: String,
+    pub points: Vec<(f64, f64)>,
+    pub color: (u8, u8, u8),
+    pub filled: bool,
+}
+
+/// A line chart: title, axis labels, axis ranges, series, markers, and optionally the region
+/// above one series shaded (a ballistic-limit plot's failure region).
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct LineChart {
     pub title: String,
     pub x_label: String,
@@ -63,6 +73,9 @@ pub struct LineChart {
     pub x_range: (f64, f64),
     pub y_range: (f64, f64),
     pub series: Vec<Series>,
+    pub markers: Vec<Markers>,
+    /// Shade above series `index` in this colour, with this legend label.
+    pub shade_above: Option<(usize, (u8, u8, u8), String)>,
 }
 
 /// A colour cycle that stays readable in print.
@@ -105,6 +118,39 @@ where
         .axis_desc_style(("sans-serif", 16))
         .draw()
         .map_err(|e| e.to_string())?;
+    if let Some((i, col, label)) = &chart.shade_above {
+        if let Some(s) = chart.series.get(*i) {
+            let mut pts: Vec<(f64, f64)> = s
+                .points
+                .iter()
+                .copied()
+                .filter(|(x, y)| x.is_finite() && y.is_finite())
+                .map(|(x, y)| (x, y.min(chart.y_range.1)))
+                .collect();
+            if pts.len() >= 2 {
+                let (x0, x1) = (pts[0].0, pts[pts.len() - 1].0);
+                pts.push((x1, chart.y_range.1));
+                pts.push((x0, chart.y_range.1));
+                let fill = RGBColor(col.0, col.1, col.2).mix(0.18).filled();
+                c.draw_series(std::iter::once(plotters::element::Polygon::new(pts, fill)))
+                    .map_err(|e| e.to_string())?
+                    .label(label.clone())
+                    .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], fill));
+            }
+        }
+    }
+    for m in &chart.markers {
+        let color = RGBColor(m.color.0, m.color.1, m.color.2);
+        let style = if m.filled {
+            color.filled()
+        } else {
+            color.stroke_width(2)
+        };
+        c.draw_series(m.points.iter().map(|&p| Circle::new(p, 4, style)))
+            .map_err(|e| e.to_string())?
+            .label(m.label.clone())
+            .legend(move |(x, y)| Circle::new((x + 10, y), 4, style));
+    }
     for s in &chart.series {
         let color = RGBColor(s.color.0, s.color.1, s.color.2);
         let style = color.stroke_width(2);
@@ -171,6 +217,13 @@ mod tests {
                 color: palette(0),
                 dash: Dash::Dashed,
             }],
+            markers: vec![Markers {
+                label: "shots".into(),
+                points: vec![(2.0, 1.0), (3.0, 4.0)],
+                color: palette(1),
+                filled: false,
+            }],
+            shade_above: Some((0, (200, 0, 0), "failure".into())),
         }
     }
 
