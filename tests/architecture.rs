@@ -62,6 +62,7 @@ fn dependency_invariants_hold() {
         "lattice",
         "raytrace",
         "ballistic",
+        "sph",
     ] {
         let d = deps(&format!("crates/{lib}"));
         assert!(!d.contains("anyhow"), "library crate `{lib}` uses anyhow");

@@ -1,0 +1,69 @@
+//! SPH throughput: one predictor-corrector step (two right-hand sides) of a periodic-free block
+//! of ideal gas in 1, 2 and 3 D, reported as particle-RHS per second (criterion's elements are
+//! 2 N per step). `cargo bench -p ricochet-sph`
+//!
+//! This is the hydrodynamic core only (no strength, no artificial stress yet): the baseline the
+//! performance work of issue 4 starts from.
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use ricochet_sph::{Eos, Options, Particles, Simulation, SphMaterial};
+use std::hint::black_box;
+
+fn block<const D: usize>(per_side: usize) -> Simulation<D> {
+    let dx = 1.0 / per_side as f64;
+    let n = per_side.pow(D as u32);
+    let mut p = Particles::<D>::default();
+    for k in 0..n {
+        let mut x = [0.0; D];
+        let mut rem = k;
+        for c in x.iter_mut() {
+            *c = ((rem % per_side) as f64 + 0.5) * dx;
+            rem /= per_side;
+        }
+        // A gentle velocity field so the viscosity branch is exercised.
+        let mut v = [0.0; D];
+        v[0] = 0.01 * (6.0 * x[0]).sin();
+        p.push(x, v, dx.powi(D as i32), 1.0, 1.0, 1.3 * dx, 0, 0);
+    }
+    let gas = SphMaterial {
+        name: "gas",
+        eos: Eos::IdealGas { gamma: 1.4 },
+        density_bounds: (1e-3, 1e3),
+    };
+    Simulation::new(p, vec![gas], Options::default()).unwrap()
+}
+
+fn bench_dim<const D: usize>(c: &mut Criterion, per_side: usize) {
+    let mut s = block::<D>(per_side);
+    s.step().unwrap();
+    let n = s.particles.len();
+    eprintln!(
+        "{D}-D: {n} particles, mean neighbours {:.1}",
+        s.mean_neighbours
+    );
+    let mut g = c.benchmark_group("sph_step");
+    g.sample_size(10);
+    g.throughput(Throughput::Elements(2 * n as u64));
+    g.bench_with_input(BenchmarkId::new(format!("{D}d"), n), &n, |b, _| {
+        b.iter(|| black_box(s.step().unwrap()))
+    });
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    g.bench_with_input(
+        BenchmarkId::new(format!("{D}d_one_thread"), n),
+        &n,
+        |b, _| b.iter(|| one.install(|| black_box(s.step().unwrap()))),
+    );
+    g.finish();
+}
+
+fn benches(c: &mut Criterion) {
+    bench_dim::<1>(c, 20_000);
+    bench_dim::<2>(c, 150);
+    bench_dim::<3>(c, 28);
+}
+
+criterion_group!(sph_benches, benches);
+criterion_main!(sph_benches);

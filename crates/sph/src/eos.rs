@@ -1,0 +1,125 @@
+//! Equations of state: ideal gas (gas-dynamics verification) and Mie-Grueneisen with a Hugoniot
+//! reference (metals), each returning pressure and sound speed from density and specific
+//! internal energy.
+
+use ricochet_materials::Material;
+use ricochet_units::Real;
+
+/// An equation of state (SI).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Eos {
+    /// p = (gamma - 1) rho e.
+    IdealGas { gamma: Real },
+    /// Mie-Grueneisen on the linear U_s-u_p Hugoniot (rho0, c0, s) with Gamma rho = Gamma0 rho0.
+    /// With eta = 1 - rho0/rho: on compression p_H = rho0 c0^2 eta / (1 - s eta)^2 and
+    /// e_H = p_H eta / (2 rho0); on expansion the branch is linear, p_H = rho0 c0^2 eta, e_H = 0.
+    /// Then p = p_H + Gamma0 rho0 (e - e_H), cut off below `p_min` (spall pressure, <= 0).
+    MieGruneisen {
+        rho0: Real,
+        c0: Real,
+        s: Real,
+        gamma0: Real,
+        p_min: Real,
+    },
+}
+
+impl Eos {
+    /// Mie-Grueneisen from a material record, with a tension cut-off `p_min` (Pa, <= 0).
+    pub fn mie_gruneisen(m: &Material, p_min: Real) -> Self {
+        Eos::MieGruneisen {
+            rho0: m.density,
+            c0: m.eos.c0,
+            s: m.eos.s,
+            gamma0: m.eos.gamma0,
+            p_min,
+        }
+    }
+
+    /// Pressure (Pa) and sound speed (m/s) at density `rho` and specific internal energy `e`.
+    /// The sound speed is floored (1e-4 of the reference speed for Mie-Grueneisen, zero
+    /// pressure gas gives zero) so it is never imaginary.
+    #[inline]
+    pub fn pressure_sound(&self, rho: Real, e: Real) -> (Real, Real) {
+        match *self {
+            Eos::IdealGas { gamma } => {
+                let p = (gamma - 1.0) * rho * e;
+                let c2 = (gamma * p / rho).max(0.0);
+                (p, c2.sqrt())
+            }
+            Eos::MieGruneisen {
+                rho0,
+                c0,
+                s,
+                gamma0,
+                p_min,
+            } => {
+                let eta = 1.0 - rho0 / rho;
+                let k = rho0 * c0 * c0;
+                let (ph, eh, dph, deh) = if eta >= 0.0 {
+                    let d = 1.0 - s * eta;
+                    let ph = k * eta / (d * d);
+                    let dph = k * (1.0 + s * eta) / (d * d * d);
+                    let eh = ph * eta / (2.0 * rho0);
+                    let deh = (ph + eta * dph) / (2.0 * rho0);
+                    (ph, eh, dph, deh)
+                } else {
+                    (k * eta, 0.0, k, 0.0)
+                };
+                let g = gamma0 * rho0;
+                let p = ph + g * (e - eh);
+                // c^2 = dp/drho|_e + (p / rho^2) dp/de|_rho, with deta/drho = rho0 / rho^2.
+                let dp_drho = (dph - g * deh) * rho0 / (rho * rho);
+                let c2 = (dp_drho + p * g / (rho * rho)).max((1e-4 * c0).powi(2));
+                (p.max(p_min), c2.sqrt())
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// On the Hugoniot (e = e_H = u_p^2 / 2) the pressure is rho0 U_s u_p (Rankine-Hugoniot),
+    /// Al 6061-T6 at u_p = 3.1 km/s: U_s = c0 + s u_p.
+    #[test]
+    fn mie_gruneisen_reproduces_the_hugoniot() {
+        let (rho0, c0, s) = (2703.0, 5350.0, 1.34);
+        let eos = Eos::MieGruneisen {
+            rho0,
+            c0,
+            s,
+            gamma0: 2.0,
+            p_min: Real::NEG_INFINITY,
+        };
+        let up = 3100.0;
+        let us = c0 + s * up;
+        let rho = rho0 * us / (us - up);
+        let (p, c) = eos.pressure_sound(rho, 0.5 * up * up);
+        assert!((p - rho0 * us * up).abs() / p < 1e-12, "{p}");
+        assert!(c > c0 && c.is_finite());
+        // At rest the sound speed is the bulk speed c0, from both branches.
+        let (p0, c_rest) = eos.pressure_sound(rho0, 0.0);
+        assert_eq!(p0, 0.0);
+        assert!((c_rest - c0).abs() < 1e-9);
+        let (_, c_exp) = eos.pressure_sound(rho0 * 0.999_999_999, 0.0);
+        assert!((c_exp - c0).abs() / c0 < 1e-6);
+    }
+
+    #[test]
+    fn ideal_gas_and_the_cut_off() {
+        let g = Eos::IdealGas { gamma: 1.4 };
+        let (p, c) = g.pressure_sound(1.0, 2.5);
+        assert!((p - 1.0).abs() < 1e-15 && (c - 1.4f64.sqrt()).abs() < 1e-15);
+        let mg = Eos::MieGruneisen {
+            rho0: 2700.0,
+            c0: 5350.0,
+            s: 1.34,
+            gamma0: 2.0,
+            p_min: -1e9,
+        };
+        let (p, c) = mg.pressure_sound(2000.0, 0.0);
+        assert_eq!(p, -1e9);
+        assert!(c > 0.0);
+    }
+}

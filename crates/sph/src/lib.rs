@@ -1,0 +1,66 @@
+//! Smoothed-particle hydrodynamics for hypervelocity impact (docs/sph.md).
+//!
+//! The dimension is a const parameter (`Simulation<1>`, `<2>`, `<3>`), f64 throughout. This is
+//! the hydrodynamic core: continuity density with per-material bounds, symmetric sigma/rho^2
+//! pair forces with Monaghan-Gingold viscosity and the energy update by the same pair work (so
+//! momentum is conserved to round-off), ideal-gas and Mie-Grueneisen equations of state, a cell
+//! list, a second-order predictor-corrector step with CFL and acceleration limits, and a stop
+//! with a message naming particle, body and quantity on NaN/inf, collapsing time step or density
+//! out of bounds. [`analytic`] holds the references the verification tests compare with.
+
+pub mod analytic;
+mod eos;
+pub mod kernel;
+mod neighbours;
+mod sim;
+
+pub use eos::Eos;
+pub use neighbours::CellList;
+pub use sim::{Options, Particles, Simulation, SphMaterial, Totals};
+
+use ricochet_units::Real;
+
+/// Why a run could not start or had to stop.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SphError {
+    #[error("`{field}` = {value} is outside the allowed range {allowed}")]
+    Input {
+        field: String,
+        value: String,
+        allowed: String,
+    },
+    #[error("t = {time:e} s, step {step}: particle {particle} (body {body}) has non-finite {quantity} ({value})")]
+    Blowup {
+        time: Real,
+        step: u64,
+        particle: usize,
+        body: u16,
+        quantity: &'static str,
+        value: Real,
+    },
+    #[error("t = {time:e} s, step {step}: particle {particle} (body {body}) has density {density} kg/m3 outside its material's bounds {bounds:?}")]
+    DensityOutOfBounds {
+        time: Real,
+        step: u64,
+        particle: usize,
+        body: u16,
+        density: Real,
+        bounds: (Real, Real),
+    },
+    #[error("t = {time:e} s, step {step}: time step {dt:e} s fell below the floor, set by particle {particle} (body {body})")]
+    TimeStepCollapse {
+        time: Real,
+        step: u64,
+        dt: Real,
+        particle: usize,
+        body: u16,
+    },
+}
+
+pub(crate) fn input(field: &str, value: impl ToString, allowed: &str) -> SphError {
+    SphError::Input {
+        field: field.to_string(),
+        value: value.to_string(),
+        allowed: allowed.to_string(),
+    }
+}

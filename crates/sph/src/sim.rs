@@ -1,0 +1,546 @@
+//! Particles (structure of arrays), the right-hand side and the predictor-corrector step.
+//!
+//! Equations (per pair, with grad_i W_ij = dW/dr (x_i - x_j) / r):
+//! - continuity: drho_i/dt = sum_j m_j (v_i - v_j) . grad_i W_ij
+//! - momentum:   dv_i/dt = -sum_j m_j (p_i/rho_i^2 + p_j/rho_j^2 + Pi_ij) grad_i W_ij
+//! - energy:     de_i/dt = 1/2 sum_j m_j (p_i/rho_i^2 + p_j/rho_j^2 + Pi_ij) (v_i - v_j) . grad_i W_ij
+//!
+//! The pair force is antisymmetric, so linear momentum is conserved to round-off, and the energy
+//! rate is the work of the same pair force, so total energy changes only by the integrator's
+//! error. Pi_ij is the Monaghan-Gingold artificial viscosity.
+
+// Index loops over particles and components mirror the equations they implement.
+#![allow(clippy::needless_range_loop)]
+
+use rayon::prelude::*;
+use ricochet_units::Real;
+
+use crate::eos::Eos;
+use crate::kernel;
+use crate::neighbours::CellList;
+use crate::SphError;
+
+/// A material of the run: equation of state and the density range it may reach.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SphMaterial {
+    pub name: &'static str,
+    pub eos: Eos,
+    /// Densities outside (min, max) stop the run (kg/m3).
+    pub density_bounds: (Real, Real),
+}
+
+/// The particles, structure of arrays (SI).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Particles<const D: usize> {
+    pub x: Vec<[Real; D]>,
+    pub v: Vec<[Real; D]>,
+    pub mass: Vec<Real>,
+    pub rho: Vec<Real>,
+    /// Specific internal energy (J/kg).
+    pub e: Vec<Real>,
+    /// Smoothing length (m).
+    pub h: Vec<Real>,
+    /// Body index (projectile, plate, ...).
+    pub body: Vec<u16>,
+    /// Index into the run's materials.
+    pub material: Vec<u16>,
+}
+
+impl<const D: usize> Particles<D> {
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+    /// Appends one particle.
+    #[allow(clippy::too_many_arguments)]
+    pub fn push(
+        &mut self,
+        x: [Real; D],
+        v: [Real; D],
+        mass: Real,
+        rho: Real,
+        e: Real,
+        h: Real,
+        body: u16,
+        material: u16,
+    ) {
+        self.x.push(x);
+        self.v.push(v);
+        self.mass.push(mass);
+        self.rho.push(rho);
+        self.e.push(e);
+        self.h.push(h);
+        self.body.push(body);
+        self.material.push(material);
+    }
+}
+
+/// Numerical parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Options {
+    /// Monaghan-Gingold artificial viscosity: alpha, beta, eta^2.
+    pub av_alpha: Real,
+    pub av_beta: Real,
+    pub av_eta2: Real,
+    /// Courant number on the signal speed, and the acceleration-limit factor.
+    pub cfl: Real,
+    pub accel_factor: Real,
+    /// A time step below this (s) stops the run.
+    pub dt_min: Real,
+    /// Upper bound on the time step (s).
+    pub dt_max: Real,
+    /// When set to eta, smoothing lengths follow the density, h = eta (m / rho)^(1/D), at every
+    /// evaluation (gas dynamics with large compressions); when `None` they stay as set.
+    pub adaptive_h: Option<Real>,
+}
+
+impl Default for Options {
+    /// alpha 1, beta 2, eta^2 0.01 (sph-reference 7); CFL 0.25, acceleration factor 0.25.
+    fn default() -> Self {
+        Self {
+            av_alpha: 1.0,
+            av_beta: 2.0,
+            av_eta2: 0.01,
+            cfl: 0.25,
+            accel_factor: 0.25,
+            dt_min: 1e-15,
+            dt_max: Real::INFINITY,
+            adaptive_h: None,
+        }
+    }
+}
+
+/// Time derivatives and the per-particle signal data of one RHS evaluation.
+#[derive(Debug, Clone, Default)]
+struct Rates<const D: usize> {
+    a: Vec<[Real; D]>,
+    drho: Vec<Real>,
+    de: Vec<Real>,
+    /// Largest |mu_ij| of the AV per particle (for the viscous time-step limit).
+    mu_max: Vec<Real>,
+    neighbours: Vec<u32>,
+}
+
+impl<const D: usize> Rates<D> {
+    fn zeroed(n: usize) -> Self {
+        Self {
+            a: vec![[0.0; D]; n],
+            drho: vec![0.0; n],
+            de: vec![0.0; n],
+            mu_max: vec![0.0; n],
+            neighbours: vec![0; n],
+        }
+    }
+    fn add(mut self, o: Self) -> Self {
+        for i in 0..self.drho.len() {
+            for k in 0..D {
+                self.a[i][k] += o.a[i][k];
+            }
+            self.drho[i] += o.drho[i];
+            self.de[i] += o.de[i];
+            self.mu_max[i] = self.mu_max[i].max(o.mu_max[i]);
+            self.neighbours[i] += o.neighbours[i];
+        }
+        self
+    }
+}
+
+/// Conserved totals of the particles.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Totals<const D: usize> {
+    pub mass: Real,
+    pub momentum: [Real; D],
+    pub kinetic: Real,
+    pub internal: Real,
+}
+
+impl<const D: usize> Totals<D> {
+    pub fn energy(&self) -> Real {
+        self.kinetic + self.internal
+    }
+}
+
+/// A run: particles, materials, options, clock.
+#[derive(Debug, Clone)]
+pub struct Simulation<const D: usize> {
+    pub particles: Particles<D>,
+    pub materials: Vec<SphMaterial>,
+    pub options: Options,
+    pub time: Real,
+    pub steps: u64,
+    /// Smallest and largest time step taken.
+    pub dt_range: (Real, Real),
+    /// Pressure and sound speed after the last RHS.
+    pub p: Vec<Real>,
+    pub c: Vec<Real>,
+    cells: CellList,
+    /// Mean neighbour count at the last RHS.
+    pub mean_neighbours: Real,
+}
+
+#[inline]
+fn sub<const D: usize>(a: &[Real; D], b: &[Real; D]) -> [Real; D] {
+    let mut r = [0.0; D];
+    for k in 0..D {
+        r[k] = a[k] - b[k];
+    }
+    r
+}
+
+#[inline]
+fn dot<const D: usize>(a: &[Real; D], b: &[Real; D]) -> Real {
+    let mut s = 0.0;
+    for k in 0..D {
+        s += a[k] * b[k];
+    }
+    s
+}
+
+/// Pairs per parallel work item.
+const CHUNK: usize = 4096;
+
+impl<const D: usize> Simulation<D> {
+    /// A run; checks that every particle's material exists and its state is finite and positive.
+    pub fn new(
+        particles: Particles<D>,
+        materials: Vec<SphMaterial>,
+        options: Options,
+    ) -> Result<Self, SphError> {
+        let n = particles.len();
+        if n == 0 {
+            return Err(crate::input("particles", 0, "at least one particle"));
+        }
+        for i in 0..n {
+            let m = particles.material[i] as usize;
+            if m >= materials.len() {
+                return Err(crate::input(
+                    &format!("particles[{i}].material"),
+                    m,
+                    &format!("[0, {})", materials.len()),
+                ));
+            }
+            for (what, v) in [
+                ("mass", particles.mass[i]),
+                ("rho", particles.rho[i]),
+                ("h", particles.h[i]),
+            ] {
+                if !(v.is_finite() && v > 0.0) {
+                    return Err(crate::input(
+                        &format!("particles[{i}].{what}"),
+                        v,
+                        "(0, inf)",
+                    ));
+                }
+            }
+            let finite = particles.x[i]
+                .iter()
+                .chain(&particles.v[i])
+                .all(|c| c.is_finite())
+                && particles.e[i].is_finite();
+            if !finite {
+                return Err(crate::input(
+                    &format!("particles[{i}]"),
+                    "non-finite position, velocity or energy",
+                    "finite values",
+                ));
+            }
+        }
+        Ok(Self {
+            particles,
+            materials,
+            options,
+            time: 0.0,
+            steps: 0,
+            dt_range: (Real::INFINITY, 0.0),
+            p: vec![0.0; n],
+            c: vec![0.0; n],
+            cells: CellList::default(),
+            mean_neighbours: 0.0,
+        })
+    }
+
+    /// Sets every density to the SPH summation sum_j m_j W_ij (self included), the estimate the
+    /// continuity equation then evolves consistently. Use it for initial states with density
+    /// jumps (a Riemann problem): continuity density started from a sharp step that the kernel
+    /// cannot represent drifts by the difference and can turn negative at the jump.
+    pub fn density_by_summation(&mut self) {
+        let n = self.particles.len();
+        let h_max = self.particles.h.iter().copied().fold(0.0, Real::max);
+        let x = self.particles.x.clone();
+        self.cells.build(&x, kernel::SUPPORT * h_max);
+        let (m, h) = (&self.particles.mass, &self.particles.h);
+        let mut rho: Vec<Real> = (0..n).map(|i| m[i] * kernel::w(D, 0.0, h[i])).collect();
+        for &(i, j) in &self.cells.pairs {
+            let (i, j) = (i as usize, j as usize);
+            let d = sub(&x[i], &x[j]);
+            let w = kernel::w(D, dot(&d, &d).sqrt(), 0.5 * (h[i] + h[j]));
+            rho[i] += m[j] * w;
+            rho[j] += m[i] * w;
+        }
+        self.particles.rho = rho;
+    }
+
+    /// Conserved totals now.
+    pub fn totals(&self) -> Totals<D> {
+        let p = &self.particles;
+        let mut t = Totals {
+            mass: 0.0,
+            momentum: [0.0; D],
+            kinetic: 0.0,
+            internal: 0.0,
+        };
+        for i in 0..p.len() {
+            t.mass += p.mass[i];
+            for k in 0..D {
+                t.momentum[k] += p.mass[i] * p.v[i][k];
+            }
+            t.kinetic += 0.5 * p.mass[i] * dot(&p.v[i], &p.v[i]);
+            t.internal += p.mass[i] * p.e[i];
+        }
+        t
+    }
+
+    fn update_eos(&mut self, rho: &[Real], e: &[Real]) {
+        let mats = &self.materials;
+        let mat = &self.particles.material;
+        self.p
+            .par_iter_mut()
+            .zip(self.c.par_iter_mut())
+            .enumerate()
+            .for_each(|(i, (p, c))| {
+                let (pp, cc) = mats[mat[i] as usize].eos.pressure_sound(rho[i], e[i]);
+                *p = pp;
+                *c = cc;
+            });
+    }
+
+    /// The rates at state (x, v, rho, e); pressure and sound speed must be current.
+    fn rates(&mut self, x: &[[Real; D]], v: &[[Real; D]], rho: &[Real]) -> Rates<D> {
+        let n = x.len();
+        if let Some(eta) = self.options.adaptive_h {
+            let p = &mut self.particles;
+            for i in 0..n {
+                p.h[i] = eta * (p.mass[i] / rho[i]).powf(1.0 / D as Real);
+            }
+        }
+        let h_max = self.particles.h.iter().copied().fold(0.0, Real::max);
+        self.cells.build(x, kernel::SUPPORT * h_max);
+        let pairs = &self.cells.pairs;
+        let (m, h, p, c) = (&self.particles.mass, &self.particles.h, &self.p, &self.c);
+        let o = self.options;
+        // Per-task accumulators (rayon fold), summed at the end: a thread count changes only
+        // the order of the sums, i.e. round-off.
+        // One accumulator per thread, not per work item: each is N long.
+        let per_thread = pairs
+            .len()
+            .div_ceil(CHUNK)
+            .div_ceil(rayon::current_num_threads());
+        let total = pairs
+            .par_chunks(CHUNK)
+            .with_min_len(per_thread.max(1))
+            .fold(
+                || Rates::<D>::zeroed(n),
+                |mut r, chunk| {
+                    for &(i, j) in chunk {
+                        let (i, j) = (i as usize, j as usize);
+                        let hij = 0.5 * (h[i] + h[j]);
+                        let xij = sub(&x[i], &x[j]);
+                        let r2 = dot(&xij, &xij);
+                        let rr = r2.sqrt();
+                        if rr >= kernel::SUPPORT * hij || rr == 0.0 {
+                            continue;
+                        }
+                        let dwdr = kernel::dw(D, rr, hij);
+                        let mut g = [0.0; D];
+                        for k in 0..D {
+                            g[k] = dwdr * xij[k] / rr;
+                        }
+                        let vij = sub(&v[i], &v[j]);
+                        let vr = dot(&vij, &xij);
+                        let (mut pi_ij, mut mu_abs) = (0.0, 0.0);
+                        if vr < 0.0 {
+                            let mu = hij * vr / (r2 + o.av_eta2 * hij * hij);
+                            let cbar = 0.5 * (c[i] + c[j]);
+                            let rbar = 0.5 * (rho[i] + rho[j]);
+                            pi_ij = (-o.av_alpha * cbar * mu + o.av_beta * mu * mu) / rbar;
+                            mu_abs = -mu;
+                        }
+                        let f = p[i] / (rho[i] * rho[i]) + p[j] / (rho[j] * rho[j]) + pi_ij;
+                        let vg = dot(&vij, &g);
+                        for k in 0..D {
+                            r.a[i][k] -= m[j] * f * g[k];
+                            r.a[j][k] += m[i] * f * g[k];
+                        }
+                        r.drho[i] += m[j] * vg;
+                        r.drho[j] += m[i] * vg;
+                        r.de[i] += 0.5 * m[j] * f * vg;
+                        r.de[j] += 0.5 * m[i] * f * vg;
+                        r.mu_max[i] = r.mu_max[i].max(mu_abs);
+                        r.mu_max[j] = r.mu_max[j].max(mu_abs);
+                        r.neighbours[i] += 1;
+                        r.neighbours[j] += 1;
+                    }
+                    r
+                },
+            )
+            .reduce(|| Rates::<D>::zeroed(n), Rates::add);
+        self.mean_neighbours =
+            total.neighbours.iter().map(|&k| k as Real).sum::<Real>() / n as Real;
+        total
+    }
+
+    /// The stable time step for the current rates: CFL on the signal speed (sound speed plus
+    /// the AV term) and the acceleration limit, over particles that have neighbours.
+    fn time_step(&self, r: &Rates<D>) -> (Real, usize) {
+        let o = self.options;
+        let mut best = (o.dt_max, usize::MAX);
+        for i in 0..self.particles.len() {
+            if r.neighbours[i] == 0 {
+                continue;
+            }
+            let h = self.particles.h[i];
+            let c = self.c[i];
+            let signal = c + 1.2 * (o.av_alpha * c + o.av_beta * r.mu_max[i]);
+            let mut dt = if signal > 0.0 {
+                o.cfl * h / signal
+            } else {
+                Real::INFINITY
+            };
+            let a = dot(&r.a[i], &r.a[i]).sqrt();
+            if a > 0.0 {
+                dt = dt.min(o.accel_factor * (h / a).sqrt());
+            }
+            if dt < best.0 {
+                best = (dt, i);
+            }
+        }
+        best
+    }
+
+    /// Checks every particle for non-finite values and density bounds.
+    fn check(
+        &self,
+        rho: &[Real],
+        e: &[Real],
+        x: &[[Real; D]],
+        v: &[[Real; D]],
+    ) -> Result<(), SphError> {
+        for i in 0..rho.len() {
+            let bad = |q: &'static str, value: Real| SphError::Blowup {
+                time: self.time,
+                step: self.steps,
+                particle: i,
+                body: self.particles.body[i],
+                quantity: q,
+                value,
+            };
+            if let Some(&c) = x[i].iter().find(|c| !c.is_finite()) {
+                return Err(bad("position", c));
+            }
+            if let Some(&c) = v[i].iter().find(|c| !c.is_finite()) {
+                return Err(bad("velocity", c));
+            }
+            if !e[i].is_finite() {
+                return Err(bad("specific internal energy", e[i]));
+            }
+            if !rho[i].is_finite() {
+                return Err(bad("density", rho[i]));
+            }
+            let (lo, hi) = self.materials[self.particles.material[i] as usize].density_bounds;
+            if rho[i] < lo || rho[i] > hi {
+                return Err(SphError::DensityOutOfBounds {
+                    time: self.time,
+                    step: self.steps,
+                    particle: i,
+                    body: self.particles.body[i],
+                    density: rho[i],
+                    bounds: (lo, hi),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// One predictor-corrector (Heun) step; returns the time step taken.
+    pub fn step(&mut self) -> Result<Real, SphError> {
+        // The state as handed in (a caller may have changed it) must be sound first, so a bad
+        // value is reported at its particle, before the forces spread it to the neighbours.
+        {
+            let p = &self.particles;
+            self.check(&p.rho, &p.e, &p.x, &p.v)?;
+        }
+        let (x0, v0, rho0, e0) = (
+            self.particles.x.clone(),
+            self.particles.v.clone(),
+            self.particles.rho.clone(),
+            self.particles.e.clone(),
+        );
+        self.update_eos(&rho0, &e0);
+        let r0 = self.rates(&x0, &v0, &rho0);
+        let (dt, who) = self.time_step(&r0);
+        if !(dt.is_finite() && dt >= self.options.dt_min) {
+            let i = if who == usize::MAX { 0 } else { who };
+            return Err(SphError::TimeStepCollapse {
+                time: self.time,
+                step: self.steps,
+                dt,
+                particle: i,
+                body: self.particles.body[i],
+            });
+        }
+        let n = x0.len();
+        // Predictor.
+        let mut x1 = x0.clone();
+        let mut v1 = v0.clone();
+        let mut rho1 = rho0.clone();
+        let mut e1 = e0.clone();
+        for i in 0..n {
+            for k in 0..D {
+                x1[i][k] += dt * v0[i][k];
+                v1[i][k] += dt * r0.a[i][k];
+            }
+            rho1[i] += dt * r0.drho[i];
+            e1[i] += dt * r0.de[i];
+        }
+        self.check(&rho1, &e1, &x1, &v1)?;
+        self.update_eos(&rho1, &e1);
+        let r1 = self.rates(&x1, &v1, &rho1);
+        // Corrector: the trapezoidal average of the two rates.
+        let p = &mut self.particles;
+        for i in 0..n {
+            for k in 0..D {
+                p.x[i][k] = x0[i][k] + 0.5 * dt * (v0[i][k] + v1[i][k]);
+                p.v[i][k] = v0[i][k] + 0.5 * dt * (r0.a[i][k] + r1.a[i][k]);
+            }
+            p.rho[i] = rho0[i] + 0.5 * dt * (r0.drho[i] + r1.drho[i]);
+            p.e[i] = e0[i] + 0.5 * dt * (r0.de[i] + r1.de[i]);
+        }
+        self.time += dt;
+        self.steps += 1;
+        self.dt_range = (self.dt_range.0.min(dt), self.dt_range.1.max(dt));
+        let (rho, e, x, v) = (
+            self.particles.rho.clone(),
+            self.particles.e.clone(),
+            self.particles.x.clone(),
+            self.particles.v.clone(),
+        );
+        self.check(&rho, &e, &x, &v)?;
+        self.update_eos(&rho, &e);
+        Ok(dt)
+    }
+
+    /// Steps until `t_end` (the last step is shortened to land on it).
+    pub fn run_until(&mut self, t_end: Real) -> Result<(), SphError> {
+        while self.time < t_end * (1.0 - 1e-12) {
+            let remaining = t_end - self.time;
+            let saved = self.options.dt_max;
+            self.options.dt_max = saved.min(remaining);
+            let r = self.step();
+            self.options.dt_max = saved;
+            r?;
+        }
+        Ok(())
+    }
+}
