@@ -25,11 +25,7 @@ fn block<const D: usize>(per_side: usize) -> Simulation<D> {
         v[0] = 0.01 * (6.0 * x[0]).sin();
         p.push(x, v, dx.powi(D as i32), 1.0, 1.0, 1.3 * dx, 0, 0);
     }
-    let gas = SphMaterial {
-        name: "gas",
-        eos: Eos::IdealGas { gamma: 1.4 },
-        density_bounds: (1e-3, 1e3),
-    };
+    let gas = SphMaterial::fluid("gas", Eos::IdealGas { gamma: 1.4 }, (1e-3, 1e3));
     Simulation::new(p, vec![gas], Options::default()).unwrap()
 }
 

@@ -13,10 +13,12 @@ mod eos;
 pub mod kernel;
 mod neighbours;
 mod sim;
+pub mod strength;
 
 pub use eos::Eos;
 pub use neighbours::CellList;
-pub use sim::{Options, Particles, Simulation, SphMaterial, Totals};
+pub use sim::{ArtificialStress, Options, Particles, Simulation, SphMaterial, Totals};
+pub use strength::{Strength, Yield};
 
 use ricochet_units::Real;
 

@@ -18,15 +18,41 @@ use ricochet_units::Real;
 use crate::eos::Eos;
 use crate::kernel;
 use crate::neighbours::CellList;
+use crate::strength::{artificial_stress, jaumann_rate, radial_return, Strength, Tensor};
 use crate::SphError;
 
-/// A material of the run: equation of state and the density range it may reach.
+/// A material of the run: equation of state, strength, and the density range it may reach.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SphMaterial {
     pub name: &'static str,
     pub eos: Eos,
     /// Densities outside (min, max) stop the run (kg/m3).
     pub density_bounds: (Real, Real),
+    /// Deviatoric strength; `None` for a fluid.
+    pub strength: Option<Strength>,
+}
+
+impl SphMaterial {
+    /// A fluid (no strength).
+    pub fn fluid(name: &'static str, eos: Eos, density_bounds: (Real, Real)) -> Self {
+        Self {
+            name,
+            eos,
+            density_bounds,
+            strength: None,
+        }
+    }
+}
+
+/// Gray-Monaghan artificial stress: R_ij f^n with f = W(r) / W(dp).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ArtificialStress {
+    /// epsilon (0.3 in Gray et al. 2001).
+    pub epsilon: Real,
+    /// n (4).
+    pub exponent: i32,
+    /// The initial particle spacing dp (m).
+    pub spacing: Real,
 }
 
 /// The particles, structure of arrays (SI).
@@ -44,6 +70,14 @@ pub struct Particles<const D: usize> {
     pub body: Vec<u16>,
     /// Index into the run's materials.
     pub material: Vec<u16>,
+    /// Deviatoric stress (Pa), in-plane components.
+    pub s: Vec<Tensor<D>>,
+    /// Equivalent plastic strain.
+    pub eps_p: Vec<Real>,
+    /// Johnson-Cook damage in [0, 1].
+    pub damage: Vec<Real>,
+    /// Particles held at their initial velocity (a clamp, a rigid wall).
+    pub fixed: Vec<bool>,
 }
 
 impl<const D: usize> Particles<D> {
@@ -74,6 +108,10 @@ impl<const D: usize> Particles<D> {
         self.h.push(h);
         self.body.push(body);
         self.material.push(material);
+        self.s.push([[0.0; D]; D]);
+        self.eps_p.push(0.0);
+        self.damage.push(0.0);
+        self.fixed.push(false);
     }
 }
 
@@ -94,6 +132,8 @@ pub struct Options {
     /// When set to eta, smoothing lengths follow the density, h = eta (m / rho)^(1/D), at every
     /// evaluation (gas dynamics with large compressions); when `None` they stay as set.
     pub adaptive_h: Option<Real>,
+    /// Gray-Monaghan artificial stress against the tensile instability (solids).
+    pub artificial_stress: Option<ArtificialStress>,
 }
 
 impl Default for Options {
@@ -108,6 +148,7 @@ impl Default for Options {
             dt_min: 1e-15,
             dt_max: Real::INFINITY,
             adaptive_h: None,
+            artificial_stress: None,
         }
     }
 }
@@ -121,6 +162,9 @@ struct Rates<const D: usize> {
     /// Largest |mu_ij| of the AV per particle (for the viscous time-step limit).
     mu_max: Vec<Real>,
     neighbours: Vec<u32>,
+    /// Deviatoric stress rate and equivalent strain rate (strength materials).
+    ds: Vec<Tensor<D>>,
+    strain_rate: Vec<Real>,
 }
 
 impl<const D: usize> Rates<D> {
@@ -131,6 +175,8 @@ impl<const D: usize> Rates<D> {
             de: vec![0.0; n],
             mu_max: vec![0.0; n],
             neighbours: vec![0; n],
+            ds: Vec::new(),
+            strain_rate: Vec::new(),
         }
     }
     fn add(mut self, o: Self) -> Self {
@@ -310,14 +356,30 @@ impl<const D: usize> Simulation<D> {
             .zip(self.c.par_iter_mut())
             .enumerate()
             .for_each(|(i, (p, c))| {
-                let (pp, cc) = mats[mat[i] as usize].eos.pressure_sound(rho[i], e[i]);
+                let m = &mats[mat[i] as usize];
+                let (pp, cc) = m.eos.pressure_sound(rho[i], e[i]);
                 *p = pp;
-                *c = cc;
+                // Solids signal at the longitudinal speed: c^2 + 4G / (3 rho).
+                *c = match m.strength {
+                    Some(st) => (cc * cc + 4.0 * st.shear_modulus / (3.0 * rho[i])).sqrt(),
+                    None => cc,
+                };
             });
     }
 
-    /// The rates at state (x, v, rho, e); pressure and sound speed must be current.
-    fn rates(&mut self, x: &[[Real; D]], v: &[[Real; D]], rho: &[Real]) -> Rates<D> {
+    /// Whether any material of the run has strength.
+    fn has_strength(&self) -> bool {
+        self.materials.iter().any(|m| m.strength.is_some())
+    }
+
+    /// The rates at state (x, v, rho, S); pressure and sound speed must be current.
+    fn rates(
+        &mut self,
+        x: &[[Real; D]],
+        v: &[[Real; D]],
+        rho: &[Real],
+        s: &[Tensor<D>],
+    ) -> Rates<D> {
         let n = x.len();
         if let Some(eta) = self.options.adaptive_h {
             let p = &mut self.particles;
@@ -327,36 +389,111 @@ impl<const D: usize> Simulation<D> {
         }
         let h_max = self.particles.h.iter().copied().fold(0.0, Real::max);
         self.cells.build(x, kernel::SUPPORT * h_max);
+        let strength = self.has_strength();
         let pairs = &self.cells.pairs;
         let (m, h, p, c) = (&self.particles.mass, &self.particles.h, &self.p, &self.c);
         let o = self.options;
-        // Per-task accumulators (rayon fold), summed at the end: a thread count changes only
-        // the order of the sums, i.e. round-off.
         // One accumulator per thread, not per work item: each is N long.
         let per_thread = pairs
             .len()
             .div_ceil(CHUNK)
-            .div_ceil(rayon::current_num_threads());
-        let total = pairs
+            .div_ceil(rayon::current_num_threads())
+            .max(1);
+        let grad = |i: usize, j: usize| {
+            let hij = 0.5 * (h[i] + h[j]);
+            let xij = sub(&x[i], &x[j]);
+            let r2 = dot(&xij, &xij);
+            let rr = r2.sqrt();
+            if rr >= kernel::SUPPORT * hij || rr == 0.0 {
+                return None;
+            }
+            let dwdr = kernel::dw(D, rr, hij);
+            let mut g = [0.0; D];
+            for k in 0..D {
+                g[k] = dwdr * xij[k] / rr;
+            }
+            Some((g, xij, r2, rr, hij))
+        };
+        // Pass 1 (strength only): the velocity gradient L_i = sum_j m_j/rho_j (v_j - v_i) (x) grad_i W.
+        let mut sigma: Vec<Tensor<D>> = Vec::new();
+        let mut art: Vec<Tensor<D>> = Vec::new();
+        let mut l_grad: Vec<Tensor<D>> = Vec::new();
+        if strength {
+            l_grad = pairs
+                .par_chunks(CHUNK)
+                .with_min_len(per_thread)
+                .fold(
+                    || vec![[[0.0; D]; D]; n],
+                    |mut acc, chunk| {
+                        for &(i, j) in chunk {
+                            let (i, j) = (i as usize, j as usize);
+                            let Some((g, ..)) = grad(i, j) else { continue };
+                            let vji = sub(&v[j], &v[i]);
+                            for a in 0..D {
+                                for b in 0..D {
+                                    // grad_j W_ji = -grad_i W_ij, and v_i - v_j = -v_ji.
+                                    acc[i][a][b] += m[j] / rho[j] * vji[a] * g[b];
+                                    acc[j][a][b] += m[i] / rho[i] * vji[a] * g[b];
+                                }
+                            }
+                        }
+                        acc
+                    },
+                )
+                .reduce(
+                    || vec![[[0.0; D]; D]; n],
+                    |mut a, b| {
+                        for (x, y) in a.iter_mut().zip(&b) {
+                            for r in 0..D {
+                                for q in 0..D {
+                                    x[r][q] += y[r][q];
+                                }
+                            }
+                        }
+                        a
+                    },
+                );
+            // The full stress with damage: tension and the deviator scale by (1 - D).
+            let dmg = &self.particles.damage;
+            sigma = (0..n)
+                .map(|i| {
+                    let d = dmg[i].clamp(0.0, 1.0);
+                    let pe = if p[i] < 0.0 { (1.0 - d) * p[i] } else { p[i] };
+                    let mut t = [[0.0; D]; D];
+                    for a in 0..D {
+                        for b in 0..D {
+                            t[a][b] = (1.0 - d) * s[i][a][b];
+                        }
+                        t[a][a] -= pe;
+                    }
+                    t
+                })
+                .collect();
+            if let Some(a) = o.artificial_stress {
+                art = (0..n)
+                    .map(|i| artificial_stress(&sigma[i], rho[i], a.epsilon))
+                    .collect();
+            }
+        }
+        let w_dp = o.artificial_stress.map(|a| {
+            (
+                a,
+                kernel::w(D, a.spacing, a.spacing / 1.3).max(Real::MIN_POSITIVE),
+            )
+        });
+        let (sigma, art) = (&sigma, &art);
+        // Pass 2: forces, density and energy rates, per pair once.
+        let mut total = pairs
             .par_chunks(CHUNK)
-            .with_min_len(per_thread.max(1))
+            .with_min_len(per_thread)
             .fold(
                 || Rates::<D>::zeroed(n),
                 |mut r, chunk| {
                     for &(i, j) in chunk {
                         let (i, j) = (i as usize, j as usize);
-                        let hij = 0.5 * (h[i] + h[j]);
-                        let xij = sub(&x[i], &x[j]);
-                        let r2 = dot(&xij, &xij);
-                        let rr = r2.sqrt();
-                        if rr >= kernel::SUPPORT * hij || rr == 0.0 {
+                        let Some((g, xij, r2, rr, hij)) = grad(i, j) else {
                             continue;
-                        }
-                        let dwdr = kernel::dw(D, rr, hij);
-                        let mut g = [0.0; D];
-                        for k in 0..D {
-                            g[k] = dwdr * xij[k] / rr;
-                        }
+                        };
                         let vij = sub(&v[i], &v[j]);
                         let vr = dot(&vij, &xij);
                         let (mut pi_ij, mut mu_abs) = (0.0, 0.0);
@@ -367,16 +504,41 @@ impl<const D: usize> Simulation<D> {
                             pi_ij = (-o.av_alpha * cbar * mu + o.av_beta * mu * mu) / rbar;
                             mu_abs = -mu;
                         }
-                        let f = p[i] / (rho[i] * rho[i]) + p[j] / (rho[j] * rho[j]) + pi_ij;
                         let vg = dot(&vij, &g);
+                        // Force direction tg = T_ij grad_i W with T_ij the pair's stress term.
+                        let mut tg = [0.0; D];
+                        if strength {
+                            let f = match w_dp {
+                                Some((a, w0)) => (kernel::w(D, rr, hij) / w0).powi(a.exponent),
+                                None => 0.0,
+                            };
+                            for a in 0..D {
+                                let mut acc = -pi_ij * g[a];
+                                for b in 0..D {
+                                    let mut tab = sigma[i][a][b] / (rho[i] * rho[i])
+                                        + sigma[j][a][b] / (rho[j] * rho[j]);
+                                    if f > 0.0 {
+                                        tab += f * (art[i][a][b] + art[j][a][b]);
+                                    }
+                                    acc += tab * g[b];
+                                }
+                                tg[a] = acc;
+                            }
+                        } else {
+                            let f = p[i] / (rho[i] * rho[i]) + p[j] / (rho[j] * rho[j]) + pi_ij;
+                            for a in 0..D {
+                                tg[a] = -f * g[a];
+                            }
+                        }
+                        let work = dot(&vij, &tg);
                         for k in 0..D {
-                            r.a[i][k] -= m[j] * f * g[k];
-                            r.a[j][k] += m[i] * f * g[k];
+                            r.a[i][k] += m[j] * tg[k];
+                            r.a[j][k] -= m[i] * tg[k];
                         }
                         r.drho[i] += m[j] * vg;
                         r.drho[j] += m[i] * vg;
-                        r.de[i] += 0.5 * m[j] * f * vg;
-                        r.de[j] += 0.5 * m[i] * f * vg;
+                        r.de[i] -= 0.5 * m[j] * work;
+                        r.de[j] -= 0.5 * m[i] * work;
                         r.mu_max[i] = r.mu_max[i].max(mu_abs);
                         r.mu_max[j] = r.mu_max[j].max(mu_abs);
                         r.neighbours[i] += 1;
@@ -386,6 +548,23 @@ impl<const D: usize> Simulation<D> {
                 },
             )
             .reduce(|| Rates::<D>::zeroed(n), Rates::add);
+        if strength {
+            let mats = &self.materials;
+            let mat = &self.particles.material;
+            let (ds, rate): (Vec<Tensor<D>>, Vec<Real>) = (0..n)
+                .map(|i| match mats[mat[i] as usize].strength {
+                    Some(st) => jaumann_rate(&s[i], &l_grad[i], st.shear_modulus),
+                    None => ([[0.0; D]; D], 0.0),
+                })
+                .unzip();
+            total.ds = ds;
+            total.strain_rate = rate;
+        }
+        for i in 0..n {
+            if self.particles.fixed[i] {
+                total.a[i] = [0.0; D];
+            }
+        }
         self.mean_neighbours =
             total.neighbours.iter().map(|&k| k as Real).sum::<Real>() / n as Real;
         total
@@ -477,8 +656,9 @@ impl<const D: usize> Simulation<D> {
             self.particles.rho.clone(),
             self.particles.e.clone(),
         );
+        let s0 = self.particles.s.clone();
         self.update_eos(&rho0, &e0);
-        let r0 = self.rates(&x0, &v0, &rho0);
+        let r0 = self.rates(&x0, &v0, &rho0, &s0);
         let (dt, who) = self.time_step(&r0);
         if !(dt.is_finite() && dt >= self.options.dt_min) {
             let i = if who == usize::MAX { 0 } else { who };
@@ -496,6 +676,8 @@ impl<const D: usize> Simulation<D> {
         let mut v1 = v0.clone();
         let mut rho1 = rho0.clone();
         let mut e1 = e0.clone();
+        let mut s1 = s0.clone();
+        let strength = !r0.ds.is_empty();
         for i in 0..n {
             for k in 0..D {
                 x1[i][k] += dt * v0[i][k];
@@ -503,10 +685,21 @@ impl<const D: usize> Simulation<D> {
             }
             rho1[i] += dt * r0.drho[i];
             e1[i] += dt * r0.de[i];
+            if strength {
+                for a in 0..D {
+                    for b in 0..D {
+                        s1[i][a][b] += dt * r0.ds[i][a][b];
+                    }
+                }
+            }
+        }
+        if strength {
+            // The predicted deviator is returned to the yield surface too (no strain recorded).
+            self.plasticity(&mut s1, &e1, &r0.strain_rate, false);
         }
         self.check(&rho1, &e1, &x1, &v1)?;
         self.update_eos(&rho1, &e1);
-        let r1 = self.rates(&x1, &v1, &rho1);
+        let r1 = self.rates(&x1, &v1, &rho1, &s1);
         // Corrector: the trapezoidal average of the two rates.
         let p = &mut self.particles;
         for i in 0..n {
@@ -516,6 +709,22 @@ impl<const D: usize> Simulation<D> {
             }
             p.rho[i] = rho0[i] + 0.5 * dt * (r0.drho[i] + r1.drho[i]);
             p.e[i] = e0[i] + 0.5 * dt * (r0.de[i] + r1.de[i]);
+            if strength {
+                for a in 0..D {
+                    for b in 0..D {
+                        p.s[i][a][b] = s0[i][a][b] + 0.5 * dt * (r0.ds[i][a][b] + r1.ds[i][a][b]);
+                    }
+                }
+            }
+        }
+        if strength {
+            let mut s = std::mem::take(&mut self.particles.s);
+            let e = self.particles.e.clone();
+            let rate: Vec<Real> = (0..n)
+                .map(|i| 0.5 * (r0.strain_rate[i] + r1.strain_rate[i]))
+                .collect();
+            self.plasticity(&mut s, &e, &rate, true);
+            self.particles.s = s;
         }
         self.time += dt;
         self.steps += 1;
@@ -529,6 +738,31 @@ impl<const D: usize> Simulation<D> {
         self.check(&rho, &e, &x, &v)?;
         self.update_eos(&rho, &e);
         Ok(dt)
+    }
+
+    /// Radial return of every strength particle's deviator; with `record`, the plastic strain
+    /// and the Johnson-Cook damage (D += d eps_p / eps_f) are accumulated.
+    fn plasticity(&mut self, s: &mut [Tensor<D>], e: &[Real], rate: &[Real], record: bool) {
+        let p = &mut self.particles;
+        for i in 0..s.len() {
+            let Some(st) = self.materials[p.material[i] as usize].strength else {
+                continue;
+            };
+            let Some(y) = st.yield_stress(p.eps_p[i], rate[i], e[i]) else {
+                continue;
+            };
+            let eq = crate::strength::von_mises(&s[i]);
+            let dep = radial_return(&mut s[i], y, st.shear_modulus);
+            if record && dep > 0.0 {
+                p.eps_p[i] += dep;
+                if let Some(dm) = st.damage {
+                    // Triaxiality sigma* = mean stress / von Mises = -p / sigma_eq.
+                    let star = if eq > 0.0 { -self.p[i] / eq } else { 0.0 };
+                    let ef = dm.failure_strain_reference(star).max(1e-6);
+                    p.damage[i] = (p.damage[i] + dep / ef).min(1.0);
+                }
+            }
+        }
     }
 
     /// Steps until `t_end` (the last step is shortened to land on it).

@@ -6,11 +6,7 @@ use ricochet_sph::analytic::{noh_planar, symmetric_impact, Gas, Riemann};
 use ricochet_sph::{Eos, Options, Particles, Simulation, SphError, SphMaterial};
 
 fn gas(gamma: f64) -> SphMaterial {
-    SphMaterial {
-        name: "gas",
-        eos: Eos::IdealGas { gamma },
-        density_bounds: (1e-6, 1e6),
-    }
+    SphMaterial::fluid("gas", Eos::IdealGas { gamma }, (1e-6, 1e6))
 }
 
 /// Sod on [-0.5, 1.5], diaphragm at 0.5; `n` particles per unit length on the left, equal
@@ -235,11 +231,7 @@ fn symmetric_aluminium_plate_impact() {
     let lib = MaterialLibrary::embedded().unwrap();
     let al = lib.get("al6061-t6").unwrap();
     let eos = Eos::mie_gruneisen(al, f64::NEG_INFINITY);
-    let mat = SphMaterial {
-        name: "al6061-t6",
-        eos,
-        density_bounds: (0.2 * al.density, 3.0 * al.density),
-    };
+    let mat = SphMaterial::fluid("al6061-t6", eos, (0.2 * al.density, 3.0 * al.density));
     let (n, len) = (400, 0.01);
     let dx = len / n as f64;
     let mut p = Particles::<1>::default();

@@ -1,0 +1,261 @@
+//! Material strength: the deviatoric stress by the Jaumann rate with an elastic shear modulus,
+//! yield by radial return (von Mises or Johnson-Cook with temperature from internal energy),
+//! Johnson-Cook damage, and the Gray-Monaghan artificial stress against the tensile instability.
+//!
+//! In fewer than three dimensions the missing directions are strain-free (uniaxial strain in 1-D,
+//! plane strain in 2-D): the deviator keeps its 3-D trace with the missing diagonal entries equal
+//! and set by tr S = 0, and they enter the von Mises stress.
+
+// Index loops over tensor components mirror the formulas.
+#![allow(clippy::needless_range_loop)]
+
+use ricochet_materials::{JohnsonCook, JohnsonCookDamage};
+use ricochet_units::Real;
+
+/// A D x D tensor.
+pub type Tensor<const D: usize> = [[Real; D]; D];
+
+/// How a material yields.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Yield {
+    /// Never: linear elastic deviatoric response.
+    Elastic,
+    /// A constant yield stress (Pa).
+    VonMises(Real),
+    /// Johnson-Cook flow stress; temperature T = T_room + e / c_v.
+    JohnsonCook {
+        law: JohnsonCook,
+        specific_heat: Real,
+    },
+}
+
+/// Strength and damage of a material.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Strength {
+    /// Shear modulus G (Pa).
+    pub shear_modulus: Real,
+    pub yield_model: Yield,
+    /// Johnson-Cook damage; damage D degrades the deviatoric stress and tension by (1 - D).
+    pub damage: Option<JohnsonCookDamage>,
+}
+
+impl Strength {
+    /// The yield stress now (Pa), `None` for an elastic material.
+    pub fn yield_stress(&self, eps_p: Real, rate: Real, e: Real) -> Option<Real> {
+        match self.yield_model {
+            Yield::Elastic => None,
+            Yield::VonMises(y) => Some(y),
+            Yield::JohnsonCook { law, specific_heat } => {
+                let t = law.t_room + e.max(0.0) / specific_heat;
+                Some(law.flow_stress(eps_p, rate, t))
+            }
+        }
+    }
+}
+
+/// The out-of-plane diagonal entry of the deviator (each missing direction), from tr S = 0.
+#[inline]
+fn missing_diagonal<const D: usize>(s: &Tensor<D>) -> Real {
+    if D >= 3 {
+        return 0.0;
+    }
+    let tr: Real = (0..D).map(|k| s[k][k]).sum();
+    -tr / (3 - D) as Real
+}
+
+/// Von Mises equivalent stress sqrt(3/2 S:S), the missing directions included.
+pub fn von_mises<const D: usize>(s: &Tensor<D>) -> Real {
+    let mut ss = 0.0;
+    for a in 0..D {
+        for b in 0..D {
+            ss += s[a][b] * s[a][b];
+        }
+    }
+    let m = missing_diagonal(s);
+    ss += (3 - D.min(3)) as Real * m * m;
+    (1.5 * ss).sqrt()
+}
+
+/// The Jaumann deviatoric stress rate from the velocity gradient L (L[a][b] = dv_a/dx_b):
+/// dS/dt = 2G (eps_dot - tr(eps_dot)/3 I) + S Omega^T + Omega S, with the equivalent strain
+/// rate sqrt(2/3 eps':eps').
+pub fn jaumann_rate<const D: usize>(s: &Tensor<D>, l: &Tensor<D>, g: Real) -> (Tensor<D>, Real) {
+    let mut eps = [[0.0; D]; D];
+    let mut om = [[0.0; D]; D];
+    for a in 0..D {
+        for b in 0..D {
+            eps[a][b] = 0.5 * (l[a][b] + l[b][a]);
+            om[a][b] = 0.5 * (l[a][b] - l[b][a]);
+        }
+    }
+    let tr: Real = (0..D).map(|k| eps[k][k]).sum::<Real>() / 3.0;
+    let mut ds = [[0.0; D]; D];
+    let mut dev2 = 0.0;
+    for a in 0..D {
+        for b in 0..D {
+            let d = eps[a][b] - if a == b { tr } else { 0.0 };
+            dev2 += d * d;
+            let mut rot = 0.0;
+            for c in 0..D {
+                rot += s[a][c] * om[b][c] + om[a][c] * s[c][b];
+            }
+            ds[a][b] = 2.0 * g * d + rot;
+        }
+    }
+    // The missing directions carry -tr/3 each in the strain deviator.
+    dev2 += (3 - D.min(3)) as Real * tr * tr;
+    (ds, (2.0 / 3.0 * dev2).sqrt())
+}
+
+/// Radial return onto the yield surface: scales S to the yield stress and returns the plastic
+/// strain increment (sigma_eq - Y) / (3 G).
+pub fn radial_return<const D: usize>(s: &mut Tensor<D>, y: Real, g: Real) -> Real {
+    let eq = von_mises(s);
+    if eq <= y || eq == 0.0 {
+        return 0.0;
+    }
+    let f = y.max(0.0) / eq;
+    for row in s.iter_mut() {
+        for v in row.iter_mut() {
+            *v *= f;
+        }
+    }
+    (eq - y.max(0.0)) / (3.0 * g)
+}
+
+/// Eigenvalues and eigenvectors (columns) of a symmetric D x D tensor: closed form in 1 and 2 D,
+/// cyclic Jacobi in 3 D (to 1e-14 of the norm).
+pub fn sym_eigen<const D: usize>(a: &Tensor<D>) -> ([Real; D], Tensor<D>) {
+    let mut m = *a;
+    let mut v = [[0.0; D]; D];
+    for k in 0..D {
+        v[k][k] = 1.0;
+    }
+    if D == 2 {
+        let (p, q, r) = (m[0][0], m[0][1], m[1][1]);
+        let theta = 0.5 * (2.0 * q).atan2(p - r);
+        let (s, c) = theta.sin_cos();
+        let mut l = [0.0; D];
+        l[0] = c * c * p + 2.0 * s * c * q + s * s * r;
+        l[1] = s * s * p - 2.0 * s * c * q + c * c * r;
+        v[0][0] = c;
+        v[1][0] = s;
+        v[0][1] = -s;
+        v[1][1] = c;
+        return (l, v);
+    }
+    if D == 3 {
+        let norm: Real = m.iter().flatten().map(|x| x * x).sum::<Real>().sqrt();
+        for _ in 0..50 {
+            let off = m[0][1].powi(2) + m[0][2].powi(2) + m[1][2].powi(2);
+            if off.sqrt() <= 1e-14 * norm.max(Real::MIN_POSITIVE) {
+                break;
+            }
+            for (p, q) in [(0, 1), (0, 2), (1, 2)] {
+                if m[p][q] == 0.0 {
+                    continue;
+                }
+                let theta = 0.5 * (2.0 * m[p][q]).atan2(m[q][q] - m[p][p]);
+                let (s, c) = theta.sin_cos();
+                // m <- J^T m J with J the rotation in the (p, q) plane.
+                for k in 0..D {
+                    let (mkp, mkq) = (m[k][p], m[k][q]);
+                    m[k][p] = c * mkp - s * mkq;
+                    m[k][q] = s * mkp + c * mkq;
+                }
+                for k in 0..D {
+                    let (mpk, mqk) = (m[p][k], m[q][k]);
+                    m[p][k] = c * mpk - s * mqk;
+                    m[q][k] = s * mpk + c * mqk;
+                }
+                for k in 0..D {
+                    let (vkp, vkq) = (v[k][p], v[k][q]);
+                    v[k][p] = c * vkp - s * vkq;
+                    v[k][q] = s * vkp + c * vkq;
+                }
+            }
+        }
+    }
+    let mut l = [0.0; D];
+    for k in 0..D {
+        l[k] = m[k][k];
+    }
+    (l, v)
+}
+
+/// Gray-Monaghan artificial stress of a particle: R = -eps sum over positive principal stresses
+/// of lambda / rho^2 e e^T (only tension is countered).
+pub fn artificial_stress<const D: usize>(sigma: &Tensor<D>, rho: Real, eps: Real) -> Tensor<D> {
+    let (l, v) = sym_eigen(sigma);
+    let mut r = [[0.0; D]; D];
+    for k in 0..D {
+        if l[k] > 0.0 {
+            let f = -eps * l[k] / (rho * rho);
+            for a in 0..D {
+                for b in 0..D {
+                    r[a][b] += f * v[a][k] * v[b][k];
+                }
+            }
+        }
+    }
+    r
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Uniaxial strain (1-D): S_yy = S_zz = -S_xx/2, so sigma_eq = 3/2 |S_xx|; plane strain
+    /// pure shear: sigma_eq = sqrt(3) |S_xy|.
+    #[test]
+    fn von_mises_with_missing_directions() {
+        assert!((von_mises(&[[2.0]]) - 3.0).abs() < 1e-15);
+        assert!((von_mises(&[[0.0, 1.0], [1.0, 0.0]]) - 3f64.sqrt()).abs() < 1e-15);
+        let s3 = [[2.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]];
+        assert!((von_mises(&s3) - 3.0).abs() < 1e-15);
+    }
+
+    /// Radial return lands on the yield surface and returns (sigma_eq - Y) / 3G.
+    #[test]
+    fn radial_return_to_the_surface() {
+        let mut s = [[1.0, 0.5], [0.5, -0.2]];
+        let eq = von_mises(&s);
+        let dep = radial_return(&mut s, 0.5 * eq, 10.0);
+        assert!((von_mises(&s) - 0.5 * eq).abs() < 1e-14);
+        assert!((dep - 0.5 * eq / 30.0).abs() < 1e-15);
+    }
+
+    /// A rigid rotation leaves the invariant unchanged to first order; pure stretch builds 2G.
+    #[test]
+    fn jaumann_rate_basics() {
+        let (ds, rate) = jaumann_rate(&[[0.0]], &[[1.0]], 5.0);
+        // 1-D: eps' = 1 - 1/3 = 2/3, dS = 2G 2/3; equivalent rate sqrt(2/3 (4/9 + 2/9)) = 2/3.
+        assert!((ds[0][0] - 20.0 / 3.0).abs() < 1e-14 && (rate - 2.0 / 3.0).abs() < 1e-14);
+        let s = [[1.0, 0.0], [0.0, -1.0]];
+        let spin = [[0.0, -1.0], [1.0, 0.0]];
+        let (ds, _) = jaumann_rate(&s, &spin, 5.0);
+        let work: f64 = (0..2)
+            .flat_map(|a| (0..2).map(move |b| (a, b)))
+            .map(|(a, b)| s[a][b] * ds[a][b])
+            .sum();
+        assert!(work.abs() < 1e-14);
+    }
+
+    /// Eigen-decompositions reconstruct the tensor, in 2 and 3 D.
+    #[test]
+    fn eigen_reconstructs() {
+        fn check<const D: usize>(a: Tensor<D>) {
+            let (l, v) = sym_eigen(&a);
+            for i in 0..D {
+                for j in 0..D {
+                    let r: f64 = (0..D).map(|k| l[k] * v[i][k] * v[j][k]).sum();
+                    assert!((r - a[i][j]).abs() < 1e-12, "{a:?}");
+                }
+            }
+        }
+        check([[2.0, 1.0], [1.0, -3.0]]);
+        check([[4.0, 1.0, -2.0], [1.0, 2.0, 0.5], [-2.0, 0.5, -1.0]]);
+        let r = artificial_stress(&[[3.0, 0.0], [0.0, -1.0]], 2.0, 0.3);
+        assert!((r[0][0] + 0.3 * 3.0 / 4.0).abs() < 1e-15 && r[1][1].abs() < 1e-15);
+    }
+}
