@@ -74,8 +74,23 @@ fn main() -> Result<()> {
             c.args(std::env::args().skip(2));
             run(c)
         }
+        Some("verify") => {
+            // The suite is numerical: it runs in the optimised build of the CLI.
+            let mut c = cargo();
+            c.args([
+                "run",
+                "--release",
+                "--quiet",
+                "-p",
+                "ricochet-cli",
+                "--",
+                "verify",
+            ]);
+            c.args(std::env::args().skip(2));
+            run(c)
+        }
         _ => {
-            eprintln!("usage: cargo xtask <task>\n\ntasks:\n  ci       fmt check, clippy -D warnings, release tests, dependency hygiene\n  design   the analytic design on the embedded default (until design-check exists)");
+            eprintln!("usage: cargo xtask <task>\n\ntasks:\n  ci       fmt check, clippy -D warnings, release tests, dependency hygiene\n  design   the analytic design on the embedded default (until design-check exists)\n  verify   the SPH verification suite [--quick] [--json]");
             bail!("unknown task {task:?}")
         }
     }

@@ -4,6 +4,7 @@
 mod ble_cmd;
 mod design_cmd;
 mod trace_cmd;
+mod verify_cmd;
 
 use std::path::{Path, PathBuf};
 
@@ -43,6 +44,8 @@ enum Command {
     Ble(ble_cmd::BleArgs),
     /// Critical diameter or ballistic-limit curve of a Whipple shield, with the BLC plot.
     Whipple(ble_cmd::WhippleArgs),
+    /// Run the SPH verification suite and print one record per checked number.
+    Verify(verify_cmd::VerifyArgs),
 }
 
 #[derive(clap::Args)]
@@ -324,6 +327,7 @@ fn main() {
         Command::Sweep(a) => trace_cmd::run_sweep(a),
         Command::Ble(a) => ble_cmd::run_ble(a),
         Command::Whipple(a) => ble_cmd::run_whipple(a),
+        Command::Verify(a) => verify_cmd::run(a),
     };
     if let Err(e) = r {
         eprintln!("error: {e:#}");

@@ -473,3 +473,32 @@ fn whipple_point_curve_csv_and_plot() {
     assert!(code == 2 && err.contains("velocity_km_s"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn verify_quick_prints_one_record_per_number() {
+    let (code, out, err) = ricochet(&["verify", "--quick", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let records: Vec<serde_json::Value> = out
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert!(records.len() >= 15);
+    for r in &records {
+        for k in [
+            "name",
+            "quantity",
+            "measured",
+            "reference",
+            "tolerance",
+            "passed",
+            "particles",
+            "wall_time_s",
+        ] {
+            assert!(r.get(k).is_some(), "missing {k} in {r}");
+        }
+        assert_eq!(r["passed"], true, "{r}");
+    }
+    assert!(records
+        .iter()
+        .any(|r| r["name"] == "al_plate_impact_6.2km_s"));
+}

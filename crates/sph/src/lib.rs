@@ -8,12 +8,17 @@
 //! with a message naming particle, body and quantity on NaN/inf, collapsing time step or density
 //! out of bounds. [`analytic`] holds the references the verification tests compare with.
 
+// Numerical loops index particles and tensor components the way the equations do.
+#![allow(clippy::needless_range_loop)]
+
 pub mod analytic;
 mod eos;
 pub mod kernel;
 mod neighbours;
+pub mod output;
 mod sim;
 pub mod strength;
+pub mod verification;
 
 pub use eos::Eos;
 pub use neighbours::CellList;
@@ -49,6 +54,8 @@ pub enum SphError {
         density: Real,
         bounds: (Real, Real),
     },
+    #[error("{path}: {message}")]
+    Io { path: String, message: String },
     #[error("t = {time:e} s, step {step}: time step {dt:e} s fell below the floor, set by particle {particle} (body {body})")]
     TimeStepCollapse {
         time: Real,

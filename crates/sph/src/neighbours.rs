@@ -1,9 +1,6 @@
 //! Neighbour search: a uniform cell grid one support wide, particles bucketed by a counting
 //! sort, and the half pair list (each pair once, i < j) within the support.
 
-// Index loops over particles and components mirror the equations they implement.
-#![allow(clippy::needless_range_loop)]
-
 use ricochet_units::Real;
 
 /// Reused buffers of the search: no allocation per step once warm.

@@ -9,9 +9,6 @@
 //! rate is the work of the same pair force, so total energy changes only by the integrator's
 //! error. Pi_ij is the Monaghan-Gingold artificial viscosity.
 
-// Index loops over particles and components mirror the equations they implement.
-#![allow(clippy::needless_range_loop)]
-
 use rayon::prelude::*;
 use ricochet_units::Real;
 
@@ -134,6 +131,9 @@ pub struct Options {
     pub adaptive_h: Option<Real>,
     /// Gray-Monaghan artificial stress against the tensile instability (solids).
     pub artificial_stress: Option<ArtificialStress>,
+    /// Linear-corrected velocity gradient in the stress rate (solids; on by default). The
+    /// correction is used only there, not in the momentum equation, so conservation holds.
+    pub corrected_gradient: bool,
 }
 
 impl Default for Options {
@@ -149,6 +149,7 @@ impl Default for Options {
             dt_max: Real::INFINITY,
             adaptive_h: None,
             artificial_stress: None,
+            corrected_gradient: true,
         }
     }
 }
@@ -242,6 +243,63 @@ fn dot<const D: usize>(a: &[Real; D], b: &[Real; D]) -> Real {
         s += a[k] * b[k];
     }
     s
+}
+
+/// a b for D x D tensors.
+fn mat_mul<const D: usize>(a: &Tensor<D>, b: &Tensor<D>) -> Tensor<D> {
+    let mut r = [[0.0; D]; D];
+    for i in 0..D {
+        for j in 0..D {
+            for k in 0..D {
+                r[i][j] += a[i][k] * b[k][j];
+            }
+        }
+    }
+    r
+}
+
+/// The inverse of a D x D matrix, `None` when it is near singular (a particle with too few
+/// neighbours to correct).
+fn inverse<const D: usize>(a: &Tensor<D>) -> Option<Tensor<D>> {
+    let mut r = [[0.0; D]; D];
+    match D {
+        1 => {
+            if a[0][0].abs() < 1e-3 {
+                return None;
+            }
+            r[0][0] = 1.0 / a[0][0];
+        }
+        2 => {
+            let det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
+            if det.abs() < 1e-3 {
+                return None;
+            }
+            r[0][0] = a[1][1] / det;
+            r[1][1] = a[0][0] / det;
+            r[0][1] = -a[0][1] / det;
+            r[1][0] = -a[1][0] / det;
+        }
+        _ => {
+            let c = |i: usize, j: usize| a[i % 3][j % 3];
+            let mut cof = [[0.0; 3]; 3];
+            for i in 0..3 {
+                for j in 0..3 {
+                    cof[i][j] =
+                        c(i + 1, j + 1) * c(i + 2, j + 2) - c(i + 1, j + 2) * c(i + 2, j + 1);
+                }
+            }
+            let det = a[0][0] * cof[0][0] + a[0][1] * cof[0][1] + a[0][2] * cof[0][2];
+            if det.abs() < 1e-3 {
+                return None;
+            }
+            for i in 0..3 {
+                for j in 0..3 {
+                    r[i][j] = cof[j][i] / det;
+                }
+            }
+        }
+    }
+    Some(r)
 }
 
 /// Pairs per parallel work item.
@@ -419,21 +477,28 @@ impl<const D: usize> Simulation<D> {
         let mut art: Vec<Tensor<D>> = Vec::new();
         let mut l_grad: Vec<Tensor<D>> = Vec::new();
         if strength {
-            l_grad = pairs
+            // With the linear correction, L M^-1 with M = sum_j V_j (x_j - x_i) (x) grad_i W:
+            // exact for linear velocity fields, also at free surfaces (sph-reference 7.6).
+            let lm = pairs
                 .par_chunks(CHUNK)
                 .with_min_len(per_thread)
                 .fold(
-                    || vec![[[0.0; D]; D]; n],
+                    || vec![[[[0.0; D]; D]; 2]; n],
                     |mut acc, chunk| {
                         for &(i, j) in chunk {
                             let (i, j) = (i as usize, j as usize);
-                            let Some((g, ..)) = grad(i, j) else { continue };
+                            let Some((g, xij, ..)) = grad(i, j) else {
+                                continue;
+                            };
                             let vji = sub(&v[j], &v[i]);
+                            let (vi, vj) = (m[i] / rho[i], m[j] / rho[j]);
                             for a in 0..D {
                                 for b in 0..D {
-                                    // grad_j W_ji = -grad_i W_ij, and v_i - v_j = -v_ji.
-                                    acc[i][a][b] += m[j] / rho[j] * vji[a] * g[b];
-                                    acc[j][a][b] += m[i] / rho[i] * vji[a] * g[b];
+                                    // grad_j W_ji = -grad_i W_ij: both ends add the same sign.
+                                    acc[i][0][a][b] += vj * vji[a] * g[b];
+                                    acc[j][0][a][b] += vi * vji[a] * g[b];
+                                    acc[i][1][a][b] -= vj * xij[a] * g[b];
+                                    acc[j][1][a][b] -= vi * xij[a] * g[b];
                                 }
                             }
                         }
@@ -441,18 +506,27 @@ impl<const D: usize> Simulation<D> {
                     },
                 )
                 .reduce(
-                    || vec![[[0.0; D]; D]; n],
+                    || vec![[[[0.0; D]; D]; 2]; n],
                     |mut a, b| {
                         for (x, y) in a.iter_mut().zip(&b) {
-                            for r in 0..D {
-                                for q in 0..D {
-                                    x[r][q] += y[r][q];
+                            for k in 0..2 {
+                                for r in 0..D {
+                                    for q in 0..D {
+                                        x[k][r][q] += y[k][r][q];
+                                    }
                                 }
                             }
                         }
                         a
                     },
                 );
+            l_grad = lm
+                .iter()
+                .map(|[l, mm]| match (o.corrected_gradient, inverse(mm)) {
+                    (true, Some(mi)) => mat_mul(l, &mi),
+                    _ => *l,
+                })
+                .collect();
             // The full stress with damage: tension and the deviator scale by (1 - D).
             let dmg = &self.particles.damage;
             sigma = (0..n)
@@ -475,12 +549,7 @@ impl<const D: usize> Simulation<D> {
                     .collect();
             }
         }
-        let w_dp = o.artificial_stress.map(|a| {
-            (
-                a,
-                kernel::w(D, a.spacing, a.spacing / 1.3).max(Real::MIN_POSITIVE),
-            )
-        });
+        let w_dp = o.artificial_stress;
         let (sigma, art) = (&sigma, &art);
         // Pass 2: forces, density and energy rates, per pair once.
         let mut total = pairs
@@ -508,8 +577,12 @@ impl<const D: usize> Simulation<D> {
                         // Force direction tg = T_ij grad_i W with T_ij the pair's stress term.
                         let mut tg = [0.0; D];
                         if strength {
+                            // f = W(r) / W(dp), both at the pair's smoothing length.
                             let f = match w_dp {
-                                Some((a, w0)) => (kernel::w(D, rr, hij) / w0).powi(a.exponent),
+                                Some(a) => {
+                                    let w0 = kernel::w(D, a.spacing, hij).max(Real::MIN_POSITIVE);
+                                    (kernel::w(D, rr, hij) / w0).powi(a.exponent)
+                                }
                                 None => 0.0,
                             };
                             for a in 0..D {

@@ -6,9 +6,6 @@
 //! plane strain in 2-D): the deviator keeps its 3-D trace with the missing diagonal entries equal
 //! and set by tr S = 0, and they enter the von Mises stress.
 
-// Index loops over tensor components mirror the formulas.
-#![allow(clippy::needless_range_loop)]
-
 use ricochet_materials::{JohnsonCook, JohnsonCookDamage};
 use ricochet_units::Real;
 

@@ -1,0 +1,85 @@
+//! `ricochet verify`: the SPH verification suite, one record per checked number.
+
+use anyhow::{bail, Result};
+use ricochet_sph::verification;
+use serde_json::json;
+
+#[derive(clap::Args)]
+pub struct VerifyArgs {
+    /// Leave out the heavy cases (the 2-D oscillating plate).
+    #[arg(long)]
+    quick: bool,
+    /// Print one JSON record per line instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn run(a: &VerifyArgs) -> Result<()> {
+    let mut failed = 0;
+    if !a.json {
+        println!(
+            "{:<26} {:<34} {:>14} {:>14} {:>10} {:>6} {:>9} {:>9}",
+            "name",
+            "quantity",
+            "measured",
+            "reference",
+            "tolerance",
+            "passed",
+            "particles",
+            "wall_s"
+        );
+    }
+    for case in verification::all(a.quick) {
+        match case {
+            Ok(records) => {
+                for r in records {
+                    failed += !r.passed as usize;
+                    if a.json {
+                        println!(
+                            "{}",
+                            json!({
+                                "name": r.name,
+                                "quantity": r.quantity,
+                                "measured": r.measured,
+                                "reference": r.reference,
+                                "tolerance": r.tolerance,
+                                "tolerance_relative": r.relative,
+                                "passed": r.passed,
+                                "particles": r.particles,
+                                "wall_time_s": r.wall_time_s,
+                            })
+                        );
+                    } else {
+                        println!(
+                            "{:<26} {:<34} {:>14.6e} {:>14.6e} {:>9.2e}{} {:>6} {:>9} {:>9.2}",
+                            r.name,
+                            r.quantity,
+                            r.measured,
+                            r.reference,
+                            r.tolerance,
+                            if r.relative { "r" } else { " " },
+                            if r.passed { "yes" } else { "NO" },
+                            r.particles,
+                            r.wall_time_s
+                        );
+                    }
+                }
+            }
+            Err((name, e)) => {
+                failed += 1;
+                if a.json {
+                    println!(
+                        "{}",
+                        json!({"name": name, "passed": false, "error": e.to_string()})
+                    );
+                } else {
+                    println!("{name:<26} stopped: {e}");
+                }
+            }
+        }
+    }
+    if failed > 0 {
+        bail!("{failed} verification record(s) failed");
+    }
+    Ok(())
+}

@@ -1,0 +1,281 @@
+//! Run output: VTU frames with a PVD index for ParaView, a CSV energy and momentum history per
+//! body, and checkpoints that a continued run restarts from bit for bit. Every file is written
+//! to a temporary name and renamed, so an interrupted run never leaves a torn file.
+
+use std::fmt::Write as _;
+use std::io::{Read, Write};
+use std::path::Path;
+
+use ricochet_units::Real;
+
+use crate::sim::{Particles, Simulation};
+use crate::SphError;
+
+fn io(path: &Path, e: std::io::Error) -> SphError {
+    SphError::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    }
+}
+
+/// Writes `bytes` to `path` through a temporary file and a rename.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), SphError> {
+    let tmp = path.with_extension("tmp");
+    let mut f = std::fs::File::create(&tmp).map_err(|e| io(&tmp, e))?;
+    f.write_all(bytes).map_err(|e| io(&tmp, e))?;
+    f.sync_all().map_err(|e| io(&tmp, e))?;
+    std::fs::rename(&tmp, path).map_err(|e| io(path, e))
+}
+
+/// One frame as VTK XML unstructured grid (ASCII): the particles as vertices with velocity,
+/// pressure, density, damage, plastic strain and body id.
+pub fn vtu<const D: usize>(sim: &Simulation<D>) -> String {
+    let p = &sim.particles;
+    let n = p.len();
+    let mut s = String::with_capacity(n * 160);
+    s.push_str("<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n<UnstructuredGrid>\n");
+    let _ = writeln!(s, "<Piece NumberOfPoints=\"{n}\" NumberOfCells=\"{n}\">");
+    s.push_str(
+        "<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n",
+    );
+    for x in &p.x {
+        let c = |k: usize| if k < D { x[k] } else { 0.0 };
+        let _ = writeln!(s, "{:e} {:e} {:e}", c(0), c(1), c(2));
+    }
+    s.push_str("</DataArray>\n</Points>\n<Cells>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n");
+    for i in 0..n {
+        let _ = write!(s, "{i} ");
+    }
+    s.push_str("\n</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n");
+    for i in 1..=n {
+        let _ = write!(s, "{i} ");
+    }
+    s.push_str("\n</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n");
+    for _ in 0..n {
+        s.push_str("1 ");
+    }
+    s.push_str("\n</DataArray>\n</Cells>\n<PointData>\n");
+    s.push_str("<DataArray type=\"Float64\" Name=\"velocity_m_s\" NumberOfComponents=\"3\" format=\"ascii\">\n");
+    for v in &p.v {
+        let c = |k: usize| if k < D { v[k] } else { 0.0 };
+        let _ = writeln!(s, "{:e} {:e} {:e}", c(0), c(1), c(2));
+    }
+    s.push_str("</DataArray>\n");
+    let scalar = |s: &mut String, name: &str, values: &mut dyn Iterator<Item = Real>| {
+        let _ = writeln!(
+            s,
+            "<DataArray type=\"Float64\" Name=\"{name}\" format=\"ascii\">"
+        );
+        for v in values {
+            let _ = write!(s, "{v:e} ");
+        }
+        s.push_str("\n</DataArray>\n");
+    };
+    scalar(&mut s, "pressure_pa", &mut sim.p.iter().copied());
+    scalar(&mut s, "density_kg_m3", &mut p.rho.iter().copied());
+    scalar(&mut s, "damage", &mut p.damage.iter().copied());
+    scalar(&mut s, "plastic_strain", &mut p.eps_p.iter().copied());
+    scalar(&mut s, "body", &mut p.body.iter().map(|&b| b as Real));
+    s.push_str("</PointData>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n");
+    s
+}
+
+/// The PVD index of `frames` (time in s, file name relative to the index).
+pub fn pvd(frames: &[(Real, String)]) -> String {
+    let mut s = String::from(
+        "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n<Collection>\n",
+    );
+    for (t, f) in frames {
+        let _ = writeln!(s, "<DataSet timestep=\"{t:e}\" part=\"0\" file=\"{f}\"/>");
+    }
+    s.push_str("</Collection>\n</VTKFile>\n");
+    s
+}
+
+/// The CSV header of the history: time in us, then per body kinetic, internal and total energy
+/// (J) and momentum (kg m/s per component).
+pub fn history_header<const D: usize>(bodies: usize) -> String {
+    let mut s = String::from("time_us");
+    for b in 0..bodies {
+        let _ = write!(s, ",kinetic_j_body{b},internal_j_body{b},total_j_body{b}");
+        for k in 0..D {
+            let _ = write!(s, ",momentum_kg_m_s_{}_body{b}", ["x", "y", "z"][k]);
+        }
+    }
+    s.push('\n');
+    s
+}
+
+/// One CSV history row for the current state.
+pub fn history_row<const D: usize>(sim: &Simulation<D>, bodies: usize) -> String {
+    let p = &sim.particles;
+    let mut kin = vec![0.0; bodies];
+    let mut int = vec![0.0; bodies];
+    let mut mom = vec![[0.0; D]; bodies];
+    for i in 0..p.len() {
+        let b = (p.body[i] as usize).min(bodies.saturating_sub(1));
+        let v2: Real = p.v[i].iter().map(|c| c * c).sum();
+        kin[b] += 0.5 * p.mass[i] * v2;
+        int[b] += p.mass[i] * p.e[i];
+        for k in 0..D {
+            mom[b][k] += p.mass[i] * p.v[i][k];
+        }
+    }
+    let mut s = format!("{:e}", sim.time * 1e6);
+    for b in 0..bodies {
+        let _ = write!(s, ",{:e},{:e},{:e}", kin[b], int[b], kin[b] + int[b]);
+        for k in 0..D {
+            let _ = write!(s, ",{:e}", mom[b][k]);
+        }
+    }
+    s.push('\n');
+    s
+}
+
+const MAGIC: &[u8; 8] = b"RICSPH01";
+
+fn put(buf: &mut Vec<u8>, v: Real) {
+    buf.extend_from_slice(&v.to_le_bytes());
+}
+
+/// The particle state, clock and counters as bytes: a checkpoint (materials and options are the
+/// caller's, given again on restart).
+pub fn checkpoint<const D: usize>(sim: &Simulation<D>) -> Vec<u8> {
+    let p = &sim.particles;
+    let n = p.len();
+    let mut b = Vec::with_capacity(64 + n * (8 * (6 * D + 8 + D * D) + 8));
+    b.extend_from_slice(MAGIC);
+    b.extend_from_slice(&(D as u64).to_le_bytes());
+    b.extend_from_slice(&(n as u64).to_le_bytes());
+    put(&mut b, sim.time);
+    b.extend_from_slice(&sim.steps.to_le_bytes());
+    put(&mut b, sim.dt_range.0);
+    put(&mut b, sim.dt_range.1);
+    for i in 0..n {
+        for k in 0..D {
+            put(&mut b, p.x[i][k]);
+            put(&mut b, p.v[i][k]);
+        }
+        for v in [p.mass[i], p.rho[i], p.e[i], p.h[i], p.eps_p[i], p.damage[i]] {
+            put(&mut b, v);
+        }
+        for row in &p.s[i] {
+            for &v in row {
+                put(&mut b, v);
+            }
+        }
+        b.extend_from_slice(&p.body[i].to_le_bytes());
+        b.extend_from_slice(&p.material[i].to_le_bytes());
+        b.push(p.fixed[i] as u8);
+    }
+    b
+}
+
+/// Writes a checkpoint file.
+pub fn write_checkpoint<const D: usize>(sim: &Simulation<D>, path: &Path) -> Result<(), SphError> {
+    write_atomic(path, &checkpoint(sim))
+}
+
+struct Reader<'a> {
+    b: &'a [u8],
+    at: usize,
+}
+
+impl Reader<'_> {
+    fn take(&mut self, n: usize) -> Result<&[u8], SphError> {
+        let s = self
+            .b
+            .get(self.at..self.at + n)
+            .ok_or_else(|| crate::input("checkpoint", "truncated", "a complete checkpoint"))?;
+        self.at += n;
+        Ok(s)
+    }
+    fn f(&mut self) -> Result<Real, SphError> {
+        Ok(Real::from_le_bytes(
+            self.take(8)?.try_into().unwrap_or([0; 8]),
+        ))
+    }
+    fn u64(&mut self) -> Result<u64, SphError> {
+        Ok(u64::from_le_bytes(
+            self.take(8)?.try_into().unwrap_or([0; 8]),
+        ))
+    }
+    fn u16(&mut self) -> Result<u16, SphError> {
+        Ok(u16::from_le_bytes(
+            self.take(2)?.try_into().unwrap_or([0; 2]),
+        ))
+    }
+}
+
+/// Restores a checkpoint into `sim` (same dimension, materials and options as the run that
+/// wrote it): particles, clock and counters.
+pub fn restore<const D: usize>(sim: &mut Simulation<D>, bytes: &[u8]) -> Result<(), SphError> {
+    let mut r = Reader { b: bytes, at: 0 };
+    if r.take(8)? != MAGIC {
+        return Err(crate::input(
+            "checkpoint",
+            "bad magic",
+            "a Ricochet SPH checkpoint",
+        ));
+    }
+    let dim = r.u64()? as usize;
+    if dim != D {
+        return Err(crate::input("checkpoint dimension", dim, &format!("{D}")));
+    }
+    let n = r.u64()? as usize;
+    let time = r.f()?;
+    let steps = r.u64()?;
+    let dt_range = (r.f()?, r.f()?);
+    let mut p = Particles::<D>::default();
+    for _ in 0..n {
+        let (mut x, mut v) = ([0.0; D], [0.0; D]);
+        for k in 0..D {
+            x[k] = r.f()?;
+            v[k] = r.f()?;
+        }
+        let (mass, rho, e, h, eps_p, damage) = (r.f()?, r.f()?, r.f()?, r.f()?, r.f()?, r.f()?);
+        let mut s = [[0.0; D]; D];
+        for row in s.iter_mut() {
+            for c in row.iter_mut() {
+                *c = r.f()?;
+            }
+        }
+        let (body, material) = (r.u16()?, r.u16()?);
+        let fixed = r.take(1)?[0] != 0;
+        p.push(x, v, mass, rho, e, h, body, material);
+        let last = p.len() - 1;
+        p.s[last] = s;
+        p.eps_p[last] = eps_p;
+        p.damage[last] = damage;
+        p.fixed[last] = fixed;
+    }
+    if p.material
+        .iter()
+        .any(|&m| m as usize >= sim.materials.len())
+    {
+        return Err(crate::input(
+            "checkpoint material",
+            "out of range",
+            "the materials of the run that wrote it",
+        ));
+    }
+    sim.particles = p;
+    sim.time = time;
+    sim.steps = steps;
+    sim.dt_range = dt_range;
+    sim.p = vec![0.0; n];
+    sim.c = vec![0.0; n];
+    Ok(())
+}
+
+/// Reads a checkpoint file into `sim`.
+pub fn read_checkpoint<const D: usize>(
+    sim: &mut Simulation<D>,
+    path: &Path,
+) -> Result<(), SphError> {
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)
+        .and_then(|mut f| f.read_to_end(&mut bytes))
+        .map_err(|e| io(path, e))?;
+    restore(sim, &bytes)
+}

@@ -1,0 +1,592 @@
+//! The verification suite as data: each case runs a problem and returns records (name,
+//! quantity, measured, reference, tolerance, passed, particles, wall time). The tests assert
+//! them; `cargo xtask verify` prints them.
+
+use std::time::Instant;
+
+use ricochet_materials::MaterialLibrary;
+use ricochet_units::Real;
+
+use crate::analytic::{noh_planar, symmetric_impact, Gas, Riemann};
+use crate::{
+    ArtificialStress, Eos, Options, Particles, Simulation, SphError, SphMaterial, Strength, Yield,
+};
+
+/// One checked number.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Record {
+    pub name: &'static str,
+    pub quantity: &'static str,
+    pub measured: Real,
+    pub reference: Real,
+    /// Allowed |measured - reference|, relative when `relative`.
+    pub tolerance: Real,
+    pub relative: bool,
+    pub passed: bool,
+    pub particles: usize,
+    pub wall_time_s: Real,
+}
+
+#[allow(clippy::too_many_arguments)]
+fn record(
+    name: &'static str,
+    quantity: &'static str,
+    measured: Real,
+    reference: Real,
+    tolerance: Real,
+    relative: bool,
+    particles: usize,
+    wall: Real,
+) -> Record {
+    let err = if relative {
+        (measured - reference).abs() / reference.abs()
+    } else {
+        (measured - reference).abs()
+    };
+    Record {
+        name,
+        quantity,
+        measured,
+        reference,
+        tolerance,
+        relative,
+        passed: err <= tolerance && measured.is_finite(),
+        particles,
+        wall_time_s: wall,
+    }
+}
+
+fn median(mut v: Vec<Real>) -> Real {
+    v.sort_by(|a, b| a.total_cmp(b));
+    v.get(v.len() / 2).copied().unwrap_or(Real::NAN)
+}
+
+/// Momentum and energy records of a run against its initial totals.
+fn conservation<const D: usize>(
+    name: &'static str,
+    before: crate::Totals<D>,
+    s: &Simulation<D>,
+    momentum_scale: Real,
+    energy_tol: Real,
+    wall: Real,
+) -> Vec<Record> {
+    let after = s.totals();
+    let dp: Real = (0..D)
+        .map(|k| (after.momentum[k] - before.momentum[k]).powi(2))
+        .sum::<Real>()
+        .sqrt();
+    let n = s.particles.len();
+    vec![
+        record(
+            name,
+            "momentum drift / scale",
+            dp / momentum_scale,
+            0.0,
+            1e-12,
+            false,
+            n,
+            wall,
+        ),
+        record(
+            name,
+            "energy drift (relative)",
+            (after.energy() - before.energy()) / before.energy(),
+            0.0,
+            energy_tol,
+            false,
+            n,
+            wall,
+        ),
+    ]
+}
+
+/// Sod with `n` particles per unit length on the left, t = 0.2: p*, u*, shock position.
+pub fn sod(n: usize) -> Result<(Vec<Record>, Real), SphError> {
+    let start = Instant::now();
+    let dx = 1.0 / n as Real;
+    let mut p = Particles::<1>::default();
+    for i in 0..n {
+        p.push(
+            [-0.5 + (i as Real + 0.5) * dx],
+            [0.0],
+            dx,
+            1.0,
+            2.5,
+            2.0 * dx,
+            0,
+            0,
+        );
+    }
+    for j in 0..n / 8 {
+        let dxr = 8.0 * dx;
+        p.push(
+            [0.5 + (j as Real + 0.5) * dxr],
+            [0.0],
+            dx,
+            0.125,
+            2.0,
+            2.0 * dxr,
+            1,
+            0,
+        );
+    }
+    let gas = SphMaterial::fluid("gas", Eos::IdealGas { gamma: 1.4 }, (1e-6, 1e6));
+    let o = Options {
+        adaptive_h: Some(2.0),
+        ..Options::default()
+    };
+    let mut s = Simulation::new(p, vec![gas], o)?;
+    s.density_by_summation();
+    for i in 0..s.particles.len() {
+        let p0 = if s.particles.x[i][0] < 0.5 { 1.0 } else { 0.1 };
+        s.particles.e[i] = p0 / (0.4 * s.particles.rho[i]);
+    }
+    let before = s.totals();
+    s.run_until(0.2)?;
+    let wall = start.elapsed().as_secs_f64();
+    let exact = Riemann::solve(
+        Gas {
+            rho: 1.0,
+            u: 0.0,
+            p: 1.0,
+        },
+        Gas {
+            rho: 0.125,
+            u: 0.0,
+            p: 0.1,
+        },
+        1.4,
+    );
+    let pp = &s.particles;
+    let pick = |lo: Real, hi: Real, f: &dyn Fn(usize) -> Real| {
+        median(
+            (0..pp.len())
+                .filter(|&i| pp.x[i][0] > lo && pp.x[i][0] < hi)
+                .map(f)
+                .collect(),
+        )
+    };
+    let p_star = pick(0.52, 0.65, &|i| s.p[i]);
+    let u_star = pick(0.52, 0.82, &|i| pp.v[i][0]);
+    let (_, rr) = exact.star_densities();
+    let mid = 0.5 * (rr + 0.125);
+    let mut order: Vec<usize> = (0..pp.len()).collect();
+    order.sort_by(|&a, &b| pp.x[a][0].total_cmp(&pp.x[b][0]));
+    let mut shock = Real::NAN;
+    for w in order.windows(2).rev() {
+        let (a, b) = (w[0], w[1]);
+        if pp.rho[a] >= mid && pp.rho[b] < mid {
+            let f = (pp.rho[a] - mid) / (pp.rho[a] - pp.rho[b]);
+            shock = pp.x[a][0] + f * (pp.x[b][0] - pp.x[a][0]);
+            break;
+        }
+    }
+    let (mut l1, mut len) = (0.0, 0.0);
+    for &i in &order {
+        let x = pp.x[i][0];
+        if (0.0..=1.0).contains(&x) {
+            let w = pp.mass[i] / pp.rho[i];
+            l1 += w * (pp.rho[i] - exact.sample((x - 0.5) / 0.2).rho).abs();
+            len += w;
+        }
+    }
+    let n_all = pp.len();
+    let scale: Real = pp.v.iter().zip(&pp.mass).map(|(v, m)| m * v[0].abs()).sum();
+    let mut r = vec![
+        record("sod", "p_star", p_star, 0.30313, 0.02, true, n_all, wall),
+        record("sod", "u_star", u_star, 0.92745, 0.02, true, n_all, wall),
+        record(
+            "sod",
+            "shock_position",
+            shock,
+            0.8504,
+            0.01,
+            false,
+            n_all,
+            wall,
+        ),
+    ];
+    r.extend(conservation("sod", before, &s, scale, 1e-3, wall));
+    Ok((r, l1 / len))
+}
+
+/// Sod at 400 and 800: the L1 density error falls at first order (ratio >= 1.5 for 2).
+pub fn sod_convergence() -> Result<Vec<Record>, SphError> {
+    let start = Instant::now();
+    let (_, coarse) = sod(400)?;
+    let (_, fine) = sod(800)?;
+    let wall = start.elapsed().as_secs_f64();
+    Ok(vec![Record {
+        name: "sod_convergence",
+        quantity: "L1(rho) ratio 400 -> 800",
+        measured: coarse / fine,
+        reference: 2.0,
+        tolerance: 0.5,
+        relative: false,
+        passed: coarse / fine >= 1.5,
+        particles: 900,
+        wall_time_s: wall,
+    }])
+}
+
+/// Planar Noh, 400 particles, t = 0.6: post-shock density and shock position.
+pub fn noh() -> Result<Vec<Record>, SphError> {
+    let start = Instant::now();
+    let n = 400;
+    let dx = 2.0 / n as Real;
+    let mut p = Particles::<1>::default();
+    for i in 0..n {
+        let x = -1.0 + (i as Real + 0.5) * dx;
+        p.push([x], [-x.signum()], dx, 1.0, 1e-6, 2.0 * dx, 0, 0);
+    }
+    let gas = SphMaterial::fluid("gas", Eos::IdealGas { gamma: 5.0 / 3.0 }, (1e-6, 1e6));
+    let mut s = Simulation::new(p, vec![gas], Options::default())?;
+    let before = s.totals();
+    s.run_until(0.6)?;
+    let wall = start.elapsed().as_secs_f64();
+    let (rho_post, _, us) = noh_planar(5.0 / 3.0, 1.0, 1.0);
+    let pp = &s.particles;
+    let plateau = median(
+        (0..n)
+            .filter(|&i| (0.05..0.15).contains(&pp.x[i][0].abs()))
+            .map(|i| pp.rho[i])
+            .collect(),
+    );
+    let mid = 0.5 * (1.0 + rho_post);
+    let shock = (0..n)
+        .filter(|&i| pp.x[i][0] > 0.0 && pp.rho[i] > mid)
+        .map(|i| pp.x[i][0])
+        .fold(0.0, Real::max);
+    let mut r = vec![
+        record(
+            "noh_planar",
+            "post_shock_density",
+            plateau,
+            rho_post,
+            0.05,
+            true,
+            n,
+            wall,
+        ),
+        record(
+            "noh_planar",
+            "shock_position",
+            shock,
+            us * 0.6,
+            0.01,
+            false,
+            n,
+            wall,
+        ),
+    ];
+    r.extend(conservation(
+        "noh_planar",
+        before,
+        &s,
+        before.mass,
+        1e-3,
+        wall,
+    ));
+    Ok(r)
+}
+
+/// Two 10 mm Al 6061-T6 plates closing at `v`, 400 particles each, h = `eta` dx.
+fn al_plates(
+    v: Real,
+    strength: Option<Strength>,
+    eta: Real,
+) -> Result<(Simulation<1>, ricochet_materials::Material), SphError> {
+    let lib = MaterialLibrary::embedded()
+        .map_err(|e| crate::input("materials", e, "the embedded file"))?;
+    let al = lib
+        .get("al6061-t6")
+        .map_err(|e| crate::input("material", e, "al6061-t6"))?
+        .clone();
+    let mat = SphMaterial {
+        name: "al6061-t6",
+        eos: Eos::mie_gruneisen(&al, Real::NEG_INFINITY),
+        density_bounds: (0.2 * al.density, 3.0 * al.density),
+        strength,
+    };
+    let (n, len) = (400, 0.01);
+    let dx = len / n as Real;
+    let mut p = Particles::<1>::default();
+    for i in 0..2 * n {
+        let x = -len + (i as Real + 0.5) * dx;
+        let (u, body) = if x < 0.0 { (0.5 * v, 0) } else { (-0.5 * v, 1) };
+        p.push(
+            [x],
+            [u],
+            al.density * dx,
+            al.density,
+            0.0,
+            eta * dx,
+            body,
+            0,
+        );
+    }
+    Ok((Simulation::new(p, vec![mat], Options::default())?, al))
+}
+
+/// The symmetric Al 6061-T6 impact at 6.2 km/s: pressure plateau and shock speed.
+pub fn plate_impact() -> Result<Vec<Record>, SphError> {
+    let start = Instant::now();
+    let (mut s, al) = al_plates(6200.0, None, 1.3)?;
+    let (up, us, p_ref, _) = symmetric_impact(al.density, al.eos.c0, al.eos.s, 6200.0);
+    let front = |s: &Simulation<1>| {
+        (0..s.particles.len())
+            .filter(|&i| s.particles.x[i][0] > 0.0 && s.p[i] > 0.5 * p_ref)
+            .map(|i| s.particles.x[i][0])
+            .fold(0.0, Real::max)
+    };
+    let before = s.totals();
+    s.run_until(0.4e-6)?;
+    let x1 = front(&s);
+    s.run_until(0.8e-6)?;
+    let x2 = front(&s);
+    let wall = start.elapsed().as_secs_f64();
+    let us_measured = (x2 - x1) / 0.4e-6 + up;
+    let pp = &s.particles;
+    let plateau = median(
+        (0..pp.len())
+            .filter(|&i| pp.x[i][0].abs() < 2e-3)
+            .map(|i| s.p[i])
+            .collect(),
+    );
+    let n = pp.len();
+    let mut r = vec![
+        record(
+            "al_plate_impact_6.2km_s",
+            "pressure_gpa",
+            plateau / 1e9,
+            p_ref / 1e9,
+            0.03,
+            true,
+            n,
+            wall,
+        ),
+        record(
+            "al_plate_impact_6.2km_s",
+            "shock_speed_km_s",
+            us_measured / 1e3,
+            us / 1e3,
+            0.02,
+            true,
+            n,
+            wall,
+        ),
+    ];
+    r.extend(conservation(
+        "al_plate_impact_6.2km_s",
+        before,
+        &s,
+        before.mass * 3100.0,
+        1e-3,
+        wall,
+    ));
+    Ok(r)
+}
+
+/// Elastic precursor speed in uniaxial strain (20 m/s, h = 2 dx): c_L = sqrt(c0^2 + 4G/(3 rho)).
+pub fn elastic_wave() -> Result<Vec<Record>, SphError> {
+    let start = Instant::now();
+    let lib = MaterialLibrary::embedded()
+        .map_err(|e| crate::input("materials", e, "the embedded file"))?;
+    let g = lib
+        .get("al6061-t6")
+        .map_err(|e| crate::input("material", e, "al6061-t6"))?
+        .shear_modulus();
+    let st = Strength {
+        shear_modulus: g,
+        yield_model: Yield::Elastic,
+        damage: None,
+    };
+    let v = 20.0;
+    let (mut s, al) = al_plates(v, Some(st), 2.0)?;
+    let c_l = (al.eos.c0.powi(2) + 4.0 * g / (3.0 * al.density)).sqrt();
+    let front = |s: &Simulation<1>| {
+        (0..s.particles.len())
+            .filter(|&i| s.particles.x[i][0] > 0.0 && s.particles.v[i][0] > -0.25 * v)
+            .map(|i| s.particles.x[i][0])
+            .fold(0.0, Real::max)
+    };
+    let before = s.totals();
+    s.run_until(0.4e-6)?;
+    let x1 = front(&s);
+    s.run_until(0.8e-6)?;
+    let x2 = front(&s);
+    let wall = start.elapsed().as_secs_f64();
+    let speed = (x2 - x1) / 0.4e-6 + 0.5 * v;
+    let n = s.particles.len();
+    let mut r = vec![record(
+        "elastic_wave",
+        "longitudinal_speed_m_s",
+        speed,
+        c_l,
+        0.02,
+        true,
+        n,
+        wall,
+    )];
+    r.extend(conservation(
+        "elastic_wave",
+        before,
+        &s,
+        before.mass * v,
+        1e-3,
+        wall,
+    ));
+    Ok(r)
+}
+
+/// Plastic flow at 600 m/s, von Mises 0.3 GPa: the plateau deviator is 2Y/3.
+pub fn plastic_yield() -> Result<Vec<Record>, SphError> {
+    let start = Instant::now();
+    let lib = MaterialLibrary::embedded()
+        .map_err(|e| crate::input("materials", e, "the embedded file"))?;
+    let g = lib
+        .get("al6061-t6")
+        .map_err(|e| crate::input("material", e, "al6061-t6"))?
+        .shear_modulus();
+    let y = 0.3e9;
+    let st = Strength {
+        shear_modulus: g,
+        yield_model: Yield::VonMises(y),
+        damage: None,
+    };
+    let (mut s, _) = al_plates(600.0, Some(st), 2.0)?;
+    s.run_until(0.8e-6)?;
+    let wall = start.elapsed().as_secs_f64();
+    let pp = &s.particles;
+    let outside = (0..pp.len())
+        .filter(|&i| 1.5 * pp.s[i][0][0].abs() > y * (1.0 + 1e-9))
+        .count();
+    let m = median(
+        (0..pp.len())
+            .filter(|&i| pp.x[i][0].abs() < 1e-3)
+            .map(|i| pp.s[i][0][0].abs())
+            .collect(),
+    );
+    let n = pp.len();
+    Ok(vec![
+        record(
+            "plastic_yield",
+            "plateau_abs_sxx_gpa",
+            m / 1e9,
+            2.0 * y / 3e9,
+            0.02,
+            true,
+            n,
+            wall,
+        ),
+        record(
+            "plastic_yield",
+            "particles_outside_yield_surface",
+            outside as Real,
+            0.0,
+            0.0,
+            false,
+            n,
+            wall,
+        ),
+    ])
+}
+
+/// The Gray et al. (2001) oscillating plate in 2-D plane strain, `per` particles through the
+/// thickness: period against thin-plate theory (T = 0.254 s).
+pub fn oscillating_plate(per: usize) -> Result<Vec<Record>, SphError> {
+    let start = Instant::now();
+    let (l, hgt, rho, e, nu): (Real, Real, Real, Real, Real) = (0.2, 0.02, 1000.0, 2.0e6, 0.3975);
+    let g = e / (2.0 * (1.0 + nu));
+    let c0 = (e / (3.0 * (1.0 - 2.0 * nu)) / rho).sqrt();
+    let mat = SphMaterial {
+        name: "plate",
+        eos: Eos::MieGruneisen {
+            rho0: rho,
+            c0,
+            s: 0.0,
+            gamma0: 0.0,
+            p_min: Real::NEG_INFINITY,
+        },
+        density_bounds: (0.8 * rho, 1.25 * rho),
+        strength: Some(Strength {
+            shear_modulus: g,
+            yield_model: Yield::Elastic,
+            damage: None,
+        }),
+    };
+    let dx = hgt / per as Real;
+    let kk = 1.875 / l;
+    let a = ((kk * l).cos() + (kk * l).cosh()) / ((kk * l).sin() + (kk * l).sinh());
+    let mode =
+        |x: Real| ((kk * x).cos() - (kk * x).cosh()) - a * ((kk * x).sin() - (kk * x).sinh());
+    let vf = 0.05 * c0;
+    let mut p = Particles::<2>::default();
+    let nx = ((1.25 * l) / dx).round() as usize;
+    let mut tip = 0;
+    for i in 0..nx {
+        let x = -0.25 * l + (i as Real + 0.5) * dx;
+        for j in 0..per {
+            let y = -0.5 * hgt + (j as Real + 0.5) * dx;
+            let vy = if x > 0.0 { vf * mode(x) / mode(l) } else { 0.0 };
+            p.push([x, y], [0.0, vy], rho * dx * dx, rho, 0.0, 1.3 * dx, 0, 0);
+            if x < 0.0 {
+                *p.fixed.last_mut().unwrap_or(&mut false) = true;
+            }
+            if i == nx - 1 && j == per / 2 {
+                tip = p.len() - 1;
+            }
+        }
+    }
+    let o = Options {
+        artificial_stress: Some(ArtificialStress {
+            epsilon: 0.3,
+            exponent: 4,
+            spacing: dx,
+        }),
+        ..Options::default()
+    };
+    let mut s = Simulation::new(p, vec![mat], o)?;
+    let mut crossings = Vec::new();
+    let mut last = s.particles.v[tip][1];
+    while s.time < 0.4 && crossings.len() < 2 {
+        s.step()?;
+        let now = s.particles.v[tip][1];
+        if (last > 0.0) != (now > 0.0) {
+            crossings.push(s.time);
+        }
+        last = now;
+    }
+    let period = if crossings.len() == 2 {
+        2.0 * (crossings[1] - crossings[0])
+    } else {
+        Real::NAN
+    };
+    let wall = start.elapsed().as_secs_f64();
+    Ok(vec![record(
+        "oscillating_plate",
+        "period_s",
+        period,
+        0.254,
+        0.10,
+        true,
+        s.particles.len(),
+        wall,
+    )])
+}
+
+/// Every case; `quick` leaves out the heavy 2-D plate.
+pub fn all(quick: bool) -> Vec<Result<Vec<Record>, (String, SphError)>> {
+    let mut out = Vec::new();
+    let named = |name: &str, r: Result<Vec<Record>, SphError>| r.map_err(|e| (name.to_string(), e));
+    out.push(named("sod", sod(800).map(|r| r.0)));
+    out.push(named("sod_convergence", sod_convergence()));
+    out.push(named("noh_planar", noh()));
+    out.push(named("al_plate_impact", plate_impact()));
+    out.push(named("elastic_wave", elastic_wave()));
+    out.push(named("plastic_yield", plastic_yield()));
+    if !quick {
+        out.push(named("oscillating_plate", oscillating_plate(12)));
+    }
+    out
+}

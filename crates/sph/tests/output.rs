@@ -1,0 +1,91 @@
+//! Output and control: VTU/PVD frames, the CSV history, and checkpoint/restart that matches an
+//! uninterrupted run bit for bit.
+
+use ricochet_sph::output::{
+    checkpoint, history_header, history_row, pvd, read_checkpoint, restore, vtu, write_checkpoint,
+};
+use ricochet_sph::{Eos, Options, Particles, Simulation, SphMaterial};
+
+fn tube() -> Simulation<1> {
+    let n = 200;
+    let dx = 1.0 / n as f64;
+    let mut p = Particles::<1>::default();
+    for i in 0..n {
+        let x = (i as f64 + 0.5) * dx;
+        let (rho, e, body) = if x < 0.5 {
+            (1.0, 2.5, 0)
+        } else {
+            (1.0, 0.25, 1)
+        };
+        p.push([x], [0.0], dx * rho, rho, e, 2.0 * dx, body, 0);
+    }
+    let gas = SphMaterial::fluid("gas", Eos::IdealGas { gamma: 1.4 }, (1e-6, 1e6));
+    Simulation::new(p, vec![gas], Options::default()).unwrap()
+}
+
+/// A run stopped, checkpointed and restarted ends where the uninterrupted run ends, to the bit
+/// (one thread: the order of sums is then fixed).
+#[test]
+fn restart_matches_the_uninterrupted_run() {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        let mut whole = tube();
+        for _ in 0..60 {
+            whole.step().unwrap();
+        }
+        let mut first = tube();
+        for _ in 0..30 {
+            first.step().unwrap();
+        }
+        let dir = std::env::temp_dir().join(format!("ricochet-ckpt-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("state.ckpt");
+        write_checkpoint(&first, &file).unwrap();
+        let mut resumed = tube();
+        read_checkpoint(&mut resumed, &file).unwrap();
+        assert_eq!(resumed.time, first.time);
+        for _ in 0..30 {
+            resumed.step().unwrap();
+        }
+        assert_eq!(resumed.steps, whole.steps);
+        assert_eq!(resumed.time, whole.time);
+        assert_eq!(resumed.particles, whole.particles);
+        std::fs::remove_dir_all(&dir).ok();
+        // A damaged checkpoint is refused, not half-read.
+        let bytes = checkpoint(&first);
+        let mut s = tube();
+        assert!(restore(&mut s, &bytes[..bytes.len() / 2]).is_err());
+        assert!(restore(&mut s, b"not a checkpoint at all").is_err());
+    });
+}
+
+#[test]
+fn frames_index_and_history() {
+    let mut s = tube();
+    s.step().unwrap();
+    let v = vtu(&s);
+    assert!(v.contains("NumberOfPoints=\"200\""));
+    for field in [
+        "velocity_m_s",
+        "pressure_pa",
+        "density_kg_m3",
+        "damage",
+        "plastic_strain",
+        "body",
+    ] {
+        assert!(v.contains(&format!("Name=\"{field}\"")), "{field}");
+    }
+    let index = pvd(&[(0.0, "f0.vtu".into()), (1e-6, "f1.vtu".into())]);
+    assert_eq!(index.matches("<DataSet").count(), 2);
+    let header = history_header::<1>(2);
+    let row = history_row(&s, 2);
+    assert_eq!(header.split(',').count(), row.split(',').count());
+    assert!(header.starts_with("time_us,kinetic_j_body0"));
+    // The per-body totals add up to the run's totals.
+    let cols: Vec<f64> = row.trim().split(',').map(|c| c.parse().unwrap()).collect();
+    let t = s.totals();
+    assert!((cols[3] + cols[7] - t.energy()).abs() < 1e-12 * t.energy());
+}
