@@ -575,6 +575,220 @@ pub fn oscillating_plate(per: usize) -> Result<Vec<Record>, SphError> {
     )])
 }
 
+/// Two bodies of different materials: the paper's Table-2 6061 projectile onto SLM AlSi10Mg at
+/// 6.23 km/s (1-D, 400 particles per 10 mm). The interface treatment is full SPH interaction
+/// across bodies (one continuum, each particle with its own material's EOS): the interface
+/// pressure and particle speed must match the asymmetric impedance match of the material file,
+/// and no particle of one body may pass a particle of the other.
+pub fn two_materials() -> Result<Vec<Record>, SphError> {
+    let start = Instant::now();
+    let lib = MaterialLibrary::embedded()
+        .map_err(|e| crate::input("materials", e, "the embedded file"))?;
+    let get = |k: &str| {
+        lib.get(k)
+            .map(|m| m.clone())
+            .map_err(|e| crate::input("material", e, "a material of the file"))
+    };
+    let (proj, targ) = (get("al6061-paper")?, get("alsi10mg-slm")?);
+    let v = 6230.0;
+    let state = ricochet_materials::impedance_match(&proj.hugoniot(), &targ.hugoniot(), v);
+    let mats = vec![
+        SphMaterial::fluid(
+            "al6061-paper",
+            Eos::mie_gruneisen(&proj, Real::NEG_INFINITY),
+            (0.2 * proj.density, 3.0 * proj.density),
+        ),
+        SphMaterial::fluid(
+            "alsi10mg-slm",
+            Eos::mie_gruneisen(&targ, Real::NEG_INFINITY),
+            (0.2 * targ.density, 3.0 * targ.density),
+        ),
+    ];
+    let (n, len) = (400, 0.01);
+    let dx = len / n as Real;
+    let mut p = Particles::<1>::default();
+    for i in 0..2 * n {
+        let x = -len + (i as Real + 0.5) * dx;
+        let (u, m, rho) = if x < 0.0 {
+            (v, 0u16, proj.density)
+        } else {
+            (0.0, 1u16, targ.density)
+        };
+        p.push([x], [u], rho * dx, rho, 0.0, 1.3 * dx, m, m);
+    }
+    let mut s = Simulation::new(p, mats, Options::default())?;
+    let before = s.totals();
+    let mut crossed = 0usize;
+    while s.time < 0.8e-6 * (1.0 - 1e-12) {
+        let remaining = 0.8e-6 - s.time;
+        s.options.dt_max = remaining;
+        s.step()?;
+        let pp = &s.particles;
+        let front = (0..pp.len())
+            .filter(|&i| pp.body[i] == 0)
+            .map(|i| pp.x[i][0])
+            .fold(Real::NEG_INFINITY, Real::max);
+        let back = (0..pp.len())
+            .filter(|&i| pp.body[i] == 1)
+            .map(|i| pp.x[i][0])
+            .fold(Real::INFINITY, Real::min);
+        crossed += (front >= back) as usize;
+    }
+    let wall = start.elapsed().as_secs_f64();
+    let pp = &s.particles;
+    // The interface moves at u_t; sample the shocked material within 1.5 mm of it.
+    let x_if = state.target_particle_velocity * s.time;
+    let near = |i: usize| (pp.x[i][0] - x_if).abs() < 1.5e-3;
+    let pressure = median((0..pp.len()).filter(|&i| near(i)).map(|i| s.p[i]).collect());
+    let speed = median(
+        (0..pp.len())
+            .filter(|&i| near(i))
+            .map(|i| pp.v[i][0])
+            .collect(),
+    );
+    let n_all = pp.len();
+    let mut r = vec![
+        record(
+            "two_materials_6.23km_s",
+            "interface_pressure_gpa",
+            pressure / 1e9,
+            state.pressure / 1e9,
+            0.03,
+            true,
+            n_all,
+            wall,
+        ),
+        record(
+            "two_materials_6.23km_s",
+            "interface_speed_km_s",
+            speed / 1e3,
+            state.target_particle_velocity / 1e3,
+            0.02,
+            true,
+            n_all,
+            wall,
+        ),
+        record(
+            "two_materials_6.23km_s",
+            "steps_with_interpenetration",
+            crossed as Real,
+            0.0,
+            0.0,
+            false,
+            n_all,
+            wall,
+        ),
+    ];
+    r.extend(conservation(
+        "two_materials_6.23km_s",
+        before,
+        &s,
+        before.mass * v,
+        1e-3,
+        wall,
+    ));
+    Ok(r)
+}
+
+/// Spall by the tension cut-off: a 2 mm Al 6061-T6 flyer at 500 m/s on a 4 mm plate (1-D,
+/// 100 particles per mm), spall pressure -1.2 GPa, run for 3 us. The compressive pulse (about
+/// 3.4 GPa) reflects from the free rear face as tension; for a square pulse of length 2 L1 the
+/// full tension first appears L1 = 2 mm from the rear face. A gap of more than 10 spacings must
+/// open there (within 25 %: the release from the flyer's rear is a fan, not a step, so the
+/// tension builds before the square-pulse point); without the cut-off none opens.
+pub fn spall() -> Result<Vec<Record>, SphError> {
+    let start = Instant::now();
+    let lib = MaterialLibrary::embedded()
+        .map_err(|e| crate::input("materials", e, "the embedded file"))?;
+    let al = lib
+        .get("al6061-t6")
+        .map_err(|e| crate::input("material", e, "al6061-t6"))?
+        .clone();
+    let run = |p_min: Real| -> Result<(Real, Real, usize), SphError> {
+        let mat = SphMaterial::fluid(
+            "al6061-t6",
+            Eos::mie_gruneisen(&al, p_min),
+            (0.05 * al.density, 3.0 * al.density),
+        );
+        let (l1, n1) = (2e-3, 200usize);
+        let dx = l1 / n1 as Real;
+        let mut p = Particles::<1>::default();
+        for i in 0..n1 {
+            p.push(
+                [-l1 + (i as Real + 0.5) * dx],
+                [500.0],
+                al.density * dx,
+                al.density,
+                0.0,
+                2.0 * dx,
+                0,
+                0,
+            );
+        }
+        for i in 0..2 * n1 {
+            p.push(
+                [(i as Real + 0.5) * dx],
+                [0.0],
+                al.density * dx,
+                al.density,
+                0.0,
+                2.0 * dx,
+                1,
+                0,
+            );
+        }
+        let mut s = Simulation::new(p, vec![mat], Options::default())?;
+        s.run_until(3e-6)?;
+        let pp = &s.particles;
+        let mut best = (0.0, 0.0);
+        for i in n1..pp.len() - 1 {
+            let gap = pp.x[i + 1][0] - pp.x[i][0];
+            if gap > best.0 {
+                best = (gap, 0.5 * (pp.x[i + 1][0] + pp.x[i][0]));
+            }
+        }
+        let rear = pp.x[pp.len() - 1][0];
+        Ok((best.0 / dx, rear - best.1, pp.len()))
+    };
+    let (gap, depth, n) = run(-1.2e9)?;
+    let (gap_none, _, _) = run(Real::NEG_INFINITY)?;
+    let wall = start.elapsed().as_secs_f64();
+    Ok(vec![
+        Record {
+            name: "spall_cutoff",
+            quantity: "largest_gap_in_spacings",
+            measured: gap,
+            reference: 10.0,
+            tolerance: 0.0,
+            relative: false,
+            passed: gap > 10.0,
+            particles: n,
+            wall_time_s: wall,
+        },
+        record(
+            "spall_cutoff",
+            "spall_plane_depth_mm",
+            depth * 1e3,
+            2.0,
+            0.25,
+            true,
+            n,
+            wall,
+        ),
+        Record {
+            name: "spall_cutoff",
+            quantity: "largest_gap_without_cutoff_spacings",
+            measured: gap_none,
+            reference: 3.0,
+            tolerance: 0.0,
+            relative: false,
+            passed: gap_none < 3.0,
+            particles: n,
+            wall_time_s: wall,
+        },
+    ])
+}
+
 /// Every case; `quick` leaves out the heavy 2-D plate.
 pub fn all(quick: bool) -> Vec<Result<Vec<Record>, (String, SphError)>> {
     let mut out = Vec::new();
@@ -585,6 +799,8 @@ pub fn all(quick: bool) -> Vec<Result<Vec<Record>, (String, SphError)>> {
     out.push(named("al_plate_impact", plate_impact()));
     out.push(named("elastic_wave", elastic_wave()));
     out.push(named("plastic_yield", plastic_yield()));
+    out.push(named("two_materials", two_materials()));
+    out.push(named("spall_cutoff", spall()));
     if !quick {
         out.push(named("oscillating_plate", oscillating_plate(12)));
     }

@@ -103,6 +103,20 @@ fn elastic_wave_and_plastic_yield() {
     check(verification::plastic_yield().unwrap());
 }
 
+/// Two bodies of different materials (6061 onto AlSi10Mg at 6.23 km/s): interface pressure and
+/// speed by the impedance match (80.33 GPa; 3 % and 2 %), no interpenetration at any step.
+#[test]
+fn two_materials_meet_at_the_impedance_match() {
+    check(verification::two_materials().unwrap());
+}
+
+/// Spall by the tension cut-off opens a gap near L1 = 2 mm from the rear face (25 %), and none
+/// opens without the cut-off.
+#[test]
+fn spall_by_the_tension_cut_off() {
+    check(verification::spall().unwrap());
+}
+
 /// The thread count changes only the order of sums: one thread and the default pool agree to
 /// round-off.
 #[test]
