@@ -586,7 +586,7 @@ pub fn two_materials() -> Result<Vec<Record>, SphError> {
         .map_err(|e| crate::input("materials", e, "the embedded file"))?;
     let get = |k: &str| {
         lib.get(k)
-            .map(|m| m.clone())
+            .cloned()
             .map_err(|e| crate::input("material", e, "a material of the file"))
     };
     let (proj, targ) = (get("al6061-paper")?, get("alsi10mg-slm")?);
