@@ -64,6 +64,23 @@ impl Riemann {
         }
     }
 
+    /// Sod's problem: (rho, u, p) = (1, 0, 1) left of (0.125, 0, 0.1), gamma 1.4.
+    pub fn sod() -> Self {
+        Self::solve(
+            Gas {
+                rho: 1.0,
+                u: 0.0,
+                p: 1.0,
+            },
+            Gas {
+                rho: 0.125,
+                u: 0.0,
+                p: 0.1,
+            },
+            1.4,
+        )
+    }
+
     /// Density in the star region left and right of the contact.
     pub fn star_densities(&self) -> (Real, Real) {
         let g = self.gamma;
@@ -189,19 +206,7 @@ mod tests {
     /// rho*L = 0.42632, rho*R = 0.26557, shock speed 1.75216 (5 figures).
     #[test]
     fn sod_star_state() {
-        let r = Riemann::solve(
-            Gas {
-                rho: 1.0,
-                u: 0.0,
-                p: 1.0,
-            },
-            Gas {
-                rho: 0.125,
-                u: 0.0,
-                p: 0.1,
-            },
-            1.4,
-        );
+        let r = Riemann::sod();
         assert!((r.p_star - 0.30313).abs() < 5e-6);
         assert!((r.u_star - 0.92745).abs() < 5e-6);
         let (l, rr) = r.star_densities();

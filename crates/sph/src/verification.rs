@@ -7,7 +7,7 @@ use std::time::Instant;
 use ricochet_materials::MaterialLibrary;
 use ricochet_units::Real;
 
-use crate::analytic::{noh_planar, symmetric_impact, Gas, Riemann};
+use crate::analytic::{noh_planar, symmetric_impact, Riemann};
 use crate::{
     ArtificialStress, Eos, Options, Particles, Simulation, SphError, SphMaterial, Strength, Yield,
 };
@@ -56,6 +56,15 @@ fn record(
     }
 }
 
+/// A material of the embedded file, or an error naming it.
+fn material(key: &str) -> Result<ricochet_materials::Material, SphError> {
+    let lib = MaterialLibrary::embedded()
+        .map_err(|e| crate::input("materials", e, "the embedded file"))?;
+    lib.get(key)
+        .cloned()
+        .map_err(|e| crate::input("material", e, "a key of data/materials.json"))
+}
+
 fn median(mut v: Vec<Real>) -> Real {
     v.sort_by(|a, b| a.total_cmp(b));
     v.get(v.len() / 2).copied().unwrap_or(Real::NAN)
@@ -100,9 +109,9 @@ fn conservation<const D: usize>(
     ]
 }
 
-/// Sod with `n` particles per unit length on the left, t = 0.2: p*, u*, shock position.
-pub fn sod(n: usize) -> Result<(Vec<Record>, Real), SphError> {
-    let start = Instant::now();
+/// Sod's initial state: `n` equal-mass particles per unit length on [-0.5, 0.5] at (1, 1), an
+/// eighth as many on [0.5, 1.5] at (0.125, 0.1); summation density, adaptive h = 2 (m/rho).
+pub fn sod_setup(n: usize) -> Result<Simulation<1>, SphError> {
     let dx = 1.0 / n as Real;
     let mut p = Particles::<1>::default();
     for i in 0..n {
@@ -141,22 +150,17 @@ pub fn sod(n: usize) -> Result<(Vec<Record>, Real), SphError> {
         let p0 = if s.particles.x[i][0] < 0.5 { 1.0 } else { 0.1 };
         s.particles.e[i] = p0 / (0.4 * s.particles.rho[i]);
     }
+    Ok(s)
+}
+
+/// Sod with `n` particles per unit length on the left, t = 0.2: p*, u*, shock position.
+pub fn sod(n: usize) -> Result<(Vec<Record>, Real), SphError> {
+    let start = Instant::now();
+    let mut s = sod_setup(n)?;
     let before = s.totals();
     s.run_until(0.2)?;
     let wall = start.elapsed().as_secs_f64();
-    let exact = Riemann::solve(
-        Gas {
-            rho: 1.0,
-            u: 0.0,
-            p: 1.0,
-        },
-        Gas {
-            rho: 0.125,
-            u: 0.0,
-            p: 0.1,
-        },
-        1.4,
-    );
+    let exact = Riemann::sod();
     let pp = &s.particles;
     let pick = |lo: Real, hi: Real, f: &dyn Fn(usize) -> Real| {
         median(
@@ -296,12 +300,7 @@ fn al_plates(
     strength: Option<Strength>,
     eta: Real,
 ) -> Result<(Simulation<1>, ricochet_materials::Material), SphError> {
-    let lib = MaterialLibrary::embedded()
-        .map_err(|e| crate::input("materials", e, "the embedded file"))?;
-    let al = lib
-        .get("al6061-t6")
-        .map_err(|e| crate::input("material", e, "al6061-t6"))?
-        .clone();
+    let al = material("al6061-t6")?;
     let mat = SphMaterial {
         name: "al6061-t6",
         eos: Eos::mie_gruneisen(&al, Real::NEG_INFINITY),
@@ -390,12 +389,7 @@ pub fn plate_impact() -> Result<Vec<Record>, SphError> {
 /// Elastic precursor speed in uniaxial strain (20 m/s, h = 2 dx): c_L = sqrt(c0^2 + 4G/(3 rho)).
 pub fn elastic_wave() -> Result<Vec<Record>, SphError> {
     let start = Instant::now();
-    let lib = MaterialLibrary::embedded()
-        .map_err(|e| crate::input("materials", e, "the embedded file"))?;
-    let g = lib
-        .get("al6061-t6")
-        .map_err(|e| crate::input("material", e, "al6061-t6"))?
-        .shear_modulus();
+    let g = material("al6061-t6")?.shear_modulus();
     let st = Strength {
         shear_modulus: g,
         yield_model: Yield::Elastic,
@@ -442,12 +436,7 @@ pub fn elastic_wave() -> Result<Vec<Record>, SphError> {
 /// Plastic flow at 600 m/s, von Mises 0.3 GPa: the plateau deviator is 2Y/3.
 pub fn plastic_yield() -> Result<Vec<Record>, SphError> {
     let start = Instant::now();
-    let lib = MaterialLibrary::embedded()
-        .map_err(|e| crate::input("materials", e, "the embedded file"))?;
-    let g = lib
-        .get("al6061-t6")
-        .map_err(|e| crate::input("material", e, "al6061-t6"))?
-        .shear_modulus();
+    let g = material("al6061-t6")?.shear_modulus();
     let y = 0.3e9;
     let st = Strength {
         shear_modulus: g,
@@ -582,14 +571,7 @@ pub fn oscillating_plate(per: usize) -> Result<Vec<Record>, SphError> {
 /// and no particle of one body may pass a particle of the other.
 pub fn two_materials() -> Result<Vec<Record>, SphError> {
     let start = Instant::now();
-    let lib = MaterialLibrary::embedded()
-        .map_err(|e| crate::input("materials", e, "the embedded file"))?;
-    let get = |k: &str| {
-        lib.get(k)
-            .cloned()
-            .map_err(|e| crate::input("material", e, "a material of the file"))
-    };
-    let (proj, targ) = (get("al6061-paper")?, get("alsi10mg-slm")?);
+    let (proj, targ) = (material("al6061-paper")?, material("alsi10mg-slm")?);
     let v = 6230.0;
     let state = ricochet_materials::impedance_match(&proj.hugoniot(), &targ.hugoniot(), v);
     let mats = vec![
@@ -698,12 +680,7 @@ pub fn two_materials() -> Result<Vec<Record>, SphError> {
 /// tension builds before the square-pulse point); without the cut-off none opens.
 pub fn spall() -> Result<Vec<Record>, SphError> {
     let start = Instant::now();
-    let lib = MaterialLibrary::embedded()
-        .map_err(|e| crate::input("materials", e, "the embedded file"))?;
-    let al = lib
-        .get("al6061-t6")
-        .map_err(|e| crate::input("material", e, "al6061-t6"))?
-        .clone();
+    let al = material("al6061-t6")?;
     let run = |p_min: Real| -> Result<(Real, Real, usize), SphError> {
         let mat = SphMaterial::fluid(
             "al6061-t6",

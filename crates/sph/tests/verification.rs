@@ -2,54 +2,10 @@
 //! in an optimised build. Conservation is checked in every one.
 
 use ricochet_sph::verification::{self, Record};
-use ricochet_sph::{Eos, Options, Particles, Simulation, SphError, SphMaterial};
+use ricochet_sph::{Simulation, SphError};
 
-fn gas(gamma: f64) -> SphMaterial {
-    SphMaterial::fluid("gas", Eos::IdealGas { gamma }, (1e-6, 1e6))
-}
-
-/// Sod on [-0.5, 1.5], diaphragm at 0.5; `n` particles per unit length on the left, equal
-/// masses (so 1/8 of the spacing density on the right).
 fn sod(n: usize) -> Simulation<1> {
-    let dx = 1.0 / n as f64;
-    let mut p = Particles::<1>::default();
-    for i in 0..n {
-        p.push(
-            [-0.5 + (i as f64 + 0.5) * dx],
-            [0.0],
-            dx,
-            1.0,
-            1.0 / (0.4 * 1.0),
-            2.0 * dx,
-            0,
-            0,
-        );
-    }
-    for j in 0..n / 8 {
-        let dxr = 8.0 * dx;
-        p.push(
-            [0.5 + (j as f64 + 0.5) * dxr],
-            [0.0],
-            dx,
-            0.125,
-            0.1 / (0.4 * 0.125),
-            2.0 * dxr,
-            1,
-            0,
-        );
-    }
-    let o = Options {
-        adaptive_h: Some(2.0),
-        ..Options::default()
-    };
-    let mut s = Simulation::new(p, vec![gas(1.4)], o).unwrap();
-    // A density step the kernel can represent (summation), and the pressure step of the problem.
-    s.density_by_summation();
-    for i in 0..s.particles.len() {
-        let p0 = if s.particles.x[i][0] < 0.5 { 1.0 } else { 0.1 };
-        s.particles.e[i] = p0 / (0.4 * s.particles.rho[i]);
-    }
-    s
+    verification::sod_setup(n).unwrap()
 }
 
 fn check(records: Vec<Record>) {
