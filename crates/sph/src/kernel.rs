@@ -15,6 +15,18 @@ pub fn sigma(dim: usize) -> Real {
 /// Support radius in units of h.
 pub const SUPPORT: Real = 2.0;
 
+/// The M4 shape f(q), W = sigma_D / h^D f(q): ratios W(r)/W(r0) at one h need only this.
+#[inline]
+pub fn shape(q: Real) -> Real {
+    if q < 1.0 {
+        1.0 - 1.5 * q * q + 0.75 * q * q * q
+    } else if q < 2.0 {
+        0.25 * (2.0 - q).powi(3)
+    } else {
+        0.0
+    }
+}
+
 /// W(r, h) in `dim` dimensions.
 #[inline]
 pub fn w(dim: usize, r: Real, h: Real) -> Real {

@@ -5,7 +5,7 @@ use ricochet_units::Real;
 
 /// Reused buffers of the search: no allocation per step once warm.
 #[derive(Debug, Default, Clone)]
-pub struct CellList {
+pub struct CellList<const D: usize> {
     /// Start of each cell's run in `order` (length cells + 1).
     starts: Vec<u32>,
     /// Particle indices sorted by cell.
@@ -13,12 +13,13 @@ pub struct CellList {
     cell_of: Vec<u32>,
     /// The half pair list.
     pub pairs: Vec<(u32, u32)>,
+    sorted: Vec<[Real; D]>,
 }
 
-impl CellList {
+impl<const D: usize> CellList<D> {
     /// Rebuilds the pair list for positions `x` with a common support `support` (m). Pairs come
     /// out in a deterministic order (by cell, then by sorted position).
-    pub fn build<const D: usize>(&mut self, x: &[[Real; D]], support: Real) {
+    pub fn build(&mut self, x: &[[Real; D]], support: Real) {
         let n = x.len();
         self.pairs.clear();
         if n == 0 {
@@ -71,41 +72,74 @@ impl CellList {
             fill[c as usize] += 1;
         }
         let s2 = support * support;
-        // Visit each particle's neighbour cells; keep a pair once, from its lower index.
-        let offsets = 3usize.pow(D as u32);
-        for &i in &self.order {
-            let pi = &x[i as usize];
-            let ci = coord(pi);
-            for o in 0..offsets {
-                let mut c = [0usize; D];
-                let mut rem = o;
+        // Positions in cell order, for locality.
+        self.sorted.clear();
+        self.sorted
+            .extend(self.order.iter().map(|&i| x[i as usize]));
+        // The forward half of the 3^D stencil: each pair of neighbouring cells is visited once.
+        let mut forward: Vec<[isize; D]> = Vec::new();
+        for o in 0..3usize.pow(D as u32) {
+            let mut d = [0isize; D];
+            let mut rem = o;
+            for v in d.iter_mut() {
+                *v = (rem % 3) as isize - 1;
+                rem /= 3;
+            }
+            // Lexicographically positive, reading from the slowest-varying axis.
+            if let Some(&first) = d.iter().rev().find(|&&v| v != 0) {
+                if first > 0 {
+                    forward.push(d);
+                }
+            }
+        }
+        let close = |a: &[Real; D], b: &[Real; D]| {
+            let mut r2 = 0.0;
+            for k in 0..D {
+                let d = a[k] - b[k];
+                r2 += d * d;
+            }
+            r2 < s2
+        };
+        for cell in 0..cells {
+            let (a0, a1) = (self.starts[cell] as usize, self.starts[cell + 1] as usize);
+            if a0 == a1 {
+                continue;
+            }
+            let mut cc = [0usize; D];
+            let mut rem = cell;
+            for k in 0..D {
+                cc[k] = rem % dims[k];
+                rem /= dims[k];
+            }
+            for a in a0..a1 {
+                for b in a + 1..a1 {
+                    if close(&self.sorted[a], &self.sorted[b]) {
+                        self.pairs.push((self.order[a], self.order[b]));
+                    }
+                }
+            }
+            for d in &forward {
+                let mut nc = [0usize; D];
                 let mut ok = true;
                 for k in 0..D {
-                    let d = (rem % 3) as isize - 1;
-                    rem /= 3;
-                    let v = ci[k] as isize + d;
+                    let v = cc[k] as isize + d[k];
                     if v < 0 || v >= dims[k] as isize {
                         ok = false;
                         break;
                     }
-                    c[k] = v as usize;
+                    nc[k] = v as usize;
                 }
                 if !ok {
                     continue;
                 }
-                let cell = linear(&c);
-                for &j in &self.order[self.starts[cell] as usize..self.starts[cell + 1] as usize] {
-                    if j <= i {
-                        continue;
-                    }
-                    let pj = &x[j as usize];
-                    let mut r2 = 0.0;
-                    for k in 0..D {
-                        let d = pi[k] - pj[k];
-                        r2 += d * d;
-                    }
-                    if r2 < s2 {
-                        self.pairs.push((i, j));
+                let nb = linear(&nc);
+                let (b0, b1) = (self.starts[nb] as usize, self.starts[nb + 1] as usize);
+                for a in a0..a1 {
+                    let pa = self.sorted[a];
+                    for b in b0..b1 {
+                        if close(&pa, &self.sorted[b]) {
+                            self.pairs.push((self.order[a], self.order[b]));
+                        }
                     }
                 }
             }
@@ -138,7 +172,7 @@ mod tests {
                 })
                 .collect();
             let support = 0.15;
-            let mut cl = CellList::default();
+            let mut cl = CellList::<D>::default();
             cl.build(&x, support);
             let mut got: Vec<_> = cl
                 .pairs

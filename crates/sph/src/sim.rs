@@ -166,11 +166,18 @@ struct Rates<const D: usize> {
     /// Deviatoric stress rate and equivalent strain rate (strength materials).
     ds: Vec<Tensor<D>>,
     strain_rate: Vec<Real>,
+    /// Per particle: the uncorrected velocity gradient and the correction matrix M.
+    lm: Vec<[Tensor<D>; 2]>,
 }
 
 impl<const D: usize> Rates<D> {
-    fn zeroed(n: usize) -> Self {
+    fn zeroed(n: usize, strength: bool) -> Self {
         Self {
+            lm: if strength {
+                vec![[[[0.0; D]; D]; 2]; n]
+            } else {
+                Vec::new()
+            },
             a: vec![[0.0; D]; n],
             drho: vec![0.0; n],
             de: vec![0.0; n],
@@ -189,6 +196,15 @@ impl<const D: usize> Rates<D> {
             self.de[i] += o.de[i];
             self.mu_max[i] = self.mu_max[i].max(o.mu_max[i]);
             self.neighbours[i] += o.neighbours[i];
+        }
+        for (x, y) in self.lm.iter_mut().zip(&o.lm) {
+            for k in 0..2 {
+                for a in 0..D {
+                    for b in 0..D {
+                        x[k][a][b] += y[k][a][b];
+                    }
+                }
+            }
         }
         self
     }
@@ -222,7 +238,7 @@ pub struct Simulation<const D: usize> {
     /// Pressure and sound speed after the last RHS.
     pub p: Vec<Real>,
     pub c: Vec<Real>,
-    cells: CellList,
+    cells: CellList<D>,
     /// Mean neighbour count at the last RHS.
     pub mean_neighbours: Real,
 }
@@ -431,6 +447,10 @@ impl<const D: usize> Simulation<D> {
     }
 
     /// The rates at state (x, v, rho, S); pressure and sound speed must be current.
+    ///
+    /// One pass over the pairs accumulates the forces, the density and energy rates and, for
+    /// strength materials, the velocity gradient and its correction matrix: the stress that
+    /// the forces need depends only on the current S and p, not on this evaluation's gradient.
     fn rates(
         &mut self,
         x: &[[Real; D]],
@@ -457,77 +477,13 @@ impl<const D: usize> Simulation<D> {
             .div_ceil(CHUNK)
             .div_ceil(rayon::current_num_threads())
             .max(1);
-        let grad = |i: usize, j: usize| {
-            let hij = 0.5 * (h[i] + h[j]);
-            let xij = sub(&x[i], &x[j]);
-            let r2 = dot(&xij, &xij);
-            let rr = r2.sqrt();
-            if rr >= kernel::SUPPORT * hij || rr == 0.0 {
-                return None;
-            }
-            let dwdr = kernel::dw(D, rr, hij);
-            let mut g = [0.0; D];
-            for k in 0..D {
-                g[k] = dwdr * xij[k] / rr;
-            }
-            Some((g, xij, r2, rr, hij))
-        };
-        // Pass 1 (strength only): the velocity gradient L_i = sum_j m_j/rho_j (v_j - v_i) (x) grad_i W.
+        // Per particle, before the pair loop: volumes, sigma / rho^2 with damage, and the
+        // artificial stress R (from the undivided stress).
+        let mut vol: Vec<Real> = Vec::new();
         let mut sigma: Vec<Tensor<D>> = Vec::new();
         let mut art: Vec<Tensor<D>> = Vec::new();
-        let mut l_grad: Vec<Tensor<D>> = Vec::new();
         if strength {
-            // With the linear correction, L M^-1 with M = sum_j V_j (x_j - x_i) (x) grad_i W:
-            // exact for linear velocity fields, also at free surfaces (sph-reference 7.6).
-            let lm = pairs
-                .par_chunks(CHUNK)
-                .with_min_len(per_thread)
-                .fold(
-                    || vec![[[[0.0; D]; D]; 2]; n],
-                    |mut acc, chunk| {
-                        for &(i, j) in chunk {
-                            let (i, j) = (i as usize, j as usize);
-                            let Some((g, xij, ..)) = grad(i, j) else {
-                                continue;
-                            };
-                            let vji = sub(&v[j], &v[i]);
-                            let (vi, vj) = (m[i] / rho[i], m[j] / rho[j]);
-                            for a in 0..D {
-                                for b in 0..D {
-                                    // grad_j W_ji = -grad_i W_ij: both ends add the same sign.
-                                    acc[i][0][a][b] += vj * vji[a] * g[b];
-                                    acc[j][0][a][b] += vi * vji[a] * g[b];
-                                    acc[i][1][a][b] -= vj * xij[a] * g[b];
-                                    acc[j][1][a][b] -= vi * xij[a] * g[b];
-                                }
-                            }
-                        }
-                        acc
-                    },
-                )
-                .reduce(
-                    || vec![[[[0.0; D]; D]; 2]; n],
-                    |mut a, b| {
-                        for (x, y) in a.iter_mut().zip(&b) {
-                            for k in 0..2 {
-                                for r in 0..D {
-                                    for q in 0..D {
-                                        x[k][r][q] += y[k][r][q];
-                                    }
-                                }
-                            }
-                        }
-                        a
-                    },
-                );
-            l_grad = lm
-                .iter()
-                .map(|[l, mm]| match (o.corrected_gradient, inverse(mm)) {
-                    (true, Some(mi)) => mat_mul(l, &mi),
-                    _ => *l,
-                })
-                .collect();
-            // The full stress with damage: tension and the deviator scale by (1 - D).
+            vol = (0..n).map(|i| m[i] / rho[i]).collect();
             let dmg = &self.particles.damage;
             sigma = (0..n)
                 .map(|i| {
@@ -548,21 +504,37 @@ impl<const D: usize> Simulation<D> {
                     .map(|i| artificial_stress(&sigma[i], rho[i], a.epsilon))
                     .collect();
             }
+            for (i, t) in sigma.iter_mut().enumerate() {
+                let r2 = rho[i] * rho[i];
+                for row in t.iter_mut() {
+                    for c in row.iter_mut() {
+                        *c /= r2;
+                    }
+                }
+            }
         }
+        let (vol, sigma, art) = (&vol, &sigma, &art);
         let w_dp = o.artificial_stress;
-        let (sigma, art) = (&sigma, &art);
-        // Pass 2: forces, density and energy rates, per pair once.
         let mut total = pairs
             .par_chunks(CHUNK)
             .with_min_len(per_thread)
             .fold(
-                || Rates::<D>::zeroed(n),
+                || Rates::<D>::zeroed(n, strength),
                 |mut r, chunk| {
                     for &(i, j) in chunk {
                         let (i, j) = (i as usize, j as usize);
-                        let Some((g, xij, r2, rr, hij)) = grad(i, j) else {
+                        let hij = 0.5 * (h[i] + h[j]);
+                        let xij = sub(&x[i], &x[j]);
+                        let r2 = dot(&xij, &xij);
+                        let rr = r2.sqrt();
+                        if rr >= kernel::SUPPORT * hij || rr == 0.0 {
                             continue;
-                        };
+                        }
+                        let scale = kernel::dw(D, rr, hij) / rr;
+                        let mut g = [0.0; D];
+                        for k in 0..D {
+                            g[k] = scale * xij[k];
+                        }
                         let vij = sub(&v[i], &v[j]);
                         let vr = dot(&vij, &xij);
                         let (mut pi_ij, mut mu_abs) = (0.0, 0.0);
@@ -577,25 +549,38 @@ impl<const D: usize> Simulation<D> {
                         // Force direction tg = T_ij grad_i W with T_ij the pair's stress term.
                         let mut tg = [0.0; D];
                         if strength {
-                            // f = W(r) / W(dp), both at the pair's smoothing length.
+                            // f = W(r) / W(dp) at the pair's h: the normalisation cancels.
                             let f = match w_dp {
                                 Some(a) => {
-                                    let w0 = kernel::w(D, a.spacing, hij).max(Real::MIN_POSITIVE);
-                                    (kernel::w(D, rr, hij) / w0).powi(a.exponent)
+                                    let w0 = kernel::shape(a.spacing / hij).max(Real::MIN_POSITIVE);
+                                    (kernel::shape(rr / hij) / w0).powi(a.exponent)
                                 }
                                 None => 0.0,
                             };
+                            let (si, sj) = (&sigma[i], &sigma[j]);
                             for a in 0..D {
                                 let mut acc = -pi_ij * g[a];
                                 for b in 0..D {
-                                    let mut tab = sigma[i][a][b] / (rho[i] * rho[i])
-                                        + sigma[j][a][b] / (rho[j] * rho[j]);
+                                    let mut tab = si[a][b] + sj[a][b];
                                     if f > 0.0 {
                                         tab += f * (art[i][a][b] + art[j][a][b]);
                                     }
                                     acc += tab * g[b];
                                 }
                                 tg[a] = acc;
+                            }
+                            // Velocity gradient and correction matrix; grad_j W_ji = -grad_i W_ij,
+                            // so both ends add the same sign.
+                            let (vi, vj) = (vol[i], vol[j]);
+                            for a in 0..D {
+                                for b in 0..D {
+                                    let lv = -vij[a] * g[b];
+                                    let mx = -xij[a] * g[b];
+                                    r.lm[i][0][a][b] += vj * lv;
+                                    r.lm[j][0][a][b] += vi * lv;
+                                    r.lm[i][1][a][b] += vj * mx;
+                                    r.lm[j][1][a][b] += vi * mx;
+                                }
                             }
                         } else {
                             let f = p[i] / (rho[i] * rho[i]) + p[j] / (rho[j] * rho[j]) + pi_ij;
@@ -620,13 +605,22 @@ impl<const D: usize> Simulation<D> {
                     r
                 },
             )
-            .reduce(|| Rates::<D>::zeroed(n), Rates::add);
+            .reduce(|| Rates::<D>::zeroed(n, strength), Rates::add);
         if strength {
             let mats = &self.materials;
             let mat = &self.particles.material;
             let (ds, rate): (Vec<Tensor<D>>, Vec<Real>) = (0..n)
                 .map(|i| match mats[mat[i] as usize].strength {
-                    Some(st) => jaumann_rate(&s[i], &l_grad[i], st.shear_modulus),
+                    Some(st) => {
+                        let [l, mm] = &total.lm[i];
+                        // With the linear correction L M^-1, exact for linear velocity fields,
+                        // also at free surfaces (sph-reference 7.6); only in the stress rate.
+                        let lc = match (o.corrected_gradient, inverse(mm)) {
+                            (true, Some(mi)) => mat_mul(l, &mi),
+                            _ => *l,
+                        };
+                        jaumann_rate(&s[i], &lc, st.shear_modulus)
+                    }
                     None => ([[0.0; D]; D], 0.0),
                 })
                 .unzip();
