@@ -239,6 +239,8 @@ pub struct Simulation<const D: usize> {
     pub p: Vec<Real>,
     pub c: Vec<Real>,
     cells: CellList<D>,
+    /// The support the pair list was built with (m), including its skin.
+    cells_support: Real,
     /// Mean neighbour count at the last RHS.
     pub mean_neighbours: Real,
 }
@@ -318,6 +320,9 @@ fn inverse<const D: usize>(a: &Tensor<D>) -> Option<Tensor<D>> {
     Some(r)
 }
 
+/// Verlet skin of the pair list, as a fraction of the support.
+const SKIN: Real = 0.1;
+
 /// Pairs per parallel work item.
 const CHUNK: usize = 4096;
 
@@ -377,6 +382,7 @@ impl<const D: usize> Simulation<D> {
             p: vec![0.0; n],
             c: vec![0.0; n],
             cells: CellList::default(),
+            cells_support: 0.0,
             mean_neighbours: 0.0,
         })
     }
@@ -457,6 +463,7 @@ impl<const D: usize> Simulation<D> {
         v: &[[Real; D]],
         rho: &[Real],
         s: &[Tensor<D>],
+        moved_since_build: Option<Real>,
     ) -> Rates<D> {
         let n = x.len();
         if let Some(eta) = self.options.adaptive_h {
@@ -466,7 +473,15 @@ impl<const D: usize> Simulation<D> {
             }
         }
         let h_max = self.particles.h.iter().copied().fold(0.0, Real::max);
-        self.cells.build(x, kernel::SUPPORT * h_max);
+        // A Verlet skin: the list built at the start of a step, 10 % wider than the support,
+        // still holds every interacting pair at the corrector if no particle moved more than
+        // half the skin. The pair loop checks the true support.
+        let need = kernel::SUPPORT * h_max;
+        let reuse = matches!(moved_since_build, Some(d) if self.cells_support >= need + 2.0 * d);
+        if !reuse {
+            self.cells_support = need * (1.0 + SKIN);
+            self.cells.build(x, self.cells_support);
+        }
         let strength = self.has_strength();
         let pairs = &self.cells.pairs;
         let (m, h, p, c) = (&self.particles.mass, &self.particles.h, &self.p, &self.c);
@@ -725,7 +740,7 @@ impl<const D: usize> Simulation<D> {
         );
         let s0 = self.particles.s.clone();
         self.update_eos(&rho0, &e0);
-        let r0 = self.rates(&x0, &v0, &rho0, &s0);
+        let r0 = self.rates(&x0, &v0, &rho0, &s0, None);
         let (dt, who) = self.time_step(&r0);
         if !(dt.is_finite() && dt >= self.options.dt_min) {
             let i = if who == usize::MAX { 0 } else { who };
@@ -766,7 +781,13 @@ impl<const D: usize> Simulation<D> {
         }
         self.check(&rho1, &e1, &x1, &v1)?;
         self.update_eos(&rho1, &e1);
-        let r1 = self.rates(&x1, &v1, &rho1, &s1);
+        let moved = x0
+            .iter()
+            .zip(&x1)
+            .map(|(a, b)| dot(&sub(a, b), &sub(a, b)))
+            .fold(0.0, Real::max)
+            .sqrt();
+        let r1 = self.rates(&x1, &v1, &rho1, &s1, Some(moved));
         // Corrector: the trapezoidal average of the two rates.
         let p = &mut self.particles;
         for i in 0..n {
