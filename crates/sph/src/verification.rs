@@ -766,6 +766,92 @@ pub fn spall() -> Result<Vec<Record>, SphError> {
     ])
 }
 
+/// Johnson-Cook strength and damage on the same flyer-plate spall set-up, no tension cut-off.
+/// The reflected tension at high triaxiality drives Johnson-Cook failure (eps_f falls to its
+/// floor above sigma* of about 1.35 for 6061-T6): particles in the target reach D = 1 and the
+/// layers separate, while the flyer, loaded in compression (sigma* < 0, eps_f large), barely
+/// damages; without damage the same run does not separate. Qualitative thresholds: more than
+/// 10 failed target particles, flyer damage below 0.1, and a gap at least twice the undamaged run's.
+pub fn jc_damage_spall() -> Result<Vec<Record>, SphError> {
+    let start = Instant::now();
+    let al = material("al6061-t6")?;
+    let run = |damage: bool| -> Result<(usize, Real, Real, usize), SphError> {
+        let st = Strength {
+            shear_modulus: al.shear_modulus(),
+            yield_model: Yield::JohnsonCook {
+                law: al.strength,
+                specific_heat: al.specific_heat,
+            },
+            damage: damage.then_some(al.damage),
+        };
+        let mat = SphMaterial {
+            name: "al6061-t6",
+            eos: Eos::mie_gruneisen(&al, Real::NEG_INFINITY),
+            density_bounds: (0.05 * al.density, 3.0 * al.density),
+            strength: Some(st),
+        };
+        let (l1, n1) = (2e-3, 200usize);
+        let dx = l1 / n1 as Real;
+        let mut p = Particles::<1>::default();
+        for i in 0..n1 {
+            p.push(
+                [-l1 + (i as Real + 0.5) * dx],
+                [500.0],
+                al.density * dx,
+                al.density,
+                0.0,
+                2.0 * dx,
+                0,
+                0,
+            );
+        }
+        for i in 0..2 * n1 {
+            p.push(
+                [(i as Real + 0.5) * dx],
+                [0.0],
+                al.density * dx,
+                al.density,
+                0.0,
+                2.0 * dx,
+                1,
+                0,
+            );
+        }
+        let mut s = Simulation::new(p, vec![mat], Options::default())?;
+        s.run_until(3e-6)?;
+        let pp = &s.particles;
+        let gap = (n1..pp.len() - 1)
+            .map(|i| pp.x[i + 1][0] - pp.x[i][0])
+            .fold(0.0, Real::max)
+            / dx;
+        let failed = (n1..pp.len()).filter(|&i| pp.damage[i] >= 1.0).count();
+        let flyer = (0..n1).map(|i| pp.damage[i]).fold(0.0, Real::max);
+        Ok((failed, flyer, gap, pp.len()))
+    };
+    let (failed, flyer, gap, n) = run(true)?;
+    let (_, _, gap_intact, _) = run(false)?;
+    let wall = start.elapsed().as_secs_f64();
+    let at_least = |quantity, measured: Real, bound: Real| Record {
+        name: "jc_damage_spall",
+        quantity,
+        measured,
+        reference: bound,
+        tolerance: 0.0,
+        relative: false,
+        passed: measured > bound,
+        particles: n,
+        wall_time_s: wall,
+    };
+    Ok(vec![
+        at_least("failed_target_particles", failed as Real, 10.0),
+        Record {
+            passed: flyer < 0.1,
+            ..at_least("max_flyer_damage", flyer, 0.1)
+        },
+        at_least("gap_ratio_damaged_over_intact", gap / gap_intact, 2.0),
+    ])
+}
+
 /// Every case; `quick` leaves out the heavy 2-D plate.
 pub fn all(quick: bool) -> Vec<Result<Vec<Record>, (String, SphError)>> {
     let mut out = Vec::new();
@@ -778,6 +864,7 @@ pub fn all(quick: bool) -> Vec<Result<Vec<Record>, (String, SphError)>> {
     out.push(named("plastic_yield", plastic_yield()));
     out.push(named("two_materials", two_materials()));
     out.push(named("spall_cutoff", spall()));
+    out.push(named("jc_damage_spall", jc_damage_spall()));
     if !quick {
         out.push(named("oscillating_plate", oscillating_plate(12)));
     }

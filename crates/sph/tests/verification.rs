@@ -73,6 +73,13 @@ fn spall_by_the_tension_cut_off() {
     check(verification::spall().unwrap());
 }
 
+/// Johnson-Cook damage fails the target in the reflected tension, not the flyer in compression,
+/// and the failed layers separate.
+#[test]
+fn johnson_cook_damage_fails_the_tension_zone() {
+    check(verification::jc_damage_spall().unwrap());
+}
+
 /// The thread count changes only the order of sums: one thread and the default pool agree to
 /// round-off.
 #[test]
