@@ -3,6 +3,7 @@
 
 mod ble_cmd;
 mod design_cmd;
+mod sph_cmd;
 mod trace_cmd;
 mod verify_cmd;
 
@@ -46,6 +47,8 @@ enum Command {
     Whipple(ble_cmd::WhippleArgs),
     /// Run the SPH verification suite and print one record per checked number.
     Verify(verify_cmd::VerifyArgs),
+    /// A 1-D SPH flyer-plate impact with frames, history, checkpoints and a JSON summary.
+    SphImpact(sph_cmd::SphImpactArgs),
 }
 
 #[derive(clap::Args)]
@@ -328,6 +331,7 @@ fn main() {
         Command::Ble(a) => ble_cmd::run_ble(a),
         Command::Whipple(a) => ble_cmd::run_whipple(a),
         Command::Verify(a) => verify_cmd::run(a),
+        Command::SphImpact(a) => sph_cmd::run_impact(a),
     };
     if let Err(e) = r {
         eprintln!("error: {e:#}");

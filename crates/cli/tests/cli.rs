@@ -502,3 +502,62 @@ fn verify_quick_prints_one_record_per_number() {
         .iter()
         .any(|r| r["name"] == "al_plate_impact_6.2km_s"));
 }
+
+#[test]
+fn sph_impact_runs_writes_its_files_and_restarts() {
+    let dir = std::env::temp_dir().join(format!("ricochet-sphi-{}", std::process::id()));
+    let d = dir.to_str().unwrap();
+    let base = [
+        "sph-impact",
+        "--flyer-thickness",
+        "1",
+        "--target-thickness",
+        "2",
+        "--resolution",
+        "20",
+        "--quiet",
+        "--out-dir",
+        d,
+    ];
+    let mut args = base.to_vec();
+    args.extend(["--end", "0.2"]);
+    let (code, out, err) = ricochet(&args);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["stopped"], "completed");
+    assert_eq!(v["energy_unit"], "J/m2");
+    assert!(v["energy_error_relative"].as_f64().unwrap().abs() < 1e-3);
+    for f in [
+        "summary.json",
+        "history.csv",
+        "frames.pvd",
+        "checkpoint.bin",
+    ] {
+        assert!(dir.join(f).exists(), "{f}");
+    }
+    // Continue the same run from its checkpoint to a later end.
+    let ckpt = dir.join("checkpoint.bin");
+    let mut args = base.to_vec();
+    args.extend(["--end", "0.4", "--restart", ckpt.to_str().unwrap()]);
+    let (code, out, err) = ricochet(&args);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert!((v["time_us"].as_f64().unwrap() - 0.4).abs() < 1e-9);
+    // Nothing the first run wrote is lost: its history rows and frames are kept.
+    let history = std::fs::read_to_string(dir.join("history.csv")).unwrap();
+    let first_t: f64 = history
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert_eq!(first_t, 0.0);
+    let pvd = std::fs::read_to_string(dir.join("frames.pvd")).unwrap();
+    assert_eq!(pvd.matches("<DataSet").count(), 5, "{pvd}");
+    let (code, _, err) = ricochet(&["sph-impact", "--spall-mpa", "5", "--quiet", "--out-dir", d]);
+    assert!(code == 2 && err.contains("--spall-mpa"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}

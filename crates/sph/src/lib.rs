@@ -16,6 +16,7 @@ mod eos;
 pub mod kernel;
 mod neighbours;
 pub mod output;
+pub mod run;
 mod sim;
 pub mod strength;
 pub mod verification;

@@ -89,3 +89,90 @@ fn frames_index_and_history() {
     let t = s.totals();
     assert!((cols[3] + cols[7] - t.energy()).abs() < 1e-12 * t.energy());
 }
+
+/// The driver writes frames, the PVD index, the history, a checkpoint and the summary; a stop
+/// flag ends the run early with a checkpoint and an "interrupted" summary; a failure is reported.
+#[test]
+fn the_run_driver_writes_everything_and_stops_cleanly() {
+    use ricochet_sph::run::{run, RunControl, StopReason};
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let dir = std::env::temp_dir().join(format!("ricochet-run-{}", std::process::id()));
+    let mut s = tube();
+    let mut calls = 0;
+    let mut progress = |_t: f64, _end: f64, _steps: u64| calls += 1;
+    let summary = run(
+        &mut s,
+        RunControl {
+            t_end: 0.02,
+            out_dir: Some(&dir),
+            frame_interval: Some(0.005),
+            history_interval: 0.0,
+            checkpoint_interval: Some(0.01),
+            stop: None,
+            progress: Some(&mut progress),
+        },
+    )
+    .unwrap();
+    assert_eq!(summary.stop, StopReason::Completed);
+    assert!((summary.time - 0.02).abs() < 1e-12);
+    assert_eq!(summary.frames, 5);
+    assert_eq!(calls as u64, summary.steps);
+    assert!(summary.energy_error().abs() < 1e-3);
+    for f in [
+        "frames.pvd",
+        "history.csv",
+        "summary.json",
+        "checkpoint.bin",
+        "frames/frame_00004.vtu",
+    ] {
+        assert!(dir.join(f).exists(), "{f}");
+    }
+    let json: String = std::fs::read_to_string(dir.join("summary.json")).unwrap();
+    assert!(json.contains("\"stopped\": \"completed\"") && json.contains("energy_error_relative"));
+    let rows = std::fs::read_to_string(dir.join("history.csv"))
+        .unwrap()
+        .lines()
+        .count();
+    assert_eq!(rows as u64, summary.steps + 2);
+    // Interrupted: the flag is already set; the run stops at once, with a checkpoint.
+    let flag = AtomicBool::new(false);
+    flag.store(true, Ordering::Relaxed);
+    let mut s = tube();
+    let summary = run(
+        &mut s,
+        RunControl {
+            t_end: 1.0,
+            out_dir: Some(&dir),
+            frame_interval: None,
+            history_interval: 0.0,
+            checkpoint_interval: None,
+            stop: Some(&flag),
+            progress: None,
+        },
+    )
+    .unwrap();
+    assert_eq!(summary.stop, StopReason::Interrupted);
+    assert!(summary.checkpoint.is_some());
+    // A failing run says why in its summary.
+    let mut s = tube();
+    s.options.dt_min = 1.0;
+    let summary = run(
+        &mut s,
+        RunControl {
+            t_end: 1.0,
+            out_dir: Some(&dir),
+            frame_interval: None,
+            history_interval: 0.0,
+            checkpoint_interval: None,
+            stop: None,
+            progress: None,
+        },
+    )
+    .unwrap();
+    assert!(
+        matches!(summary.stop, StopReason::Failed(ref m) if m.contains("time step")),
+        "{:?}",
+        summary.stop
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -1,0 +1,250 @@
+//! The run driver: steps a simulation to its end time and writes what a user keeps of it
+//! (energies in the summary and history are per unit area in 1-D and per unit length in 2-D):
+//! VTU frames with a PVD index, the CSV history, checkpoints, and a JSON summary (particles,
+//! steps, time-step range, wall time, energy budget and its error, why it stopped). A stop flag
+//! (set by Ctrl-C in the CLI) ends the run after the current step with a checkpoint and the
+//! summary, so an interrupted run loses nothing it had finished.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+use ricochet_units::Real;
+use serde_json::json;
+
+use crate::output::{history_header, history_row, pvd, vtu, write_atomic, write_checkpoint};
+use crate::sim::Simulation;
+use crate::SphError;
+
+/// What the driver does besides stepping.
+pub struct RunControl<'a> {
+    /// End time (s).
+    pub t_end: Real,
+    /// Output folder; `None` writes nothing.
+    pub out_dir: Option<&'a Path>,
+    /// Time between VTU frames (s); `None` for no frames.
+    pub frame_interval: Option<Real>,
+    /// Time between history rows (s); 0 for every step.
+    pub history_interval: Real,
+    /// Time between checkpoints (s); one is always written at the end or on a stop.
+    pub checkpoint_interval: Option<Real>,
+    /// Set to stop after the current step (Ctrl-C).
+    pub stop: Option<&'a AtomicBool>,
+    /// Called after every step with (time, end time, steps).
+    pub progress: Option<&'a mut dyn FnMut(Real, Real, u64)>,
+}
+
+/// Why the run ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum StopReason {
+    Completed,
+    Interrupted,
+    Failed(String),
+}
+
+impl StopReason {
+    pub fn name(&self) -> &'static str {
+        match self {
+            StopReason::Completed => "completed",
+            StopReason::Interrupted => "interrupted",
+            StopReason::Failed(_) => "failed",
+        }
+    }
+}
+
+/// The run's record.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Summary {
+    /// Spatial dimension: energies are J per m^2 in 1-D, per m in 2-D, J in 3-D (particle
+    /// masses are per unit area or length there).
+    pub dimension: usize,
+    pub particles: usize,
+    pub steps: u64,
+    pub time: Real,
+    pub dt_range: (Real, Real),
+    pub wall_time_s: Real,
+    pub energy_initial: Real,
+    pub energy_final: Real,
+    pub kinetic_final: Real,
+    pub internal_final: Real,
+    pub stop: StopReason,
+    pub frames: usize,
+    pub checkpoint: Option<PathBuf>,
+}
+
+impl Summary {
+    /// (final - initial) / initial total energy.
+    pub fn energy_error(&self) -> Real {
+        (self.energy_final - self.energy_initial)
+            / self.energy_initial.abs().max(Real::MIN_POSITIVE)
+    }
+
+    /// The summary as JSON, units in the field names.
+    pub fn to_json(&self) -> String {
+        let energy_unit = ["J/m2", "J/m", "J"][self.dimension.clamp(1, 3) - 1];
+        let v = json!({
+            "dimension": self.dimension,
+            "energy_unit": energy_unit,
+            "particles": self.particles,
+            "steps": self.steps,
+            "time_us": self.time * 1e6,
+            "dt_min_s": self.dt_range.0,
+            "dt_max_s": self.dt_range.1,
+            "wall_time_s": self.wall_time_s,
+            "energy_initial_j": self.energy_initial,
+            "energy_final_j": self.energy_final,
+            "kinetic_final_j": self.kinetic_final,
+            "internal_final_j": self.internal_final,
+            "energy_error_relative": self.energy_error(),
+            "stopped": self.stop.name(),
+            "error": match &self.stop { StopReason::Failed(m) => Some(m.clone()), _ => None },
+            "frames": self.frames,
+            "checkpoint": self.checkpoint.as_ref().map(|p| p.display().to_string()),
+        });
+        serde_json::to_string_pretty(&v).unwrap_or_default()
+    }
+}
+
+/// Steps `sim` to `control.t_end`, writing frames, history, checkpoints and the summary.
+/// A failing step is reported in the summary (and returned as the error of the last result);
+/// output up to it is kept.
+pub fn run<const D: usize>(
+    sim: &mut Simulation<D>,
+    mut control: RunControl<'_>,
+) -> Result<Summary, SphError> {
+    let start = Instant::now();
+    let bodies = sim
+        .particles
+        .body
+        .iter()
+        .copied()
+        .max()
+        .map_or(1, |b| b as usize + 1);
+    let e0 = sim.totals().energy();
+    let mut history = history_header::<D>(bodies);
+    let mut frames: Vec<(Real, String)> = Vec::new();
+    // A restarted run (its clock past zero) keeps what the earlier run wrote before that time.
+    if let (Some(dir), true) = (control.out_dir, sim.time > 0.0) {
+        if let Ok(old) = std::fs::read_to_string(dir.join("history.csv")) {
+            for line in old.lines().skip(1) {
+                let t_us: Real = line
+                    .split(',')
+                    .next()
+                    .and_then(|c| c.parse().ok())
+                    .unwrap_or(Real::INFINITY);
+                if t_us * 1e-6 < sim.time * (1.0 - 1e-12) {
+                    history.push_str(line);
+                    history.push('\n');
+                }
+            }
+        }
+        if let Ok(old) = std::fs::read_to_string(dir.join("frames.pvd")) {
+            for line in old.lines().filter(|l| l.contains("<DataSet")) {
+                let attr = |name: &str| {
+                    line.split(&format!("{name}=\""))
+                        .nth(1)
+                        .and_then(|r| r.split('"').next())
+                };
+                if let (Some(ts), Some(f)) = (
+                    attr("timestep").and_then(|s| s.parse::<Real>().ok()),
+                    attr("file"),
+                ) {
+                    if ts < sim.time * (1.0 - 1e-12) {
+                        frames.push((ts, f.to_string()));
+                    }
+                }
+            }
+        }
+    }
+    let (mut next_frame, mut next_row, mut next_ckpt) = (sim.time, sim.time, sim.time);
+    if let Some(dir) = control.out_dir {
+        std::fs::create_dir_all(dir.join("frames")).map_err(|e| SphError::Io {
+            path: dir.display().to_string(),
+            message: e.to_string(),
+        })?;
+    }
+    let write_frame =
+        |sim: &Simulation<D>, frames: &mut Vec<(Real, String)>| -> Result<(), SphError> {
+            if let Some(dir) = control.out_dir {
+                let name = format!("frames/frame_{:05}.vtu", frames.len());
+                // (Numbering continues after the frames a restarted run kept.)
+                write_atomic(&dir.join(&name), vtu(sim).as_bytes())?;
+                frames.push((sim.time, name));
+                write_atomic(&dir.join("frames.pvd"), pvd(frames).as_bytes())?;
+            }
+            Ok(())
+        };
+    let mut stop = StopReason::Completed;
+    let mut checkpoint = None;
+    loop {
+        if let Some(iv) = control.frame_interval {
+            if sim.time >= next_frame * (1.0 - 1e-12) {
+                write_frame(sim, &mut frames)?;
+                next_frame += iv.max(Real::MIN_POSITIVE);
+            }
+        }
+        if sim.time >= next_row * (1.0 - 1e-12) {
+            history.push_str(&history_row(sim, bodies));
+            next_row += control.history_interval;
+        }
+        if let (Some(dir), Some(iv)) = (control.out_dir, control.checkpoint_interval) {
+            if sim.time >= next_ckpt * (1.0 - 1e-12) && sim.steps > 0 {
+                let path = dir.join("checkpoint.bin");
+                write_checkpoint(sim, &path)?;
+                // The history up to the checkpoint goes with it, so a killed run keeps both.
+                write_atomic(&dir.join("history.csv"), history.as_bytes())?;
+                checkpoint = Some(path);
+                next_ckpt += iv;
+            }
+        }
+        if sim.time >= control.t_end * (1.0 - 1e-12) {
+            break;
+        }
+        if control.stop.is_some_and(|s| s.load(Ordering::Relaxed)) {
+            stop = StopReason::Interrupted;
+            break;
+        }
+        let saved = sim.options.dt_max;
+        sim.options.dt_max = saved.min(control.t_end - sim.time);
+        let r = sim.step();
+        sim.options.dt_max = saved;
+        if let Err(e) = r {
+            stop = StopReason::Failed(e.to_string());
+            break;
+        }
+        if let Some(cb) = control.progress.as_mut() {
+            cb(sim.time, control.t_end, sim.steps);
+        }
+    }
+    if let Some(dir) = control.out_dir {
+        write_atomic(&dir.join("history.csv"), history.as_bytes())?;
+        if !matches!(stop, StopReason::Failed(_)) {
+            if control.frame_interval.is_some() && frames.last().is_none_or(|f| f.0 < sim.time) {
+                write_frame(sim, &mut frames)?;
+            }
+            let path = dir.join("checkpoint.bin");
+            write_checkpoint(sim, &path)?;
+            checkpoint = Some(path);
+        }
+    }
+    let t = sim.totals();
+    let summary = Summary {
+        dimension: D,
+        particles: sim.particles.len(),
+        steps: sim.steps,
+        time: sim.time,
+        dt_range: sim.dt_range,
+        wall_time_s: start.elapsed().as_secs_f64(),
+        energy_initial: e0,
+        energy_final: t.energy(),
+        kinetic_final: t.kinetic,
+        internal_final: t.internal,
+        stop,
+        frames: frames.len(),
+        checkpoint,
+    };
+    if let Some(dir) = control.out_dir {
+        write_atomic(&dir.join("summary.json"), summary.to_json().as_bytes())?;
+    }
+    Ok(summary)
+}
