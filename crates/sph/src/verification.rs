@@ -852,6 +852,164 @@ pub fn jc_damage_spall() -> Result<Vec<Record>, SphError> {
     ])
 }
 
+/// The smallest distance between two particles of the same body (brute force; for the small
+/// ring runs): clumping inside a body, not the contact between bodies.
+fn min_distance<const D: usize>(x: &[[Real; D]], body: &[u16]) -> Real {
+    let mut best = Real::INFINITY;
+    for i in 0..x.len() {
+        for j in i + 1..x.len() {
+            if body[i] != body[j] {
+                continue;
+            }
+            let mut r2 = 0.0;
+            for k in 0..D {
+                r2 += (x[i][k] - x[j][k]).powi(2);
+            }
+            best = best.min(r2);
+        }
+    }
+    best.sqrt()
+}
+
+/// Colliding rubber rings (Monaghan 2000; Gray et al. 2001; sph-reference table row 6), 2-D
+/// plane strain: r 3-4, E 1e7, nu 0.3975, rho 1 (c0 = 4032), each ring at 0.059 c0 toward the
+/// other, spacing `dx`. With artificial stress (epsilon 0.3, n 4) the rings bounce (ring 0's
+/// mean speed reverses) and no two particles of one ring come closer than half a spacing;
+/// without it the tensile instability pairs them up (closer than 0.3 spacing) before the bounce
+/// ends.
+pub fn rubber_rings(dx: Real) -> Result<Vec<Record>, SphError> {
+    let start = Instant::now();
+    let (e, nu, rho): (Real, Real, Real) = (1.0e7, 0.3975, 1.0);
+    let g = e / (2.0 * (1.0 + nu));
+    let c0 = (e / (3.0 * (1.0 - 2.0 * nu)) / rho).sqrt();
+    let mat = SphMaterial {
+        name: "rubber",
+        eos: Eos::MieGruneisen {
+            rho0: rho,
+            c0,
+            s: 0.0,
+            gamma0: 0.0,
+            p_min: Real::NEG_INFINITY,
+        },
+        density_bounds: (0.5 * rho, 2.0 * rho),
+        strength: Some(Strength {
+            shear_modulus: g,
+            yield_model: Yield::Elastic,
+            damage: None,
+        }),
+    };
+    let (ri, ro, v) = (3.0, 4.0, 0.059 * c0);
+    let n = (2.0 * ro / dx).ceil() as i64;
+    let mut p = Particles::<2>::default();
+    for (body, cx, vx) in [(0u16, -(ro + 0.25 * dx), v), (1u16, ro + 0.25 * dx, -v)] {
+        for i in -n..=n {
+            for j in -n..=n {
+                let (x, y) = (i as Real * dx, j as Real * dx);
+                let r = x.hypot(y);
+                if (ri..=ro).contains(&r) {
+                    p.push(
+                        [cx + x, y],
+                        [vx, 0.0],
+                        rho * dx * dx,
+                        rho,
+                        0.0,
+                        1.3 * dx,
+                        body,
+                        0,
+                    );
+                }
+            }
+        }
+    }
+    let run = |stress: bool, t_end: Real| -> Result<(Simulation<2>, Real), SphError> {
+        let o = Options {
+            artificial_stress: stress.then_some(ArtificialStress {
+                epsilon: 0.3,
+                exponent: 4,
+                spacing: dx,
+            }),
+            ..Options::default()
+        };
+        let mut s = Simulation::new(p.clone(), vec![mat], o)?;
+        let mut closest = Real::INFINITY;
+        while s.time < t_end {
+            s.step()?;
+            if s.steps % 100 == 0 {
+                closest = closest.min(min_distance(&s.particles.x, &s.particles.body) / dx);
+            }
+        }
+        Ok((s, closest))
+    };
+    let (with, closest) = run(true, 0.03)?;
+    let before_e = {
+        let s0 = Simulation::new(p.clone(), vec![mat], Options::default())?;
+        s0.totals()
+    };
+    let (_, closest_without) = run(false, 0.015)?;
+    let wall = start.elapsed().as_secs_f64();
+    let pp = &with.particles;
+    let ring0: Vec<usize> = (0..pp.len()).filter(|&i| pp.body[i] == 0).collect();
+    let mean_vx = ring0.iter().map(|&i| pp.v[i][0]).sum::<Real>() / ring0.len() as Real;
+    let n_all = pp.len();
+    let rec = |quantity, measured: Real, reference: Real, passed: bool| Record {
+        name: "rubber_rings",
+        quantity,
+        measured,
+        reference,
+        tolerance: 0.0,
+        relative: false,
+        passed,
+        particles: n_all,
+        wall_time_s: wall,
+    };
+    let mut r = vec![
+        rec(
+            "ring0_rebound_speed_ratio",
+            mean_vx / v,
+            -0.5,
+            mean_vx / v < -0.5,
+        ),
+        rec(
+            "closest_pair_with_artificial_stress_dx",
+            closest,
+            0.5,
+            closest > 0.5,
+        ),
+        rec(
+            "closest_pair_without_artificial_stress_dx",
+            closest_without,
+            0.3,
+            closest_without < 0.3,
+        ),
+    ];
+    r.extend(conservation(
+        "rubber_rings",
+        before_e,
+        &with,
+        before_e.mass * v,
+        1e-3,
+        wall,
+    ));
+    // Angular momentum (zero at the start by symmetry): the deviatoric pair forces are not
+    // central, so it is conserved only to the discretisation error; scale sum m |x| |v|.
+    let (mut lz, mut scale) = (0.0, 0.0);
+    for i in 0..n_all {
+        lz += pp.mass[i] * (pp.x[i][0] * pp.v[i][1] - pp.x[i][1] * pp.v[i][0]);
+        scale += pp.mass[i] * pp.x[i][0].hypot(pp.x[i][1]) * pp.v[i][0].hypot(pp.v[i][1]);
+    }
+    r.push(record(
+        "rubber_rings",
+        "angular momentum / scale",
+        lz / scale,
+        0.0,
+        1e-6,
+        false,
+        n_all,
+        wall,
+    ));
+    Ok(r)
+}
+
 /// Every case; `quick` leaves out the heavy 2-D plate.
 pub fn all(quick: bool) -> Vec<Result<Vec<Record>, (String, SphError)>> {
     let mut out = Vec::new();
@@ -865,6 +1023,10 @@ pub fn all(quick: bool) -> Vec<Result<Vec<Record>, (String, SphError)>> {
     out.push(named("two_materials", two_materials()));
     out.push(named("spall_cutoff", spall()));
     out.push(named("jc_damage_spall", jc_damage_spall()));
+    out.push(named(
+        "rubber_rings",
+        rubber_rings(if quick { 0.2 } else { 0.1 }),
+    ));
     if !quick {
         out.push(named("oscillating_plate", oscillating_plate(12)));
     }

@@ -80,6 +80,13 @@ fn johnson_cook_damage_fails_the_tension_zone() {
     check(verification::jc_damage_spall().unwrap());
 }
 
+/// Rubber rings (row 6): they bounce without particle pairing with artificial stress; without it
+/// the tensile instability pairs particles up.
+#[test]
+fn rubber_rings_bounce_with_artificial_stress() {
+    check(verification::rubber_rings(0.2).unwrap());
+}
+
 /// The thread count changes only the order of sums: one thread and the default pool agree to
 /// round-off.
 #[test]
