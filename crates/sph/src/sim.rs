@@ -320,6 +320,21 @@ fn inverse<const D: usize>(a: &Tensor<D>) -> Option<Tensor<D>> {
     Some(r)
 }
 
+/// x^n for a small non-negative n by squaring, inlined (powi with a run-time exponent is a
+/// library call per pair).
+#[inline(always)]
+fn ipow(x: Real, n: i32) -> Real {
+    let (mut base, mut e, mut acc) = (x, n.max(0) as u32, 1.0);
+    while e > 0 {
+        if e & 1 == 1 {
+            acc *= base;
+        }
+        base *= base;
+        e >>= 1;
+    }
+    acc
+}
+
 /// Verlet skin of the pair list, as a fraction of the support.
 const SKIN: Real = 0.1;
 
@@ -568,7 +583,7 @@ impl<const D: usize> Simulation<D> {
                             let f = match w_dp {
                                 Some(a) => {
                                     let w0 = kernel::shape(a.spacing / hij).max(Real::MIN_POSITIVE);
-                                    (kernel::shape(rr / hij) / w0).powi(a.exponent)
+                                    ipow(kernel::shape(rr / hij) / w0, a.exponent)
                                 }
                                 None => 0.0,
                             };
