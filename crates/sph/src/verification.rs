@@ -1010,6 +1010,93 @@ pub fn rubber_rings(dx: Real) -> Result<Vec<Record>, SphError> {
     Ok(r)
 }
 
+/// The 3-D Sedov-Taylor blast (sph-reference table row 3): E = 1 in the particles within 1.5
+/// spacings of the centre of a uniform gas (rho 1, gamma 5/3, n^3 particles on the unit cube),
+/// t = 0.05. Shock radius R = xi0 (E t^2 / rho)^(1/5), xi0 = 1.15 [L]: 0.347. Measured as the
+/// outer radius where the shell's mean density (bins 0.005 wide) still exceeds half-way from
+/// ambient to its peak; 5 %. The shell's peak density (4 in theory) is far from resolved at
+/// n = 30 and is reported, not checked.
+pub fn sedov(n: usize) -> Result<Vec<Record>, SphError> {
+    let start = Instant::now();
+    let gamma = 5.0 / 3.0;
+    let dx = 1.0 / n as Real;
+    let mut p = Particles::<3>::default();
+    let mut centre = Vec::new();
+    for k in 0..n.pow(3) {
+        let mut x = [0.0; 3];
+        let mut rem = k;
+        for c in x.iter_mut() {
+            *c = ((rem % n) as Real + 0.5) * dx - 0.5;
+            rem /= n;
+        }
+        if (x[0] * x[0] + x[1] * x[1] + x[2] * x[2]).sqrt() < 1.5 * dx {
+            centre.push(p.len());
+        }
+        p.push(x, [0.0; 3], dx.powi(3), 1.0, 1e-8, 1.3 * dx, 0, 0);
+    }
+    let mc: Real = centre.iter().map(|&i| p.mass[i]).sum();
+    for &i in &centre {
+        p.e[i] = 1.0 / mc;
+    }
+    let gas = SphMaterial::fluid("gas", Eos::IdealGas { gamma }, (1e-8, 1e3));
+    let mut s = Simulation::new(p, vec![gas], Options::default())?;
+    let before = s.totals();
+    let t_end = 0.05;
+    s.run_until(t_end)?;
+    let wall = start.elapsed().as_secs_f64();
+    let pp = &s.particles;
+    let nb = 100;
+    let (mut sum, mut cnt) = (vec![0.0; nb], vec![0.0; nb]);
+    for i in 0..pp.len() {
+        let r = (pp.x[i][0].powi(2) + pp.x[i][1].powi(2) + pp.x[i][2].powi(2)).sqrt();
+        let b = (r / 0.5 * nb as Real) as usize;
+        if b < nb {
+            sum[b] += pp.rho[i];
+            cnt[b] += 1.0;
+        }
+    }
+    let mean = |b: usize| if cnt[b] > 0.0 { sum[b] / cnt[b] } else { 0.0 };
+    let peak = (0..nb).map(mean).fold(0.0, Real::max);
+    let half = 0.5 * (1.0 + peak);
+    let r_shock = (0..nb)
+        .filter(|&b| mean(b) > half)
+        .map(|b| (b as Real + 1.0) * 0.5 / nb as Real)
+        .fold(0.0, Real::max);
+    let reference = 1.15 * (t_end * t_end).powf(0.2);
+    let mut r = vec![
+        record(
+            "sedov_3d",
+            "shock_radius",
+            r_shock,
+            reference,
+            0.05,
+            true,
+            pp.len(),
+            wall,
+        ),
+        Record {
+            name: "sedov_3d",
+            quantity: "peak_shell_density (reported)",
+            measured: peak,
+            reference: 4.0,
+            tolerance: Real::INFINITY,
+            relative: false,
+            passed: peak > 1.0,
+            particles: pp.len(),
+            wall_time_s: wall,
+        },
+    ];
+    r.extend(conservation(
+        "sedov_3d",
+        before,
+        &s,
+        before.mass,
+        1e-3,
+        wall,
+    ));
+    Ok(r)
+}
+
 /// Every case; `quick` leaves out the heavy 2-D plate.
 pub fn all(quick: bool) -> Vec<Result<Vec<Record>, (String, SphError)>> {
     let mut out = Vec::new();
@@ -1028,6 +1115,7 @@ pub fn all(quick: bool) -> Vec<Result<Vec<Record>, (String, SphError)>> {
         rubber_rings(if quick { 0.2 } else { 0.1 }),
     ));
     if !quick {
+        out.push(named("sedov_3d", sedov(30)));
         out.push(named("oscillating_plate", oscillating_plate(12)));
     }
     out
