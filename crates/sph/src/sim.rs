@@ -134,6 +134,14 @@ pub struct Options {
     /// Linear-corrected velocity gradient in the stress rate (solids; on by default). The
     /// correction is used only there, not in the momentum equation, so conservation holds.
     pub corrected_gradient: bool,
+    /// XSPH with this epsilon (<= 0.5): particles move with their velocity plus epsilon times
+    /// the kernel-smoothed velocity difference of their neighbours (Monaghan 1989), which
+    /// counters interpenetration. The momentum equation is unchanged.
+    pub xsph: Option<Real>,
+    /// Balsara switch: the viscosity of a pair scaled by the mean of
+    /// f = |div v| / (|div v| + |curl v| + 1e-4 c/h), from the previous evaluation's velocity
+    /// gradient, so shear flows are not damped as shocks are.
+    pub balsara: bool,
 }
 
 impl Default for Options {
@@ -150,6 +158,8 @@ impl Default for Options {
             adaptive_h: None,
             artificial_stress: None,
             corrected_gradient: true,
+            xsph: None,
+            balsara: false,
         }
     }
 }
@@ -168,11 +178,16 @@ struct Rates<const D: usize> {
     strain_rate: Vec<Real>,
     /// Per particle: the uncorrected velocity gradient and the correction matrix M.
     lm: Vec<[Tensor<D>; 2]>,
+    /// XSPH velocity correction sum_j m_j / rho_ij (v_j - v_i) W_ij (empty when off).
+    xsph: Vec<[Real; D]>,
+    xsph_eps: Real,
 }
 
 impl<const D: usize> Rates<D> {
-    fn zeroed(n: usize, strength: bool) -> Self {
+    fn zeroed(n: usize, strength: bool, xsph: bool) -> Self {
         Self {
+            xsph: if xsph { vec![[0.0; D]; n] } else { Vec::new() },
+            xsph_eps: 0.0,
             lm: if strength {
                 vec![[[[0.0; D]; D]; 2]; n]
             } else {
@@ -196,6 +211,11 @@ impl<const D: usize> Rates<D> {
             self.de[i] += o.de[i];
             self.mu_max[i] = self.mu_max[i].max(o.mu_max[i]);
             self.neighbours[i] += o.neighbours[i];
+        }
+        for (x, y) in self.xsph.iter_mut().zip(&o.xsph) {
+            for k in 0..D {
+                x[k] += y[k];
+            }
         }
         for (x, y) in self.lm.iter_mut().zip(&o.lm) {
             for k in 0..2 {
@@ -241,6 +261,8 @@ pub struct Simulation<const D: usize> {
     cells: CellList<D>,
     /// The support the pair list was built with (m), including its skin.
     cells_support: Real,
+    /// Balsara factors from the last evaluation (1 before the first).
+    balsara: Vec<Real>,
     /// Mean neighbour count at the last RHS.
     pub mean_neighbours: Real,
 }
@@ -318,6 +340,12 @@ fn inverse<const D: usize>(a: &Tensor<D>) -> Option<Tensor<D>> {
         }
     }
     Some(r)
+}
+
+/// The velocity a particle moves with: its own, plus the XSPH correction when on.
+#[inline]
+fn drift<const D: usize>(r: &Rates<D>, v: &[[Real; D]], i: usize, k: usize) -> Real {
+    v[i][k] + r.xsph_eps * r.xsph.get(i).map_or(0.0, |x| x[k])
 }
 
 /// x^n for a small non-negative n by squaring, inlined (powi with a run-time exponent is a
@@ -398,6 +426,7 @@ impl<const D: usize> Simulation<D> {
             c: vec![0.0; n],
             cells: CellList::default(),
             cells_support: 0.0,
+            balsara: vec![1.0; n],
             mean_neighbours: 0.0,
         })
     }
@@ -498,6 +527,12 @@ impl<const D: usize> Simulation<D> {
             self.cells.build(x, self.cells_support);
         }
         let strength = self.has_strength();
+        // The velocity gradient is accumulated for the stress rate and for the Balsara switch.
+        let need_grad = strength || self.options.balsara;
+        if self.balsara.len() != n {
+            self.balsara = vec![1.0; n];
+        }
+        let bal = &self.balsara;
         let pairs = &self.cells.pairs;
         let (m, h, p, c) = (&self.particles.mass, &self.particles.h, &self.p, &self.c);
         let o = self.options;
@@ -512,8 +547,10 @@ impl<const D: usize> Simulation<D> {
         let mut vol: Vec<Real> = Vec::new();
         let mut sigma: Vec<Tensor<D>> = Vec::new();
         let mut art: Vec<Tensor<D>> = Vec::new();
-        if strength {
+        if need_grad {
             vol = (0..n).map(|i| m[i] / rho[i]).collect();
+        }
+        if strength {
             let dmg = &self.particles.damage;
             sigma = (0..n)
                 .map(|i| {
@@ -549,7 +586,7 @@ impl<const D: usize> Simulation<D> {
             .par_chunks(CHUNK)
             .with_min_len(per_thread)
             .fold(
-                || Rates::<D>::zeroed(n, strength),
+                || Rates::<D>::zeroed(n, need_grad, o.xsph.is_some()),
                 |mut r, chunk| {
                     for &(i, j) in chunk {
                         let (i, j) = (i as usize, j as usize);
@@ -573,9 +610,19 @@ impl<const D: usize> Simulation<D> {
                             let cbar = 0.5 * (c[i] + c[j]);
                             let rbar = 0.5 * (rho[i] + rho[j]);
                             pi_ij = (-o.av_alpha * cbar * mu + o.av_beta * mu * mu) / rbar;
+                            if o.balsara {
+                                pi_ij *= 0.5 * (bal[i] + bal[j]);
+                            }
                             mu_abs = -mu;
                         }
                         let vg = dot(&vij, &g);
+                        if o.xsph.is_some() {
+                            let w = kernel::w(D, rr, hij) / (0.5 * (rho[i] + rho[j]));
+                            for k in 0..D {
+                                r.xsph[i][k] -= m[j] * w * vij[k];
+                                r.xsph[j][k] += m[i] * w * vij[k];
+                            }
+                        }
                         // Force direction tg = T_ij grad_i W with T_ij the pair's stress term.
                         let mut tg = [0.0; D];
                         if strength {
@@ -599,6 +646,13 @@ impl<const D: usize> Simulation<D> {
                                 }
                                 tg[a] = acc;
                             }
+                        } else {
+                            let f = p[i] / (rho[i] * rho[i]) + p[j] / (rho[j] * rho[j]) + pi_ij;
+                            for a in 0..D {
+                                tg[a] = -f * g[a];
+                            }
+                        }
+                        if need_grad {
                             // Velocity gradient and correction matrix; grad_j W_ji = -grad_i W_ij,
                             // so both ends add the same sign.
                             let (vi, vj) = (vol[i], vol[j]);
@@ -611,11 +665,6 @@ impl<const D: usize> Simulation<D> {
                                     r.lm[i][1][a][b] += vj * mx;
                                     r.lm[j][1][a][b] += vi * mx;
                                 }
-                            }
-                        } else {
-                            let f = p[i] / (rho[i] * rho[i]) + p[j] / (rho[j] * rho[j]) + pi_ij;
-                            for a in 0..D {
-                                tg[a] = -f * g[a];
                             }
                         }
                         let work = dot(&vij, &tg);
@@ -635,7 +684,10 @@ impl<const D: usize> Simulation<D> {
                     r
                 },
             )
-            .reduce(|| Rates::<D>::zeroed(n, strength), Rates::add);
+            .reduce(
+                || Rates::<D>::zeroed(n, need_grad, o.xsph.is_some()),
+                Rates::add,
+            );
         if strength {
             let mats = &self.materials;
             let mat = &self.particles.material;
@@ -661,6 +713,23 @@ impl<const D: usize> Simulation<D> {
             if self.particles.fixed[i] {
                 total.a[i] = [0.0; D];
             }
+        }
+        total.xsph_eps = o.xsph.unwrap_or(0.0);
+        if o.balsara {
+            let (h, c) = (&self.particles.h, &self.c);
+            self.balsara = (0..n)
+                .map(|i| {
+                    let l = &total.lm[i][0];
+                    let div: Real = (0..D).map(|k| l[k][k]).sum::<Real>().abs();
+                    let mut curl2 = 0.0;
+                    for a in 0..D {
+                        for b in a + 1..D {
+                            curl2 += (l[a][b] - l[b][a]).powi(2);
+                        }
+                    }
+                    div / (div + curl2.sqrt() + 1e-4 * c[i] / h[i])
+                })
+                .collect();
         }
         self.mean_neighbours =
             total.neighbours.iter().map(|&k| k as Real).sum::<Real>() / n as Real;
@@ -777,7 +846,7 @@ impl<const D: usize> Simulation<D> {
         let strength = !r0.ds.is_empty();
         for i in 0..n {
             for k in 0..D {
-                x1[i][k] += dt * v0[i][k];
+                x1[i][k] += dt * drift(&r0, &v0, i, k);
                 v1[i][k] += dt * r0.a[i][k];
             }
             rho1[i] += dt * r0.drho[i];
@@ -807,7 +876,7 @@ impl<const D: usize> Simulation<D> {
         let p = &mut self.particles;
         for i in 0..n {
             for k in 0..D {
-                p.x[i][k] = x0[i][k] + 0.5 * dt * (v0[i][k] + v1[i][k]);
+                p.x[i][k] = x0[i][k] + 0.5 * dt * (drift(&r0, &v0, i, k) + drift(&r1, &v1, i, k));
                 p.v[i][k] = v0[i][k] + 0.5 * dt * (r0.a[i][k] + r1.a[i][k]);
             }
             p.rho[i] = rho0[i] + 0.5 * dt * (r0.drho[i] + r1.drho[i]);

@@ -146,3 +146,82 @@ fn blow_ups_stop_the_run_and_say_where() {
         "{e}"
     );
 }
+
+/// XSPH (epsilon 0.5) moves particles with the smoothed velocity: the Sod star velocity stays
+/// within 3 % of u* = 0.92745, momentum is conserved to round-off, and the positions differ
+/// from the run without it (the option acts).
+#[test]
+fn xsph_keeps_sod_and_conserves_momentum() {
+    let run = |xsph: Option<f64>| {
+        let mut s = sod(400);
+        s.options.xsph = xsph;
+        s.run_until(0.2).unwrap();
+        s
+    };
+    let (with, without) = (run(Some(0.5)), run(None));
+    let pp = &with.particles;
+    let mut u: Vec<f64> = (0..pp.len())
+        .filter(|&i| pp.x[i][0] > 0.52 && pp.x[i][0] < 0.82)
+        .map(|i| pp.v[i][0])
+        .collect();
+    u.sort_by(|a, b| a.total_cmp(b));
+    let u_star = u[u.len() / 2];
+    assert!((u_star - 0.92745).abs() / 0.92745 < 0.03, "{u_star}");
+    let t = with.totals();
+    let scale: f64 = pp.v.iter().zip(&pp.mass).map(|(v, m)| m * v[0].abs()).sum();
+    assert!(t.momentum[0].abs() < 1e-12 * scale);
+    assert!(pp
+        .x
+        .iter()
+        .zip(&without.particles.x)
+        .any(|(a, b)| (a[0] - b[0]).abs() > 1e-6));
+}
+
+/// The Balsara switch keeps the viscosity out of shear: a 2-D gas patch in uniform shear
+/// (v_x = y, no compression) heats less than half as much with it (3.7 times less here; the
+/// first step has no gradient yet and the free edges expand), while Sod's shock is
+/// still captured (u* within 2 %).
+#[test]
+fn balsara_switch_spares_shear_and_keeps_shocks() {
+    use ricochet_sph::{Eos, Options, Particles, SphMaterial};
+    let shear_heating = |balsara: bool| {
+        let n = 30;
+        let dx = 1.0 / n as f64;
+        let mut p = Particles::<2>::default();
+        for i in 0..n {
+            for j in 0..n {
+                let (x, y) = ((i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx - 0.5);
+                p.push([x, y], [y, 0.0], dx * dx, 1.0, 1.0, 1.3 * dx, 0, 0);
+            }
+        }
+        let gas = SphMaterial::fluid("gas", Eos::IdealGas { gamma: 1.4 }, (1e-3, 1e3));
+        let o = Options {
+            balsara,
+            ..Options::default()
+        };
+        let mut s = Simulation::new(p, vec![gas], o).unwrap();
+        // Short: before the free edges' expansion dominates.
+        s.run_until(0.02).unwrap();
+        // Heating in the core, away from the free edges.
+        let pp = &s.particles;
+        let core: f64 = (0..pp.len())
+            .filter(|&i| (pp.x[i][0] - 0.5).abs() < 0.25 && pp.x[i][1].abs() < 0.25)
+            .map(|i| pp.mass[i] * (pp.e[i] - 1.0))
+            .sum();
+        core
+    };
+    let (without, with) = (shear_heating(false), shear_heating(true));
+    assert!(without > 0.0, "{without}");
+    assert!(with < 0.5 * without, "with {with}, without {without}");
+    let mut s = sod(800);
+    s.options.balsara = true;
+    s.run_until(0.2).unwrap();
+    let pp = &s.particles;
+    let mut u: Vec<f64> = (0..pp.len())
+        .filter(|&i| pp.x[i][0] > 0.52 && pp.x[i][0] < 0.82)
+        .map(|i| pp.v[i][0])
+        .collect();
+    u.sort_by(|a, b| a.total_cmp(b));
+    let u_star = u[u.len() / 2];
+    assert!((u_star - 0.92745).abs() / 0.92745 < 0.02, "{u_star}");
+}
