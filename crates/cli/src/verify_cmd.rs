@@ -29,8 +29,8 @@ pub fn run(a: &VerifyArgs) -> Result<()> {
             "wall_s"
         );
     }
-    for case in verification::all(a.quick) {
-        match case {
+    for (name, case) in verification::cases(a.quick) {
+        match case().map_err(|e| (name.to_string(), e)) {
             Ok(records) => {
                 for r in records {
                     failed += !r.passed as usize;

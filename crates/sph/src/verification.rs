@@ -1097,26 +1097,28 @@ pub fn sedov(n: usize) -> Result<Vec<Record>, SphError> {
     Ok(r)
 }
 
-/// Every case; `quick` leaves out the heavy 2-D plate.
-pub fn all(quick: bool) -> Vec<Result<Vec<Record>, (String, SphError)>> {
-    let mut out = Vec::new();
-    let named = |name: &str, r: Result<Vec<Record>, SphError>| r.map_err(|e| (name.to_string(), e));
-    out.push(named("sod", sod(800).map(|r| r.0)));
-    out.push(named("sod_convergence", sod_convergence()));
-    out.push(named("noh_planar", noh()));
-    out.push(named("al_plate_impact", plate_impact()));
-    out.push(named("elastic_wave", elastic_wave()));
-    out.push(named("plastic_yield", plastic_yield()));
-    out.push(named("two_materials", two_materials()));
-    out.push(named("spall_cutoff", spall()));
-    out.push(named("jc_damage_spall", jc_damage_spall()));
-    out.push(named(
-        "rubber_rings",
-        rubber_rings(if quick { 0.2 } else { 0.1 }),
-    ));
+/// A case of the suite: its name and how to run it.
+pub type Case = (&'static str, Box<dyn Fn() -> Result<Vec<Record>, SphError>>);
+
+/// Every case, to run one at a time (a caller can report each as it finishes); `quick` leaves
+/// out the 3-D Sedov blast and the 2-D plate and runs the rings coarser.
+pub fn cases(quick: bool) -> Vec<Case> {
+    let ring_dx = if quick { 0.2 } else { 0.1 };
+    let mut c: Vec<Case> = vec![
+        ("sod", Box::new(|| sod(800).map(|r| r.0))),
+        ("sod_convergence", Box::new(sod_convergence)),
+        ("noh_planar", Box::new(noh)),
+        ("al_plate_impact", Box::new(plate_impact)),
+        ("elastic_wave", Box::new(elastic_wave)),
+        ("plastic_yield", Box::new(plastic_yield)),
+        ("two_materials", Box::new(two_materials)),
+        ("spall_cutoff", Box::new(spall)),
+        ("jc_damage_spall", Box::new(jc_damage_spall)),
+        ("rubber_rings", Box::new(move || rubber_rings(ring_dx))),
+    ];
     if !quick {
-        out.push(named("sedov_3d", sedov(30)));
-        out.push(named("oscillating_plate", oscillating_plate(12)));
+        c.push(("sedov_3d", Box::new(|| sedov(30))));
+        c.push(("oscillating_plate", Box::new(|| oscillating_plate(12))));
     }
-    out
+    c
 }
