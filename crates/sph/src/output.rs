@@ -76,6 +76,7 @@ pub fn vtu<const D: usize>(sim: &Simulation<D>) -> String {
     scalar(&mut s, "damage", &mut p.damage.iter().copied());
     scalar(&mut s, "plastic_strain", &mut p.eps_p.iter().copied());
     scalar(&mut s, "body", &mut p.body.iter().map(|&b| b as Real));
+    scalar(&mut s, "id", &mut p.id.iter().map(|&b| b as Real));
     s.push_str("</PointData>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n");
     s
 }
@@ -132,7 +133,7 @@ pub fn history_row<const D: usize>(sim: &Simulation<D>, bodies: usize) -> String
     s
 }
 
-const MAGIC: &[u8; 8] = b"RICSPH01";
+const MAGIC: &[u8; 8] = b"RICSPH02";
 
 fn put(buf: &mut Vec<u8>, v: Real) {
     buf.extend_from_slice(&v.to_le_bytes());
@@ -167,6 +168,7 @@ pub fn checkpoint<const D: usize>(sim: &Simulation<D>) -> Vec<u8> {
         b.extend_from_slice(&p.body[i].to_le_bytes());
         b.extend_from_slice(&p.material[i].to_le_bytes());
         b.push(p.fixed[i] as u8);
+        b.extend_from_slice(&p.id[i].to_le_bytes());
     }
     b
 }
@@ -242,8 +244,10 @@ pub fn restore<const D: usize>(sim: &mut Simulation<D>, bytes: &[u8]) -> Result<
         }
         let (body, material) = (r.u16()?, r.u16()?);
         let fixed = r.take(1)?[0] != 0;
+        let id = u32::from_le_bytes(r.take(4)?.try_into().unwrap_or([0; 4]));
         p.push(x, v, mass, rho, e, h, body, material);
         let last = p.len() - 1;
+        p.id[last] = id;
         p.s[last] = s;
         p.eps_p[last] = eps_p;
         p.damage[last] = damage;

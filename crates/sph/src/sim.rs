@@ -75,6 +75,9 @@ pub struct Particles<const D: usize> {
     pub damage: Vec<Real>,
     /// Particles held at their initial velocity (a clamp, a rigid wall).
     pub fixed: Vec<bool>,
+    /// Identity: the index the particle was pushed with. Reordering permutes the arrays;
+    /// errors and output name particles by this id.
+    pub id: Vec<u32>,
 }
 
 impl<const D: usize> Particles<D> {
@@ -109,6 +112,7 @@ impl<const D: usize> Particles<D> {
         self.eps_p.push(0.0);
         self.damage.push(0.0);
         self.fixed.push(false);
+        self.id.push(self.id.len() as u32);
     }
 }
 
@@ -142,6 +146,9 @@ pub struct Options {
     /// f = |div v| / (|div v| + |curl v| + 1e-4 c/h), from the previous evaluation's velocity
     /// gradient, so shear flows are not damped as shocks are.
     pub balsara: bool,
+    /// Reorder the particles along a Morton (Z-order) curve every this many steps, so
+    /// neighbours sit close in memory as a debris cloud spreads (`None`: never).
+    pub reorder_every: Option<u64>,
 }
 
 impl Default for Options {
@@ -160,6 +167,7 @@ impl Default for Options {
             corrected_gradient: true,
             xsph: None,
             balsara: false,
+            reorder_every: None,
         }
     }
 }
@@ -450,6 +458,64 @@ impl<const D: usize> Simulation<D> {
             rho[j] += m[i] * w;
         }
         self.particles.rho = rho;
+    }
+
+    /// Permutes every particle array along a Morton curve of the particles' cells (cell size
+    /// one support). Physics is unchanged; only the memory order (and so the order of sums)
+    /// changes. Particles keep their `id`.
+    pub fn reorder_morton(&mut self) {
+        let p = &self.particles;
+        let n = p.len();
+        if n < 2 {
+            return;
+        }
+        let h_max = p.h.iter().copied().fold(0.0, Real::max);
+        let cell = kernel::SUPPORT * h_max;
+        let mut lo = [Real::INFINITY; D];
+        for x in &p.x {
+            for k in 0..D {
+                lo[k] = lo[k].min(x[k]);
+            }
+        }
+        let key = |x: &[Real; D]| -> u64 {
+            // Interleave the bits of the cell coordinates (21 bits each in 3-D).
+            let bits = 63 / D as u32;
+            let mut k = 0u64;
+            let c: Vec<u64> = (0..D)
+                .map(|d| (((x[d] - lo[d]) / cell) as u64).min((1u64 << bits) - 1))
+                .collect();
+            for b in 0..bits {
+                for (d, cd) in c.iter().enumerate() {
+                    k |= ((cd >> b) & 1) << (b as usize * D + d);
+                }
+            }
+            k
+        };
+        let mut order: Vec<usize> = (0..n).collect();
+        order.sort_by_key(|&i| (key(&p.x[i]), i));
+        fn permute<T: Clone>(v: &mut Vec<T>, order: &[usize]) {
+            if v.len() == order.len() {
+                *v = order.iter().map(|&i| v[i].clone()).collect();
+            }
+        }
+        let p = &mut self.particles;
+        permute(&mut p.x, &order);
+        permute(&mut p.v, &order);
+        permute(&mut p.mass, &order);
+        permute(&mut p.rho, &order);
+        permute(&mut p.e, &order);
+        permute(&mut p.h, &order);
+        permute(&mut p.body, &order);
+        permute(&mut p.material, &order);
+        permute(&mut p.s, &order);
+        permute(&mut p.eps_p, &order);
+        permute(&mut p.damage, &order);
+        permute(&mut p.fixed, &order);
+        permute(&mut p.id, &order);
+        permute(&mut self.p, &order);
+        permute(&mut self.c, &order);
+        permute(&mut self.balsara, &order);
+        self.cells_support = 0.0;
     }
 
     /// Conserved totals now.
@@ -776,7 +842,7 @@ impl<const D: usize> Simulation<D> {
             let bad = |q: &'static str, value: Real| SphError::Blowup {
                 time: self.time,
                 step: self.steps,
-                particle: i,
+                particle: self.particles.id[i] as usize,
                 body: self.particles.body[i],
                 quantity: q,
                 value,
@@ -798,7 +864,7 @@ impl<const D: usize> Simulation<D> {
                 return Err(SphError::DensityOutOfBounds {
                     time: self.time,
                     step: self.steps,
-                    particle: i,
+                    particle: self.particles.id[i] as usize,
                     body: self.particles.body[i],
                     density: rho[i],
                     bounds: (lo, hi),
@@ -810,6 +876,11 @@ impl<const D: usize> Simulation<D> {
 
     /// One predictor-corrector (Heun) step; returns the time step taken.
     pub fn step(&mut self) -> Result<Real, SphError> {
+        if let Some(k) = self.options.reorder_every {
+            if k > 0 && self.steps % k == 0 {
+                self.reorder_morton();
+            }
+        }
         // The state as handed in (a caller may have changed it) must be sound first, so a bad
         // value is reported at its particle, before the forces spread it to the neighbours.
         {
@@ -832,7 +903,7 @@ impl<const D: usize> Simulation<D> {
                 time: self.time,
                 step: self.steps,
                 dt,
-                particle: i,
+                particle: self.particles.id[i] as usize,
                 body: self.particles.body[i],
             });
         }

@@ -225,3 +225,54 @@ fn balsara_switch_spares_shear_and_keeps_shocks() {
     let u_star = u[u.len() / 2];
     assert!((u_star - 0.92745).abs() / 0.92745 < 0.02, "{u_star}");
 }
+
+/// Reordering along a Morton curve changes only the memory order: matched by id, a 2-D gas
+/// block (pushed row by row) stepped with reordering every 10 steps equals the plain run to
+/// round-off.
+#[test]
+fn morton_reordering_changes_nothing_but_the_order() {
+    use ricochet_sph::{Eos, Options, Particles, SphMaterial};
+    let run = |every: Option<u64>| {
+        let n = 24;
+        let dx = 1.0 / n as f64;
+        let mut p = Particles::<2>::default();
+        for j in 0..n {
+            for i in 0..n {
+                let (x, y) = ((i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx);
+                p.push(
+                    [x, y],
+                    [0.1 * (6.0 * y).sin(), 0.05 * (4.0 * x).cos()],
+                    dx * dx,
+                    1.0,
+                    1.0,
+                    1.3 * dx,
+                    0,
+                    0,
+                );
+            }
+        }
+        let gas = SphMaterial::fluid("gas", Eos::IdealGas { gamma: 1.4 }, (1e-3, 1e3));
+        let o = Options {
+            reorder_every: every,
+            ..Options::default()
+        };
+        let mut s = Simulation::new(p, vec![gas], o).unwrap();
+        for _ in 0..30 {
+            s.step().unwrap();
+        }
+        s
+    };
+    let (plain, reordered) = (run(None), run(Some(10)));
+    let p = &reordered.particles;
+    assert!(
+        p.id.iter().enumerate().any(|(k, &id)| k != id as usize),
+        "nothing moved"
+    );
+    for k in 0..p.len() {
+        let i = p.id[k] as usize;
+        for d in 0..2 {
+            assert!((p.x[k][d] - plain.particles.x[i][d]).abs() < 1e-12);
+        }
+        assert!((p.rho[k] - plain.particles.rho[i]).abs() < 1e-12 * plain.particles.rho[i]);
+    }
+}
