@@ -877,7 +877,7 @@ impl<const D: usize> Simulation<D> {
     /// One predictor-corrector (Heun) step; returns the time step taken.
     pub fn step(&mut self) -> Result<Real, SphError> {
         if let Some(k) = self.options.reorder_every {
-            if k > 0 && self.steps % k == 0 {
+            if k > 0 && self.steps.is_multiple_of(k) {
                 self.reorder_morton();
             }
         }

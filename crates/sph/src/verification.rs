@@ -934,7 +934,7 @@ pub fn rubber_rings(dx: Real) -> Result<Vec<Record>, SphError> {
         let mut closest = Real::INFINITY;
         while s.time < t_end {
             s.step()?;
-            if s.steps % 100 == 0 {
+            if s.steps.is_multiple_of(100) {
                 closest = closest.min(min_distance(&s.particles.x, &s.particles.body) / dx);
             }
         }
