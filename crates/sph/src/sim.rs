@@ -998,10 +998,9 @@ impl<const D: usize> Simulation<D> {
             let dep = radial_return(&mut s[i], y, st.shear_modulus);
             if record && dep > 0.0 {
                 p.eps_p[i] += dep;
-                if let Some(dm) = st.damage {
-                    // Triaxiality sigma* = mean stress / von Mises = -p / sigma_eq.
-                    let star = if eq > 0.0 { -self.p[i] / eq } else { 0.0 };
-                    let ef = dm.failure_strain_reference(star).max(1e-6);
+                // Triaxiality sigma* = mean stress / von Mises = -p / sigma_eq.
+                let star = if eq > 0.0 { -self.p[i] / eq } else { 0.0 };
+                if let Some(ef) = st.failure_strain(star, rate[i], e[i]) {
                     p.damage[i] = (p.damage[i] + dep / ef).min(1.0);
                 }
             }

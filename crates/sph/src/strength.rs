@@ -50,6 +50,25 @@ impl Strength {
     }
 }
 
+impl Strength {
+    /// The Johnson-Cook failure strain eps_f = (D1 + D2 exp(D3 sigma*)) (1 + D4 ln rate*)
+    /// (1 + D5 T*), floored at 1e-6 (the 6061-T6 set goes negative above sigma* of about 1.35,
+    /// where it means immediate failure). The rate and temperature terms use the Johnson-Cook
+    /// strength law's reference rate, room and melt temperatures and T = T_room + e / c_v; with
+    /// another yield model they are 1. `None` without damage.
+    pub fn failure_strain(&self, sigma_star: Real, rate: Real, e: Real) -> Option<Real> {
+        let d = self.damage?;
+        let mut ef = d.failure_strain_reference(sigma_star);
+        if let Yield::JohnsonCook { law, specific_heat } = self.yield_model {
+            let rate_star = (rate / law.ref_strain_rate).max(1.0);
+            let t = law.t_room + e.max(0.0) / specific_heat;
+            let t_star = ((t - law.t_room) / (law.t_melt - law.t_room)).clamp(0.0, 1.0);
+            ef *= (1.0 + d.d4 * rate_star.ln()) * (1.0 + d.d5 * t_star);
+        }
+        Some(ef.max(1e-6))
+    }
+}
+
 /// The out-of-plane diagonal entry of the deviator (each missing direction), from tr S = 0.
 #[inline]
 fn missing_diagonal<const D: usize>(s: &Tensor<D>) -> Real {
@@ -236,6 +255,30 @@ mod tests {
             .map(|(a, b)| s[a][b] * ds[a][b])
             .sum();
         assert!(work.abs() < 1e-14);
+    }
+
+    /// The failure strain's terms: at the reference rate and room temperature it is the
+    /// stress-triaxiality term; at T* = 0.5 the 6061-T6 set's D5 = 1.6 multiplies it by 1.8.
+    #[test]
+    fn failure_strain_terms() {
+        let lib = ricochet_materials::MaterialLibrary::embedded().unwrap();
+        let al = lib.get("al6061-t6").unwrap();
+        let st = Strength {
+            shear_modulus: al.shear_modulus(),
+            yield_model: Yield::JohnsonCook {
+                law: al.strength,
+                specific_heat: al.specific_heat,
+            },
+            damage: Some(al.damage),
+        };
+        let base = al.damage.failure_strain_reference(-0.5);
+        assert!((st.failure_strain(-0.5, 1.0, 0.0).unwrap() - base).abs() < 1e-15);
+        let e_half = 0.5 * (al.strength.t_melt - al.strength.t_room) * al.specific_heat;
+        let hot = st.failure_strain(-0.5, 1.0, e_half).unwrap();
+        assert!((hot / base - (1.0 + al.damage.d5 * 0.5)).abs() < 1e-12);
+        assert_eq!(st.failure_strain(3.0, 1.0, 0.0).unwrap(), 1e-6);
+        let elastic = Strength { damage: None, ..st };
+        assert!(elastic.failure_strain(0.0, 1.0, 0.0).is_none());
     }
 
     /// Eigen-decompositions reconstruct the tensor, in 2 and 3 D.
