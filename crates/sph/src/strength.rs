@@ -24,6 +24,8 @@ pub enum Yield {
         law: JohnsonCook,
         specific_heat: Real,
     },
+    /// Linear (bilinear elastic-plastic) hardening: Y = y0 + modulus eps_p (Pa).
+    LinearHardening { y0: Real, modulus: Real },
 }
 
 /// Strength and damage of a material.
@@ -42,6 +44,7 @@ impl Strength {
         match self.yield_model {
             Yield::Elastic => None,
             Yield::VonMises(y) => Some(y),
+            Yield::LinearHardening { y0, modulus } => Some(y0 + modulus * eps_p),
             Yield::JohnsonCook { law, specific_heat } => {
                 let t = law.t_room + e.max(0.0) / specific_heat;
                 Some(law.flow_stress(eps_p, rate, t))

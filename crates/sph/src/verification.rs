@@ -1098,6 +1098,115 @@ pub fn sedov(n: usize) -> Result<Vec<Record>, SphError> {
     Ok(r)
 }
 
+/// The Taylor anvil test (sph-reference table row 7, the bilinear copper benchmark): r0 3.2 mm,
+/// L0 32.4 mm, 227 m/s, E 117 GPa, nu 0.35, Y0 0.4 GPa, tangent modulus 0.1 GPa, rho 8930,
+/// 80 us, against a frictionless rigid wall, here as two bars colliding at +-227 m/s (their
+/// mid-plane is that wall). Final length 21.4 mm (3 %, the issue's) and mushroom radius 7.0 mm
+/// (5 %) [L]. 3-D, spacing `dx`; linear EOS (the benchmark is elastic-plastic).
+pub fn taylor_bar(dx: Real) -> Result<Vec<Record>, SphError> {
+    let start = Instant::now();
+    let (r0, l0, v, rho): (Real, Real, Real, Real) = (3.2e-3, 32.4e-3, 227.0, 8930.0);
+    let (e, nu, y0, et): (Real, Real, Real, Real) = (117e9, 0.35, 0.4e9, 0.1e9);
+    let g = e / (2.0 * (1.0 + nu));
+    let c0 = (e / (3.0 * (1.0 - 2.0 * nu)) / rho).sqrt();
+    let mat = SphMaterial {
+        name: "copper",
+        eos: Eos::MieGruneisen {
+            rho0: rho,
+            c0,
+            s: 0.0,
+            gamma0: 0.0,
+            p_min: Real::NEG_INFINITY,
+        },
+        density_bounds: (0.5 * rho, 2.0 * rho),
+        strength: Some(Strength {
+            shear_modulus: g,
+            // The tangent modulus E_t of the bilinear curve is a plastic modulus E E_t / (E - E_t).
+            yield_model: Yield::LinearHardening {
+                y0,
+                modulus: e * et / (e - et),
+            },
+            damage: None,
+        }),
+    };
+    let mut p = Particles::<3>::default();
+    let (nr, nl) = ((r0 / dx).ceil() as i64, (l0 / dx).round() as i64);
+    for (body, sign) in [(0u16, -1.0), (1u16, 1.0)] {
+        for kz in 0..nl {
+            for i in -nr..=nr {
+                for j in -nr..=nr {
+                    let (x, y) = (i as Real * dx, j as Real * dx);
+                    if x * x + y * y <= r0 * r0 {
+                        let z = sign * ((kz as Real + 0.5) * dx);
+                        p.push(
+                            [x, y, z],
+                            [0.0, 0.0, -sign * v],
+                            rho * dx.powi(3),
+                            rho,
+                            0.0,
+                            1.3 * dx,
+                            body,
+                            0,
+                        );
+                    }
+                }
+            }
+        }
+    }
+    let o = Options {
+        artificial_stress: Some(ArtificialStress {
+            epsilon: 0.3,
+            exponent: 4,
+            spacing: dx,
+        }),
+        ..Options::default()
+    };
+    let mut s = Simulation::new(p, vec![mat], o)?;
+    let before = s.totals();
+    s.run_until(80e-6)?;
+    let wall = start.elapsed().as_secs_f64();
+    let pp = &s.particles;
+    let bar: Vec<usize> = (0..pp.len()).filter(|&i| pp.body[i] == 1).collect();
+    let length = bar.iter().map(|&i| pp.x[i][2]).fold(0.0, Real::max) + 0.5 * dx;
+    let radius = bar
+        .iter()
+        .map(|&i| pp.x[i][0].hypot(pp.x[i][1]))
+        .fold(0.0, Real::max)
+        + 0.5 * dx;
+    let n = pp.len();
+    let mut r = vec![
+        record(
+            "taylor_bar",
+            "final_length_mm",
+            length * 1e3,
+            21.4,
+            0.03,
+            true,
+            n,
+            wall,
+        ),
+        record(
+            "taylor_bar",
+            "mushroom_radius_mm",
+            radius * 1e3,
+            7.0,
+            0.05,
+            true,
+            n,
+            wall,
+        ),
+    ];
+    r.extend(conservation(
+        "taylor_bar",
+        before,
+        &s,
+        before.mass * v,
+        1e-2,
+        wall,
+    ));
+    Ok(r)
+}
+
 /// A case of the suite: its name and how to run it.
 pub type Case = (&'static str, Box<dyn Fn() -> Result<Vec<Record>, SphError>>);
 
@@ -1119,6 +1228,7 @@ pub fn cases(quick: bool) -> Vec<Case> {
     ];
     if !quick {
         c.push(("sedov_3d", Box::new(|| sedov(30))));
+        c.push(("taylor_bar", Box::new(|| taylor_bar(0.8e-3))));
         c.push(("oscillating_plate", Box::new(|| oscillating_plate(12))));
     }
     c
