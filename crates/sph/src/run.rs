@@ -204,11 +204,7 @@ pub fn run<const D: usize>(
             stop = StopReason::Interrupted;
             break;
         }
-        let saved = sim.options.dt_max;
-        sim.options.dt_max = saved.min(control.t_end - sim.time);
-        let r = sim.step();
-        sim.options.dt_max = saved;
-        if let Err(e) = r {
+        if let Err(e) = sim.step_toward(control.t_end) {
             stop = StopReason::Failed(e.to_string());
             break;
         }

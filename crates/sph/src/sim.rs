@@ -962,24 +962,27 @@ impl<const D: usize> Simulation<D> {
         }
         if strength {
             let mut s = std::mem::take(&mut self.particles.s);
-            let e = self.particles.e.clone();
+            let e = std::mem::take(&mut self.particles.e);
             let rate: Vec<Real> = (0..n)
                 .map(|i| 0.5 * (r0.strain_rate[i] + r1.strain_rate[i]))
                 .collect();
             self.plasticity(&mut s, &e, &rate, true);
-            self.particles.s = s;
+            (self.particles.s, self.particles.e) = (s, e);
         }
         self.time += dt;
         self.steps += 1;
         self.dt_range = (self.dt_range.0.min(dt), self.dt_range.1.max(dt));
-        let (rho, e, x, v) = (
-            self.particles.rho.clone(),
-            self.particles.e.clone(),
-            self.particles.x.clone(),
-            self.particles.v.clone(),
+        {
+            let p = &self.particles;
+            self.check(&p.rho, &p.e, &p.x, &p.v)?;
+        }
+        // Moved out and back rather than copied: update_eos borrows self mutably.
+        let (rho, e) = (
+            std::mem::take(&mut self.particles.rho),
+            std::mem::take(&mut self.particles.e),
         );
-        self.check(&rho, &e, &x, &v)?;
         self.update_eos(&rho, &e);
+        (self.particles.rho, self.particles.e) = (rho, e);
         Ok(dt)
     }
 
@@ -1007,15 +1010,19 @@ impl<const D: usize> Simulation<D> {
         }
     }
 
+    /// One step, shortened if needed so that it does not pass `t_end`; returns the step taken.
+    pub fn step_toward(&mut self, t_end: Real) -> Result<Real, SphError> {
+        let saved = self.options.dt_max;
+        self.options.dt_max = saved.min(t_end - self.time);
+        let r = self.step();
+        self.options.dt_max = saved;
+        r
+    }
+
     /// Steps until `t_end` (the last step is shortened to land on it).
     pub fn run_until(&mut self, t_end: Real) -> Result<(), SphError> {
         while self.time < t_end * (1.0 - 1e-12) {
-            let remaining = t_end - self.time;
-            let saved = self.options.dt_max;
-            self.options.dt_max = saved.min(remaining);
-            let r = self.step();
-            self.options.dt_max = saved;
-            r?;
+            self.step_toward(t_end)?;
         }
         Ok(())
     }

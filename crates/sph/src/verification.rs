@@ -602,9 +602,7 @@ pub fn two_materials() -> Result<Vec<Record>, SphError> {
     let before = s.totals();
     let mut crossed = 0usize;
     while s.time < 0.8e-6 * (1.0 - 1e-12) {
-        let remaining = 0.8e-6 - s.time;
-        s.options.dt_max = remaining;
-        s.step()?;
+        s.step_toward(0.8e-6)?;
         let pp = &s.particles;
         let front = (0..pp.len())
             .filter(|&i| pp.body[i] == 0)
@@ -672,6 +670,42 @@ pub fn two_materials() -> Result<Vec<Record>, SphError> {
     Ok(r)
 }
 
+/// The shared spall set-up: a 2 mm flyer at 500 m/s on a 4 mm plate of the same material,
+/// both at density `rho`, run to 3 us. Returns the simulation, the flyer's particle count
+/// (flyer first, then target) and the particle spacing.
+fn flyer_on_plate(mat: SphMaterial, rho: Real) -> Result<(Simulation<1>, usize, Real), SphError> {
+    let (l1, n1) = (2e-3, 200usize);
+    let dx = l1 / n1 as Real;
+    let mut p = Particles::<1>::default();
+    for i in 0..n1 {
+        p.push(
+            [-l1 + (i as Real + 0.5) * dx],
+            [500.0],
+            rho * dx,
+            rho,
+            0.0,
+            2.0 * dx,
+            0,
+            0,
+        );
+    }
+    for i in 0..2 * n1 {
+        p.push(
+            [(i as Real + 0.5) * dx],
+            [0.0],
+            rho * dx,
+            rho,
+            0.0,
+            2.0 * dx,
+            1,
+            0,
+        );
+    }
+    let mut s = Simulation::new(p, vec![mat], Options::default())?;
+    s.run_until(3e-6)?;
+    Ok((s, n1, dx))
+}
+
 /// Spall by the tension cut-off: a 2 mm Al 6061-T6 flyer at 500 m/s on a 4 mm plate (1-D,
 /// 100 particles per mm), spall pressure -1.2 GPa, run for 3 us. The compressive pulse (about
 /// 3.4 GPa) reflects from the free rear face as tension; for a square pulse of length 2 L1 the
@@ -687,35 +721,7 @@ pub fn spall() -> Result<Vec<Record>, SphError> {
             Eos::mie_gruneisen(&al, p_min),
             (0.05 * al.density, 3.0 * al.density),
         );
-        let (l1, n1) = (2e-3, 200usize);
-        let dx = l1 / n1 as Real;
-        let mut p = Particles::<1>::default();
-        for i in 0..n1 {
-            p.push(
-                [-l1 + (i as Real + 0.5) * dx],
-                [500.0],
-                al.density * dx,
-                al.density,
-                0.0,
-                2.0 * dx,
-                0,
-                0,
-            );
-        }
-        for i in 0..2 * n1 {
-            p.push(
-                [(i as Real + 0.5) * dx],
-                [0.0],
-                al.density * dx,
-                al.density,
-                0.0,
-                2.0 * dx,
-                1,
-                0,
-            );
-        }
-        let mut s = Simulation::new(p, vec![mat], Options::default())?;
-        s.run_until(3e-6)?;
+        let (s, n1, dx) = flyer_on_plate(mat, al.density)?;
         let pp = &s.particles;
         let mut best = (0.0, 0.0);
         for i in n1..pp.len() - 1 {
@@ -790,35 +796,7 @@ pub fn jc_damage_spall() -> Result<Vec<Record>, SphError> {
             density_bounds: (0.05 * al.density, 3.0 * al.density),
             strength: Some(st),
         };
-        let (l1, n1) = (2e-3, 200usize);
-        let dx = l1 / n1 as Real;
-        let mut p = Particles::<1>::default();
-        for i in 0..n1 {
-            p.push(
-                [-l1 + (i as Real + 0.5) * dx],
-                [500.0],
-                al.density * dx,
-                al.density,
-                0.0,
-                2.0 * dx,
-                0,
-                0,
-            );
-        }
-        for i in 0..2 * n1 {
-            p.push(
-                [(i as Real + 0.5) * dx],
-                [0.0],
-                al.density * dx,
-                al.density,
-                0.0,
-                2.0 * dx,
-                1,
-                0,
-            );
-        }
-        let mut s = Simulation::new(p, vec![mat], Options::default())?;
-        s.run_until(3e-6)?;
+        let (s, n1, dx) = flyer_on_plate(mat, al.density)?;
         let pp = &s.particles;
         let gap = (n1..pp.len() - 1)
             .map(|i| pp.x[i + 1][0] - pp.x[i][0])
