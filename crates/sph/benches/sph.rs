@@ -1,9 +1,12 @@
-//! SPH throughput: one predictor-corrector step (two right-hand sides) of a periodic-free block
-//! of ideal gas in 1, 2 and 3 D, reported as particle-RHS per second (criterion's elements are
-//! 2 N per step). `cargo bench -p ricochet-sph`
+//! SPH throughput: one predictor-corrector step (two right-hand sides) of a free block of
+//! particles, reported as particle-RHS per second (criterion's elements are 2 N per step).
+//! `cargo bench -p ricochet-sph`
 //!
-//! Cases: an ideal gas in 1, 2 and 3 D, and in 3 D an elastic-plastic solid with artificial
-//! stress (the issue's target case): the baseline the performance work of issue 4 starts from.
+//! Cases: an ideal gas in 1, 2 and 3 D (hydrodynamics only), and in 2 and 3 D a cold
+//! elastic-plastic solid with artificial stress, the issue's target case. After criterion's
+//! timings, a throughput report per case: particles, mean neighbours, M particle-RHS/s per
+//! core, list builds per step and where the time goes (search, packing the pair inputs, the
+//! pair pass, the per-particle gradient and stress-rate work, the update).
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use ricochet_sph::{
@@ -11,12 +14,9 @@ use ricochet_sph::{
 };
 use std::hint::black_box;
 
-fn block<const D: usize>(per_side: usize) -> Simulation<D> {
-    block_with::<D>(per_side, false)
-}
-
-/// The same block as an elastic-plastic solid with artificial stress (the issue's target case).
-fn block_with<const D: usize>(per_side: usize, solid: bool) -> Simulation<D> {
+/// A block of per_side^D particles at spacing 1/per_side with h = 1.3 dx and a gentle shear
+/// and compression velocity field (so the viscosity and the stress rate are exercised).
+fn block<const D: usize>(per_side: usize, solid: bool) -> Simulation<D> {
     let dx = 1.0 / per_side as f64;
     let n = per_side.pow(D as u32);
     let mut p = Particles::<D>::default();
@@ -27,10 +27,11 @@ fn block_with<const D: usize>(per_side: usize, solid: bool) -> Simulation<D> {
             *c = ((rem % per_side) as f64 + 0.5) * dx;
             rem /= per_side;
         }
-        // A gentle velocity field so the viscosity branch is exercised.
         let mut v = [0.0; D];
-        v[0] = 0.01 * (6.0 * x[0]).sin();
-        p.push(x, v, dx.powi(D as i32), 1.0, 1.0, 1.3 * dx, 0, 0);
+        v[0] = 0.01 * (6.0 * x[D - 1]).sin() - 0.01 * x[0];
+        // The gas carries internal energy; the solid starts cold at its reference density.
+        let e = if solid { 0.0 } else { 1.0 };
+        p.push(x, v, dx.powi(D as i32), 1.0, e, 1.3 * dx, 0, 0);
     }
     let mut mat = SphMaterial::fluid("gas", Eos::IdealGas { gamma: 1.4 }, (1e-3, 1e3));
     let mut o = Options::default();
@@ -60,54 +61,88 @@ fn block_with<const D: usize>(per_side: usize, solid: bool) -> Simulation<D> {
     Simulation::new(p, vec![mat], o).unwrap()
 }
 
-fn bench_dim<const D: usize>(c: &mut Criterion, per_side: usize) {
-    let mut s = block::<D>(per_side);
+fn one_thread() -> rayon::ThreadPool {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap()
+}
+
+fn bench_case<const D: usize>(c: &mut Criterion, name: &str, per_side: usize, solid: bool) {
+    let mut s = block::<D>(per_side, solid);
     s.step().unwrap();
     let n = s.particles.len();
-    eprintln!(
-        "{D}-D: {n} particles, mean neighbours {:.1}",
-        s.mean_neighbours
-    );
     let mut g = c.benchmark_group("sph_step");
     g.sample_size(10);
     g.throughput(Throughput::Elements(2 * n as u64));
-    g.bench_with_input(BenchmarkId::new(format!("{D}d"), n), &n, |b, _| {
+    g.bench_with_input(BenchmarkId::new(name, n), &n, |b, _| {
         b.iter(|| black_box(s.step().unwrap()))
     });
-    let one = rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .build()
-        .unwrap();
+    let one = one_thread();
     g.bench_with_input(
-        BenchmarkId::new(format!("{D}d_one_thread"), n),
+        BenchmarkId::new(format!("{name}_one_thread"), n),
         &n,
         |b, _| b.iter(|| one.install(|| black_box(s.step().unwrap()))),
     );
     g.finish();
 }
 
-fn bench_solid_3d(c: &mut Criterion) {
-    let mut s = block_with::<3>(28, true);
-    s.step().unwrap();
+/// One line of the throughput report: `steps` steps on one thread, timed by the solver's own
+/// per-stage clocks (the median of three runs).
+fn report<const D: usize>(name: &str, per_side: usize, solid: bool, steps: usize) {
+    let one = one_thread();
+    let mut runs: Vec<(f64, Simulation<D>)> = (0..3)
+        .map(|_| {
+            let mut s = block::<D>(per_side, solid);
+            one.install(|| s.step().unwrap());
+            s.timings = Default::default();
+            let (b0, e0) = (s.list_builds, s.evaluations);
+            let t = std::time::Instant::now();
+            one.install(|| {
+                for _ in 0..steps {
+                    s.step().unwrap();
+                }
+            });
+            let wall = t.elapsed().as_secs_f64();
+            s.list_builds -= b0;
+            s.evaluations -= e0;
+            (wall, s)
+        })
+        .collect();
+    runs.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let (wall, s) = &runs[1];
     let n = s.particles.len();
-    let mut g = c.benchmark_group("sph_step");
-    g.sample_size(10);
-    g.throughput(Throughput::Elements(2 * n as u64));
-    let one = rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .build()
-        .unwrap();
-    g.bench_with_input(BenchmarkId::new("3d_solid_one_thread", n), &n, |b, _| {
-        b.iter(|| one.install(|| black_box(s.step().unwrap())))
-    });
-    g.finish();
+    let t = s.timings;
+    let pct = |x: f64| 100.0 * x / t.total();
+    println!(
+        "{name:<14} {D}-D {n:>7} {:>6.1} {:>8.3} {:>7.2} | {:>5.1} {:>5.1} {:>5.1} {:>5.1} {:>5.1}",
+        s.mean_neighbours,
+        (s.evaluations as f64 * n as f64) / wall / 1e6,
+        s.list_builds as f64 / steps as f64,
+        pct(t.search),
+        pct(t.pack),
+        pct(t.pairs),
+        pct(t.gradients),
+        pct(t.update),
+    );
 }
 
 fn benches(c: &mut Criterion) {
-    bench_dim::<1>(c, 20_000);
-    bench_dim::<2>(c, 150);
-    bench_dim::<3>(c, 28);
-    bench_solid_3d(c);
+    bench_case::<1>(c, "1d_gas", 20_000, false);
+    bench_case::<2>(c, "2d_gas", 150, false);
+    bench_case::<3>(c, "3d_gas", 28, false);
+    bench_case::<2>(c, "2d_solid", 150, true);
+    bench_case::<3>(c, "3d_solid", 28, true);
+    println!(
+        "\nthroughput, one thread (median of 3): case, dimension, particles, mean neighbours, \
+         M particle-RHS/s per core, list builds per step | % of time in search, pack, pairs, \
+         gradients, update"
+    );
+    report::<1>("gas", 20_000, false, 20);
+    report::<2>("gas", 150, false, 10);
+    report::<3>("gas", 28, false, 5);
+    report::<2>("solid", 150, true, 10);
+    report::<3>("solid", 28, true, 5);
 }
 
 criterion_group!(sph_benches, benches);

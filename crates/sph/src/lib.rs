@@ -13,6 +13,7 @@
 
 pub mod analytic;
 mod eos;
+mod forces;
 pub mod kernel;
 mod neighbours;
 pub mod output;
@@ -23,7 +24,7 @@ pub mod verification;
 
 pub use eos::Eos;
 pub use neighbours::CellList;
-pub use sim::{ArtificialStress, Options, Particles, Simulation, SphMaterial, Totals};
+pub use sim::{ArtificialStress, Options, Particles, Simulation, SphMaterial, Timings, Totals};
 pub use strength::{Strength, Yield};
 
 use ricochet_units::Real;

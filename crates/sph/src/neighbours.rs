@@ -1,30 +1,77 @@
-//! Neighbour search: a uniform cell grid one support wide, particles bucketed by a counting
-//! sort, and the half pair list (each pair once, i < j) within the support.
+//! Neighbour search: a uniform cell grid at least one support wide, particles bucketed by a
+//! counting sort, and the half neighbour list (each pair once) in compressed rows.
+//!
+//! The grid is dense while it has at most a few cells per particle. A debris cloud that spreads
+//! over a large box would make a dense grid mostly empty (and, in 3-D, too large to allocate),
+//! so then the occupied cells are sorted by key and found by binary search instead.
 
 use ricochet_units::Real;
+
+/// Cells per axis at most (keys stay in 63 bits in 3-D); wider boxes get wider cells.
+const MAX_CELLS_PER_AXIS: Real = 2_097_151.0;
+
+/// A dense grid may hold this many cells per particle before the sparse path is taken.
+const DENSE_CELLS_PER_PARTICLE: usize = 4;
 
 /// Reused buffers of the search: no allocation per step once warm.
 #[derive(Debug, Default, Clone)]
 pub struct CellList<const D: usize> {
-    /// Start of each cell's run in `order` (length cells + 1).
-    starts: Vec<u32>,
     /// Particle indices sorted by cell.
     pub order: Vec<u32>,
-    cell_of: Vec<u32>,
-    /// The half pair list.
-    pub pairs: Vec<(u32, u32)>,
+    /// Row r of the half list belongs to particle `rows[r]` (rows follow the cell order);
+    /// its neighbours are `nbr[start[r]..start[r + 1]]`.
+    pub rows: Vec<u32>,
+    pub start: Vec<u32>,
+    pub nbr: Vec<u32>,
+    /// Dense grid: the start of each cell's run in `order` (length cells + 1).
+    starts: Vec<u32>,
+    /// Occupied cells in key order with the start of their runs (both grids).
+    keys: Vec<u64>,
+    runs: Vec<u32>,
+    key_of: Vec<(u64, u32)>,
     sorted: Vec<[Real; D]>,
+    /// Scratch of the build, kept so that a rebuild allocates nothing.
+    fill: Vec<u32>,
+    forward: Vec<[i64; D]>,
+    near: Vec<(usize, usize)>,
+    /// Whether the last build used the sparse grid.
+    pub sparse: bool,
 }
 
 impl<const D: usize> CellList<D> {
-    /// Rebuilds the pair list for positions `x` with a common support `support` (m). Pairs come
-    /// out in a deterministic order (by cell, then by sorted position).
+    /// Number of pairs in the half list.
+    pub fn pair_count(&self) -> usize {
+        self.nbr.len()
+    }
+
+    /// Every pair (i, j) once, in the list's order.
+    pub fn pairs(&self) -> impl Iterator<Item = (u32, u32)> + '_ {
+        self.rows.iter().enumerate().flat_map(move |(r, &i)| {
+            self.nbr[self.start[r] as usize..self.start[r + 1] as usize]
+                .iter()
+                .map(move |&j| (i, j))
+        })
+    }
+
+    /// Rebuilds the half list for positions `x` with a common support `support` (m): every pair
+    /// closer than the support, once. Pairs come out in a deterministic order.
     pub fn build(&mut self, x: &[[Real; D]], support: Real) {
         let n = x.len();
-        self.pairs.clear();
+        self.rows.clear();
+        self.start.clear();
+        self.nbr.clear();
+        self.order.clear();
+        self.keys.clear();
+        self.runs.clear();
         if n == 0 {
+            self.start.push(0);
             return;
         }
+        // At most one occupied cell and one row per particle.
+        self.keys.reserve(n);
+        self.runs.reserve(n + 1);
+        self.rows.reserve(n);
+        self.start.reserve(n + 1);
         let mut lo = [Real::INFINITY; D];
         let mut hi = [Real::NEG_INFINITY; D];
         for p in x {
@@ -33,62 +80,99 @@ impl<const D: usize> CellList<D> {
                 hi[k] = hi[k].max(p[k]);
             }
         }
-        let mut dims = [1usize; D];
+        // Cells at least one support wide, so every neighbour is in the 3^D block around.
+        let mut cell = [support; D];
+        let mut dims = [1u64; D];
         for k in 0..D {
-            dims[k] = (((hi[k] - lo[k]) / support).floor() as usize + 1).max(1);
+            cell[k] = support.max((hi[k] - lo[k]) / MAX_CELLS_PER_AXIS);
+            dims[k] = ((hi[k] - lo[k]) / cell[k]).floor() as u64 + 1;
         }
-        let cells: usize = dims.iter().product();
         let coord = |p: &[Real; D]| {
-            let mut c = [0usize; D];
+            let mut c = [0u64; D];
             for k in 0..D {
-                c[k] = (((p[k] - lo[k]) / support) as usize).min(dims[k] - 1);
+                c[k] = (((p[k] - lo[k]) / cell[k]) as u64).min(dims[k] - 1);
             }
             c
         };
-        let linear = |c: &[usize; D]| {
-            let mut i = 0;
+        let linear = |c: &[u64; D]| {
+            let mut i = 0u64;
             for k in (0..D).rev() {
                 i = i * dims[k] + c[k];
             }
             i
         };
-        // Counting sort by cell.
-        self.starts.clear();
-        self.starts.resize(cells + 1, 0);
-        self.cell_of.clear();
-        for p in x {
-            let c = linear(&coord(p));
-            self.cell_of.push(c as u32);
-            self.starts[c + 1] += 1;
+        let cells = dims
+            .iter()
+            .try_fold(1u64, |a, &d| a.checked_mul(d))
+            .unwrap_or(u64::MAX);
+        self.sparse = cells > (DENSE_CELLS_PER_PARTICLE * n).max(64) as u64;
+        if self.sparse {
+            self.key_of.clear();
+            self.key_of.extend(
+                x.iter()
+                    .enumerate()
+                    .map(|(i, p)| (linear(&coord(p)), i as u32)),
+            );
+            self.key_of.sort_unstable();
+            for (r, &(k, i)) in self.key_of.iter().enumerate() {
+                if self.keys.last() != Some(&k) {
+                    self.keys.push(k);
+                    self.runs.push(r as u32);
+                }
+                self.order.push(i);
+            }
+        } else {
+            // Counting sort by cell.
+            let cells = cells as usize;
+            self.starts.clear();
+            // Headroom, so that a cloud whose box slowly grows does not reallocate each step.
+            if self.starts.capacity() < cells + 1 {
+                self.starts.reserve(cells + 1 + cells / 4);
+                self.fill.reserve(cells + 1 + cells / 4);
+            }
+            self.starts.resize(cells + 1, 0);
+            self.key_of.clear();
+            for (i, p) in x.iter().enumerate() {
+                let c = linear(&coord(p));
+                self.key_of.push((c, i as u32));
+                self.starts[c as usize + 1] += 1;
+            }
+            for c in 0..cells {
+                self.starts[c + 1] += self.starts[c];
+            }
+            self.order.resize(n, 0);
+            self.fill.clone_from(&self.starts);
+            for &(c, i) in &self.key_of {
+                self.order[self.fill[c as usize] as usize] = i;
+                self.fill[c as usize] += 1;
+            }
+            for c in 0..cells {
+                if self.starts[c + 1] > self.starts[c] {
+                    self.keys.push(c as u64);
+                    self.runs.push(self.starts[c]);
+                }
+            }
         }
-        for c in 0..cells {
-            self.starts[c + 1] += self.starts[c];
-        }
-        self.order.clear();
-        self.order.resize(n, 0);
-        let mut fill = self.starts.clone();
-        for (i, &c) in self.cell_of.iter().enumerate() {
-            self.order[fill[c as usize] as usize] = i as u32;
-            fill[c as usize] += 1;
-        }
+        self.runs.push(n as u32);
         let s2 = support * support;
         // Positions in cell order, for locality.
         self.sorted.clear();
         self.sorted
             .extend(self.order.iter().map(|&i| x[i as usize]));
         // The forward half of the 3^D stencil: each pair of neighbouring cells is visited once.
-        let mut forward: Vec<[isize; D]> = Vec::new();
-        for o in 0..3usize.pow(D as u32) {
-            let mut d = [0isize; D];
-            let mut rem = o;
-            for v in d.iter_mut() {
-                *v = (rem % 3) as isize - 1;
-                rem /= 3;
-            }
-            // Lexicographically positive, reading from the slowest-varying axis.
-            if let Some(&first) = d.iter().rev().find(|&&v| v != 0) {
-                if first > 0 {
-                    forward.push(d);
+        if self.forward.is_empty() {
+            for o in 0..3usize.pow(D as u32) {
+                let mut d = [0i64; D];
+                let mut rem = o;
+                for v in d.iter_mut() {
+                    *v = (rem % 3) as i64 - 1;
+                    rem /= 3;
+                }
+                // Lexicographically positive, reading from the slowest-varying axis.
+                if let Some(&first) = d.iter().rev().find(|&&v| v != 0) {
+                    if first > 0 {
+                        self.forward.push(d);
+                    }
                 }
             }
         }
@@ -100,49 +184,69 @@ impl<const D: usize> CellList<D> {
             }
             r2 < s2
         };
-        for cell in 0..cells {
-            let (a0, a1) = (self.starts[cell] as usize, self.starts[cell + 1] as usize);
-            if a0 == a1 {
-                continue;
-            }
-            let mut cc = [0usize; D];
-            let mut rem = cell;
+        let mut near = std::mem::take(&mut self.near);
+        for c in 0..self.keys.len() {
+            let (a0, a1) = (self.runs[c] as usize, self.runs[c + 1] as usize);
+            let mut cc = [0u64; D];
+            let mut rem = self.keys[c];
             for k in 0..D {
                 cc[k] = rem % dims[k];
                 rem /= dims[k];
             }
-            for a in a0..a1 {
-                for b in a + 1..a1 {
-                    if close(&self.sorted[a], &self.sorted[b]) {
-                        self.pairs.push((self.order[a], self.order[b]));
-                    }
-                }
-            }
-            for d in &forward {
-                let mut nc = [0usize; D];
+            near.clear();
+            for d in &self.forward {
+                let mut nc = [0u64; D];
                 let mut ok = true;
                 for k in 0..D {
-                    let v = cc[k] as isize + d[k];
-                    if v < 0 || v >= dims[k] as isize {
+                    let v = cc[k] as i64 + d[k];
+                    if v < 0 || v >= dims[k] as i64 {
                         ok = false;
                         break;
                     }
-                    nc[k] = v as usize;
+                    nc[k] = v as u64;
                 }
                 if !ok {
                     continue;
                 }
-                let nb = linear(&nc);
-                let (b0, b1) = (self.starts[nb] as usize, self.starts[nb + 1] as usize);
-                for a in a0..a1 {
-                    let pa = self.sorted[a];
+                let key = linear(&nc);
+                if self.sparse {
+                    if let Ok(m) = self.keys.binary_search(&key) {
+                        near.push((self.runs[m] as usize, self.runs[m + 1] as usize));
+                    }
+                } else {
+                    let (b0, b1) = (
+                        self.starts[key as usize] as usize,
+                        self.starts[key as usize + 1] as usize,
+                    );
+                    if b1 > b0 {
+                        near.push((b0, b1));
+                    }
+                }
+            }
+            for a in a0..a1 {
+                let pa = self.sorted[a];
+                self.rows.push(self.order[a]);
+                self.start.push(self.nbr.len() as u32);
+                for b in a + 1..a1 {
+                    if close(&pa, &self.sorted[b]) {
+                        self.nbr.push(self.order[b]);
+                    }
+                }
+                for &(b0, b1) in &near {
                     for b in b0..b1 {
                         if close(&pa, &self.sorted[b]) {
-                            self.pairs.push((self.order[a], self.order[b]));
+                            self.nbr.push(self.order[b]);
                         }
                     }
                 }
             }
+        }
+        self.start.push(self.nbr.len() as u32);
+        self.near = near;
+        // Headroom for the pair list, which grows a little as material compresses.
+        let pairs = self.nbr.len();
+        if self.nbr.capacity() < pairs + pairs / 8 {
+            self.nbr.reserve(pairs / 4);
         }
     }
 }
@@ -151,48 +255,81 @@ impl<const D: usize> CellList<D> {
 mod tests {
     use super::*;
 
+    fn brute_force<const D: usize>(x: &[[f64; D]], support: f64) -> Vec<(u32, u32)> {
+        let mut want = Vec::new();
+        for i in 0..x.len() {
+            for j in i + 1..x.len() {
+                let r2: f64 = (0..D).map(|k| (x[i][k] - x[j][k]).powi(2)).sum();
+                if r2 < support * support {
+                    want.push((i as u32, j as u32));
+                }
+            }
+        }
+        want
+    }
+
+    fn random_points<const D: usize>(n: usize, scale: f64) -> Vec<[f64; D]> {
+        let mut seed = 12345u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        (0..n)
+            .map(|_| {
+                let mut p = [0.0; D];
+                for v in &mut p {
+                    *v = scale * rnd();
+                }
+                p
+            })
+            .collect()
+    }
+
+    fn found<const D: usize>(x: &[[f64; D]], support: f64) -> (Vec<(u32, u32)>, bool) {
+        let mut cl = CellList::<D>::default();
+        cl.build(x, support);
+        let mut got: Vec<_> = cl.pairs().map(|(a, b)| (a.min(b), a.max(b))).collect();
+        got.sort();
+        (got, cl.sparse)
+    }
+
     /// The cell list finds exactly the pairs a brute-force search finds, in 1, 2 and 3 D.
     #[test]
     fn matches_brute_force() {
         fn check<const D: usize>(n: usize) {
-            let mut seed = 12345u64;
-            let mut rnd = || {
-                seed = seed
-                    .wrapping_mul(6364136223846793005)
-                    .wrapping_add(1442695040888963407);
-                (seed >> 11) as f64 / (1u64 << 53) as f64
-            };
-            let x: Vec<[f64; D]> = (0..n)
-                .map(|_| {
-                    let mut p = [0.0; D];
-                    for v in &mut p {
-                        *v = rnd();
-                    }
-                    p
-                })
-                .collect();
-            let support = 0.15;
-            let mut cl = CellList::<D>::default();
-            cl.build(&x, support);
-            let mut got: Vec<_> = cl
-                .pairs
-                .iter()
-                .map(|&(a, b)| (a.min(b), a.max(b)))
-                .collect();
-            got.sort();
-            let mut want = Vec::new();
-            for i in 0..n {
-                for j in i + 1..n {
-                    let r2: f64 = (0..D).map(|k| (x[i][k] - x[j][k]).powi(2)).sum();
-                    if r2 < support * support {
-                        want.push((i as u32, j as u32));
-                    }
-                }
-            }
-            assert_eq!(got, want, "D = {D}");
+            let x = random_points::<D>(n, 1.0);
+            let (got, sparse) = found(&x, 0.15);
+            assert!(!sparse);
+            assert_eq!(got, brute_force(&x, 0.15), "D = {D}");
         }
         check::<1>(300);
         check::<2>(600);
         check::<3>(900);
+    }
+
+    /// A cloud with a few particles flung far away takes the sparse grid (a dense one would
+    /// need 10^14 cells in 3-D) and still finds exactly the brute-force pairs; so does a box
+    /// wider than the cell-key range, where cells are widened.
+    #[test]
+    fn sparse_grid_matches_brute_force() {
+        fn check<const D: usize>(far: f64) {
+            let mut x = random_points::<D>(400, 1.0);
+            let mut outliers = random_points::<D>(40, far);
+            // Pairs among the outliers too.
+            let o0 = outliers[0];
+            for k in 0..D {
+                outliers[1][k] = o0[k] + 0.05;
+            }
+            x.extend(outliers);
+            let (got, sparse) = found(&x, 0.15);
+            assert!(sparse, "D = {D}");
+            assert_eq!(got, brute_force(&x, 0.15), "D = {D}, far = {far}");
+        }
+        check::<1>(1e5);
+        check::<2>(1e4);
+        check::<3>(1e4);
+        check::<3>(1e12);
     }
 }

@@ -13,6 +13,7 @@ use rayon::prelude::*;
 use ricochet_units::Real;
 
 use crate::eos::Eos;
+use crate::forces::{self, Core, Features, PassParams, StressIn, Sums};
 use crate::kernel;
 use crate::neighbours::CellList;
 use crate::strength::{artificial_stress, jaumann_rate, radial_return, Strength, Tensor};
@@ -175,66 +176,60 @@ impl Default for Options {
 /// Time derivatives and the per-particle signal data of one RHS evaluation.
 #[derive(Debug, Clone, Default)]
 struct Rates<const D: usize> {
-    a: Vec<[Real; D]>,
-    drho: Vec<Real>,
-    de: Vec<Real>,
-    /// Largest |mu_ij| of the AV per particle (for the viscous time-step limit).
-    mu_max: Vec<Real>,
-    neighbours: Vec<u32>,
-    /// Deviatoric stress rate and equivalent strain rate (strength materials).
+    /// The pair pass's sums: acceleration, density and energy rates, viscous signal,
+    /// neighbour counts, velocity gradient and XSPH correction.
+    sums: Sums<D>,
+    /// Deviatoric stress rate and equivalent strain rate (strength materials; else empty).
     ds: Vec<Tensor<D>>,
     strain_rate: Vec<Real>,
-    /// Per particle: the uncorrected velocity gradient and the correction matrix M.
-    lm: Vec<[Tensor<D>; 2]>,
-    /// XSPH velocity correction sum_j m_j / rho_ij (v_j - v_i) W_ij (empty when off).
-    xsph: Vec<[Real; D]>,
     xsph_eps: Real,
 }
 
-impl<const D: usize> Rates<D> {
-    fn zeroed(n: usize, strength: bool, xsph: bool) -> Self {
-        Self {
-            xsph: if xsph { vec![[0.0; D]; n] } else { Vec::new() },
-            xsph_eps: 0.0,
-            lm: if strength {
-                vec![[[[0.0; D]; D]; 2]; n]
-            } else {
-                Vec::new()
-            },
-            a: vec![[0.0; D]; n],
-            drho: vec![0.0; n],
-            de: vec![0.0; n],
-            mu_max: vec![0.0; n],
-            neighbours: vec![0; n],
-            ds: Vec::new(),
-            strain_rate: Vec::new(),
-        }
-    }
-    fn add(mut self, o: Self) -> Self {
-        for i in 0..self.drho.len() {
-            for k in 0..D {
-                self.a[i][k] += o.a[i][k];
-            }
-            self.drho[i] += o.drho[i];
-            self.de[i] += o.de[i];
-            self.mu_max[i] = self.mu_max[i].max(o.mu_max[i]);
-            self.neighbours[i] += o.neighbours[i];
-        }
-        for (x, y) in self.xsph.iter_mut().zip(&o.xsph) {
-            for k in 0..D {
-                x[k] += y[k];
-            }
-        }
-        for (x, y) in self.lm.iter_mut().zip(&o.lm) {
-            for k in 0..2 {
-                for a in 0..D {
-                    for b in 0..D {
-                        x[k][a][b] += y[k][a][b];
-                    }
-                }
-            }
-        }
-        self
+/// Buffers a step reuses, so that a warm run allocates nothing per step.
+#[derive(Debug, Clone, Default)]
+struct StepBuffers<const D: usize> {
+    x0: Vec<[Real; D]>,
+    v0: Vec<[Real; D]>,
+    rho0: Vec<Real>,
+    e0: Vec<Real>,
+    s0: Vec<Tensor<D>>,
+    x1: Vec<[Real; D]>,
+    v1: Vec<[Real; D]>,
+    rho1: Vec<Real>,
+    e1: Vec<Real>,
+    s1: Vec<Tensor<D>>,
+    rate: Vec<Real>,
+    r0: Rates<D>,
+    r1: Rates<D>,
+}
+
+/// Buffers of the pair pass: the packed per-particle records and one set of sums per thread.
+#[derive(Debug, Clone, Default)]
+struct PassBuffers<const D: usize> {
+    core: Vec<Core<D>>,
+    stress: Vec<StressIn<D>>,
+    pool: Vec<Sums<D>>,
+}
+
+/// Wall time spent in each part of the step since the run began (s), for the throughput
+/// report: where the time goes.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Timings {
+    /// Building the cell list and the half neighbour list.
+    pub search: Real,
+    /// Packing the per-particle pair inputs (stress / rho^2, artificial stress).
+    pub pack: Real,
+    /// The pair pass: forces, density and energy rates, velocity gradient.
+    pub pairs: Real,
+    /// Per particle after the pass: corrected gradient, Jaumann rate, Balsara factors.
+    pub gradients: Real,
+    /// Equation of state, integration, radial return and damage, checks, time step.
+    pub update: Real,
+}
+
+impl Timings {
+    pub fn total(&self) -> Real {
+        self.search + self.pack + self.pairs + self.gradients + self.update
     }
 }
 
@@ -269,10 +264,19 @@ pub struct Simulation<const D: usize> {
     cells: CellList<D>,
     /// The support the pair list was built with (m), including its skin.
     cells_support: Real,
+    /// Positions at the last build of the list (the skin is measured from them).
+    x_at_build: Vec<[Real; D]>,
+    /// Lists built and right-hand sides evaluated since the run began.
+    pub list_builds: u64,
+    pub evaluations: u64,
     /// Balsara factors from the last evaluation (1 before the first).
     balsara: Vec<Real>,
     /// Mean neighbour count at the last RHS.
     pub mean_neighbours: Real,
+    /// Where the wall time went since the run began.
+    pub timings: Timings,
+    step_buf: StepBuffers<D>,
+    pass_buf: PassBuffers<D>,
 }
 
 #[inline]
@@ -353,29 +357,11 @@ fn inverse<const D: usize>(a: &Tensor<D>) -> Option<Tensor<D>> {
 /// The velocity a particle moves with: its own, plus the XSPH correction when on.
 #[inline]
 fn drift<const D: usize>(r: &Rates<D>, v: &[[Real; D]], i: usize, k: usize) -> Real {
-    v[i][k] + r.xsph_eps * r.xsph.get(i).map_or(0.0, |x| x[k])
-}
-
-/// x^n for a small non-negative n by squaring, inlined (powi with a run-time exponent is a
-/// library call per pair).
-#[inline(always)]
-fn ipow(x: Real, n: i32) -> Real {
-    let (mut base, mut e, mut acc) = (x, n.max(0) as u32, 1.0);
-    while e > 0 {
-        if e & 1 == 1 {
-            acc *= base;
-        }
-        base *= base;
-        e >>= 1;
-    }
-    acc
+    v[i][k] + r.xsph_eps * r.sums.xsph.get(i).map_or(0.0, |x| x[k])
 }
 
 /// Verlet skin of the pair list, as a fraction of the support.
 const SKIN: Real = 0.1;
-
-/// Pairs per parallel work item.
-const CHUNK: usize = 4096;
 
 impl<const D: usize> Simulation<D> {
     /// A run; checks that every particle's material exists and its state is finite and positive.
@@ -434,8 +420,14 @@ impl<const D: usize> Simulation<D> {
             c: vec![0.0; n],
             cells: CellList::default(),
             cells_support: 0.0,
+            x_at_build: Vec::new(),
+            list_builds: 0,
+            evaluations: 0,
             balsara: vec![1.0; n],
             mean_neighbours: 0.0,
+            timings: Timings::default(),
+            step_buf: StepBuffers::default(),
+            pass_buf: PassBuffers::default(),
         })
     }
 
@@ -450,7 +442,7 @@ impl<const D: usize> Simulation<D> {
         self.cells.build(&x, kernel::SUPPORT * h_max);
         let (m, h) = (&self.particles.mass, &self.particles.h);
         let mut rho: Vec<Real> = (0..n).map(|i| m[i] * kernel::w(D, 0.0, h[i])).collect();
-        for &(i, j) in &self.cells.pairs {
+        for (i, j) in self.cells.pairs() {
             let (i, j) = (i as usize, j as usize);
             let d = sub(&x[i], &x[j]);
             let w = kernel::w(D, dot(&d, &d).sqrt(), 0.5 * (h[i] + h[j]));
@@ -458,6 +450,8 @@ impl<const D: usize> Simulation<D> {
             rho[j] += m[i] * w;
         }
         self.particles.rho = rho;
+        // The list now has no skin: the next evaluation rebuilds it.
+        self.cells_support = 0.0;
     }
 
     /// Permutes every particle array along a Morton curve of the particles' cells (cell size
@@ -562,7 +556,7 @@ impl<const D: usize> Simulation<D> {
         self.materials.iter().any(|m| m.strength.is_some())
     }
 
-    /// The rates at state (x, v, rho, S); pressure and sound speed must be current.
+    /// The rates at state (x, v, rho, S) into `out`; pressure and sound speed must be current.
     ///
     /// One pass over the pairs accumulates the forces, the density and energy rates and, for
     /// strength materials, the velocity gradient and its correction matrix: the stress that
@@ -573,9 +567,10 @@ impl<const D: usize> Simulation<D> {
         v: &[[Real; D]],
         rho: &[Real],
         s: &[Tensor<D>],
-        moved_since_build: Option<Real>,
-    ) -> Rates<D> {
+        out: &mut Rates<D>,
+    ) {
         let n = x.len();
+        let clock = std::time::Instant::now();
         if let Some(eta) = self.options.adaptive_h {
             let p = &mut self.particles;
             for i in 0..n {
@@ -583,223 +578,175 @@ impl<const D: usize> Simulation<D> {
             }
         }
         let h_max = self.particles.h.iter().copied().fold(0.0, Real::max);
-        // A Verlet skin: the list built at the start of a step, 10 % wider than the support,
-        // still holds every interacting pair at the corrector if no particle moved more than
-        // half the skin. The pair loop checks the true support.
+        // A Verlet skin: the list is built 10 % wider than the support and kept, over
+        // evaluations and steps, while it still holds every interacting pair: while no
+        // particle has moved more than half the skin since the build. The pair loop checks
+        // the true support.
         let need = kernel::SUPPORT * h_max;
-        let reuse = matches!(moved_since_build, Some(d) if self.cells_support >= need + 2.0 * d);
+        let moved = if self.x_at_build.len() == n {
+            self.x_at_build
+                .par_iter()
+                .zip(x.par_iter())
+                .map(|(a, b)| dot(&sub(a, b), &sub(a, b)))
+                .reduce(|| 0.0, Real::max)
+                .sqrt()
+        } else {
+            Real::INFINITY
+        };
+        // Not `>=` alone: a NaN displacement must rebuild (and then fail the checks).
+        let reuse = self.cells_support >= need + 2.0 * moved;
         if !reuse {
             self.cells_support = need * (1.0 + SKIN);
             self.cells.build(x, self.cells_support);
+            self.x_at_build.clear();
+            self.x_at_build.extend_from_slice(x);
+            self.list_builds += 1;
         }
+        self.evaluations += 1;
+        let t_search = clock.elapsed().as_secs_f64();
         let strength = self.has_strength();
-        // The velocity gradient is accumulated for the stress rate and for the Balsara switch.
-        let need_grad = strength || self.options.balsara;
+        let o = self.options;
+        let features = Features {
+            strength,
+            // The velocity gradient serves the stress rate and the Balsara switch.
+            gradient: strength || o.balsara,
+            artificial_stress: strength && o.artificial_stress.is_some(),
+            xsph: o.xsph.is_some(),
+        };
         if self.balsara.len() != n {
             self.balsara = vec![1.0; n];
         }
-        let bal = &self.balsara;
-        let pairs = &self.cells.pairs;
-        let (m, h, p, c) = (&self.particles.mass, &self.particles.h, &self.p, &self.c);
-        let o = self.options;
-        // One accumulator per thread, not per work item: each is N long.
-        let per_thread = pairs
-            .len()
-            .div_ceil(CHUNK)
-            .div_ceil(rayon::current_num_threads())
-            .max(1);
-        // Per particle, before the pair loop: volumes, sigma / rho^2 with damage, and the
-        // artificial stress R (from the undivided stress).
-        let mut vol: Vec<Real> = Vec::new();
-        let mut sigma: Vec<Tensor<D>> = Vec::new();
-        let mut art: Vec<Tensor<D>> = Vec::new();
-        if need_grad {
-            vol = (0..n).map(|i| m[i] / rho[i]).collect();
-        }
+        // Per particle, before the pair loop: the packed record, and for strength sigma/rho^2
+        // with damage and the artificial stress R (from the undivided stress).
+        let (m, h, p, c, bal) = (
+            &self.particles.mass,
+            &self.particles.h,
+            &self.p,
+            &self.c,
+            &self.balsara,
+        );
+        let buf = &mut self.pass_buf;
+        buf.core.resize(n, Core::default());
+        buf.core.par_iter_mut().enumerate().for_each(|(i, r)| {
+            *r = Core {
+                x: x[i],
+                v: v[i],
+                m: m[i],
+                rho: rho[i],
+                c: c[i],
+                h: h[i],
+                vol: m[i] / rho[i],
+                bal: if o.balsara { bal[i] } else { 1.0 },
+                pr: p[i] / (rho[i] * rho[i]),
+            }
+        });
         if strength {
             let dmg = &self.particles.damage;
-            sigma = (0..n)
-                .map(|i| {
-                    let d = dmg[i].clamp(0.0, 1.0);
-                    let pe = if p[i] < 0.0 { (1.0 - d) * p[i] } else { p[i] };
-                    let mut t = [[0.0; D]; D];
-                    for a in 0..D {
-                        for b in 0..D {
-                            t[a][b] = (1.0 - d) * s[i][a][b];
-                        }
-                        t[a][a] -= pe;
+            buf.stress.resize(n, StressIn::default());
+            buf.stress.par_iter_mut().enumerate().for_each(|(i, r)| {
+                let d = dmg[i].clamp(0.0, 1.0);
+                let pe = if p[i] < 0.0 { (1.0 - d) * p[i] } else { p[i] };
+                let mut t = [[0.0; D]; D];
+                for a in 0..D {
+                    for b in 0..D {
+                        t[a][b] = (1.0 - d) * s[i][a][b];
                     }
-                    t
-                })
-                .collect();
-            if let Some(a) = o.artificial_stress {
-                art = (0..n)
-                    .map(|i| artificial_stress(&sigma[i], rho[i], a.epsilon))
-                    .collect();
-            }
-            for (i, t) in sigma.iter_mut().enumerate() {
+                    t[a][a] -= pe;
+                }
+                r.r = match o.artificial_stress {
+                    Some(a) => artificial_stress(&t, rho[i], a.epsilon),
+                    None => [[0.0; D]; D],
+                };
                 let r2 = rho[i] * rho[i];
                 for row in t.iter_mut() {
                     for c in row.iter_mut() {
                         *c /= r2;
                     }
                 }
-            }
+                r.t = t;
+            });
+        } else {
+            buf.stress.clear();
         }
-        let (vol, sigma, art) = (&vol, &sigma, &art);
-        let w_dp = o.artificial_stress;
-        let mut total = pairs
-            .par_chunks(CHUNK)
-            .with_min_len(per_thread)
-            .fold(
-                || Rates::<D>::zeroed(n, need_grad, o.xsph.is_some()),
-                |mut r, chunk| {
-                    for &(i, j) in chunk {
-                        let (i, j) = (i as usize, j as usize);
-                        let hij = 0.5 * (h[i] + h[j]);
-                        let xij = sub(&x[i], &x[j]);
-                        let r2 = dot(&xij, &xij);
-                        let rr = r2.sqrt();
-                        if rr >= kernel::SUPPORT * hij || rr == 0.0 {
-                            continue;
-                        }
-                        let scale = kernel::dw(D, rr, hij) / rr;
-                        let mut g = [0.0; D];
-                        for k in 0..D {
-                            g[k] = scale * xij[k];
-                        }
-                        let vij = sub(&v[i], &v[j]);
-                        let vr = dot(&vij, &xij);
-                        let (mut pi_ij, mut mu_abs) = (0.0, 0.0);
-                        if vr < 0.0 {
-                            let mu = hij * vr / (r2 + o.av_eta2 * hij * hij);
-                            let cbar = 0.5 * (c[i] + c[j]);
-                            let rbar = 0.5 * (rho[i] + rho[j]);
-                            pi_ij = (-o.av_alpha * cbar * mu + o.av_beta * mu * mu) / rbar;
-                            if o.balsara {
-                                pi_ij *= 0.5 * (bal[i] + bal[j]);
-                            }
-                            mu_abs = -mu;
-                        }
-                        let vg = dot(&vij, &g);
-                        if o.xsph.is_some() {
-                            let w = kernel::w(D, rr, hij) / (0.5 * (rho[i] + rho[j]));
-                            for k in 0..D {
-                                r.xsph[i][k] -= m[j] * w * vij[k];
-                                r.xsph[j][k] += m[i] * w * vij[k];
-                            }
-                        }
-                        // Force direction tg = T_ij grad_i W with T_ij the pair's stress term.
-                        let mut tg = [0.0; D];
-                        if strength {
-                            // f = W(r) / W(dp) at the pair's h: the normalisation cancels.
-                            let f = match w_dp {
-                                Some(a) => {
-                                    let w0 = kernel::shape(a.spacing / hij).max(Real::MIN_POSITIVE);
-                                    ipow(kernel::shape(rr / hij) / w0, a.exponent)
-                                }
-                                None => 0.0,
-                            };
-                            let (si, sj) = (&sigma[i], &sigma[j]);
-                            for a in 0..D {
-                                let mut acc = -pi_ij * g[a];
-                                for b in 0..D {
-                                    let mut tab = si[a][b] + sj[a][b];
-                                    if f > 0.0 {
-                                        tab += f * (art[i][a][b] + art[j][a][b]);
-                                    }
-                                    acc += tab * g[b];
-                                }
-                                tg[a] = acc;
-                            }
-                        } else {
-                            let f = p[i] / (rho[i] * rho[i]) + p[j] / (rho[j] * rho[j]) + pi_ij;
-                            for a in 0..D {
-                                tg[a] = -f * g[a];
-                            }
-                        }
-                        if need_grad {
-                            // Velocity gradient and correction matrix; grad_j W_ji = -grad_i W_ij,
-                            // so both ends add the same sign.
-                            let (vi, vj) = (vol[i], vol[j]);
-                            for a in 0..D {
-                                for b in 0..D {
-                                    let lv = -vij[a] * g[b];
-                                    let mx = -xij[a] * g[b];
-                                    r.lm[i][0][a][b] += vj * lv;
-                                    r.lm[j][0][a][b] += vi * lv;
-                                    r.lm[i][1][a][b] += vj * mx;
-                                    r.lm[j][1][a][b] += vi * mx;
-                                }
-                            }
-                        }
-                        let work = dot(&vij, &tg);
-                        for k in 0..D {
-                            r.a[i][k] += m[j] * tg[k];
-                            r.a[j][k] -= m[i] * tg[k];
-                        }
-                        r.drho[i] += m[j] * vg;
-                        r.drho[j] += m[i] * vg;
-                        r.de[i] -= 0.5 * m[j] * work;
-                        r.de[j] -= 0.5 * m[i] * work;
-                        r.mu_max[i] = r.mu_max[i].max(mu_abs);
-                        r.mu_max[j] = r.mu_max[j].max(mu_abs);
-                        r.neighbours[i] += 1;
-                        r.neighbours[j] += 1;
-                    }
-                    r
-                },
-            )
-            .reduce(
-                || Rates::<D>::zeroed(n, need_grad, o.xsph.is_some()),
-                Rates::add,
-            );
+        let t_pack = clock.elapsed().as_secs_f64();
+        let params = PassParams {
+            av_alpha: o.av_alpha,
+            av_beta: o.av_beta,
+            av_eta2: o.av_eta2,
+            as_spacing: o.artificial_stress.map_or(0.0, |a| a.spacing),
+            as_exponent: o.artificial_stress.map_or(0, |a| a.exponent),
+        };
+        forces::pass(
+            &self.cells,
+            &buf.core,
+            &buf.stress,
+            &params,
+            features,
+            &mut buf.pool,
+        );
+        // The result moves out of the pool; the caller's old buffers go back in its place.
+        std::mem::swap(&mut out.sums, &mut buf.pool[0]);
+        let t_pairs = clock.elapsed().as_secs_f64();
+        forces::symmetrise(&mut out.sums.grad);
+        out.ds.clear();
+        out.strain_rate.clear();
         if strength {
             let mats = &self.materials;
             let mat = &self.particles.material;
-            let (ds, rate): (Vec<Tensor<D>>, Vec<Real>) = (0..n)
-                .map(|i| match mats[mat[i] as usize].strength {
-                    Some(st) => {
-                        let [l, mm] = &total.lm[i];
+            let grad = &out.sums.grad;
+            out.ds.resize(n, [[0.0; D]; D]);
+            out.strain_rate.resize(n, 0.0);
+            out.ds
+                .par_iter_mut()
+                .zip(out.strain_rate.par_iter_mut())
+                .enumerate()
+                .for_each(|(i, (ds, rate))| {
+                    if let Some(st) = mats[mat[i] as usize].strength {
+                        let g = &grad[i];
                         // With the linear correction L M^-1, exact for linear velocity fields,
                         // also at free surfaces (sph-reference 7.6); only in the stress rate.
-                        let lc = match (o.corrected_gradient, inverse(mm)) {
-                            (true, Some(mi)) => mat_mul(l, &mi),
-                            _ => *l,
+                        let lc = match (o.corrected_gradient, inverse(&g.m)) {
+                            (true, Some(mi)) => mat_mul(&g.l, &mi),
+                            _ => g.l,
                         };
-                        jaumann_rate(&s[i], &lc, st.shear_modulus)
+                        (*ds, *rate) = jaumann_rate(&s[i], &lc, st.shear_modulus);
                     }
-                    None => ([[0.0; D]; D], 0.0),
-                })
-                .unzip();
-            total.ds = ds;
-            total.strain_rate = rate;
+                });
         }
         for i in 0..n {
             if self.particles.fixed[i] {
-                total.a[i] = [0.0; D];
+                out.sums.acc[i].a = [0.0; D];
             }
         }
-        total.xsph_eps = o.xsph.unwrap_or(0.0);
+        out.xsph_eps = o.xsph.unwrap_or(0.0);
         if o.balsara {
             let (h, c) = (&self.particles.h, &self.c);
-            self.balsara = (0..n)
-                .map(|i| {
-                    let l = &total.lm[i][0];
-                    let div: Real = (0..D).map(|k| l[k][k]).sum::<Real>().abs();
-                    let mut curl2 = 0.0;
-                    for a in 0..D {
-                        for b in a + 1..D {
-                            curl2 += (l[a][b] - l[b][a]).powi(2);
-                        }
+            let grad = &out.sums.grad;
+            self.balsara.iter_mut().enumerate().for_each(|(i, f)| {
+                let l = &grad[i].l;
+                let div: Real = (0..D).map(|k| l[k][k]).sum::<Real>().abs();
+                let mut curl2 = 0.0;
+                for a in 0..D {
+                    for b in a + 1..D {
+                        curl2 += (l[a][b] - l[b][a]).powi(2);
                     }
-                    div / (div + curl2.sqrt() + 1e-4 * c[i] / h[i])
-                })
-                .collect();
+                }
+                *f = div / (div + curl2.sqrt() + 1e-4 * c[i] / h[i]);
+            });
         }
-        self.mean_neighbours =
-            total.neighbours.iter().map(|&k| k as Real).sum::<Real>() / n as Real;
-        total
+        self.mean_neighbours = out
+            .sums
+            .acc
+            .iter()
+            .map(|a| a.neighbours as Real)
+            .sum::<Real>()
+            / n as Real;
+        let t_end = clock.elapsed().as_secs_f64();
+        let t = &mut self.timings;
+        t.search += t_search;
+        t.pack += t_pack - t_search;
+        t.pairs += t_pairs - t_pack;
+        t.gradients += t_end - t_pairs;
     }
 
     /// The stable time step for the current rates: CFL on the signal speed (sound speed plus
@@ -808,18 +755,19 @@ impl<const D: usize> Simulation<D> {
         let o = self.options;
         let mut best = (o.dt_max, usize::MAX);
         for i in 0..self.particles.len() {
-            if r.neighbours[i] == 0 {
+            let acc = &r.sums.acc[i];
+            if acc.neighbours == 0 {
                 continue;
             }
             let h = self.particles.h[i];
             let c = self.c[i];
-            let signal = c + 1.2 * (o.av_alpha * c + o.av_beta * r.mu_max[i]);
+            let signal = c + 1.2 * (o.av_alpha * c + o.av_beta * acc.mu_max);
             let mut dt = if signal > 0.0 {
                 o.cfl * h / signal
             } else {
                 Real::INFINITY
             };
-            let a = dot(&r.a[i], &r.a[i]).sqrt();
+            let a = dot(&acc.a, &acc.a).sqrt();
             if a > 0.0 {
                 dt = dt.min(o.accel_factor * (h / a).sqrt());
             }
@@ -881,22 +829,32 @@ impl<const D: usize> Simulation<D> {
                 self.reorder_morton();
             }
         }
+        // The buffers move out for the step (no copy) and back in, also on an error.
+        let mut buf = std::mem::take(&mut self.step_buf);
+        let clock = std::time::Instant::now();
+        let before = self.timings;
+        let r = self.step_with(&mut buf);
+        let inner = self.timings.total() - before.total();
+        self.timings.update += clock.elapsed().as_secs_f64() - inner;
+        self.step_buf = buf;
+        r
+    }
+
+    fn step_with(&mut self, b: &mut StepBuffers<D>) -> Result<Real, SphError> {
         // The state as handed in (a caller may have changed it) must be sound first, so a bad
         // value is reported at its particle, before the forces spread it to the neighbours.
         {
             let p = &self.particles;
             self.check(&p.rho, &p.e, &p.x, &p.v)?;
         }
-        let (x0, v0, rho0, e0) = (
-            self.particles.x.clone(),
-            self.particles.v.clone(),
-            self.particles.rho.clone(),
-            self.particles.e.clone(),
-        );
-        let s0 = self.particles.s.clone();
-        self.update_eos(&rho0, &e0);
-        let r0 = self.rates(&x0, &v0, &rho0, &s0, None);
-        let (dt, who) = self.time_step(&r0);
+        b.x0.clone_from(&self.particles.x);
+        b.v0.clone_from(&self.particles.v);
+        b.rho0.clone_from(&self.particles.rho);
+        b.e0.clone_from(&self.particles.e);
+        b.s0.clone_from(&self.particles.s);
+        self.update_eos(&b.rho0, &b.e0);
+        self.rates(&b.x0, &b.v0, &b.rho0, &b.s0, &mut b.r0);
+        let (dt, who) = self.time_step(&b.r0);
         if !(dt.is_finite() && dt >= self.options.dt_min) {
             let i = if who == usize::MAX { 0 } else { who };
             return Err(SphError::TimeStepCollapse {
@@ -907,55 +865,54 @@ impl<const D: usize> Simulation<D> {
                 body: self.particles.body[i],
             });
         }
-        let n = x0.len();
+        let n = b.x0.len();
         // Predictor.
-        let mut x1 = x0.clone();
-        let mut v1 = v0.clone();
-        let mut rho1 = rho0.clone();
-        let mut e1 = e0.clone();
-        let mut s1 = s0.clone();
+        b.x1.clone_from(&b.x0);
+        b.v1.clone_from(&b.v0);
+        b.rho1.clone_from(&b.rho0);
+        b.e1.clone_from(&b.e0);
+        b.s1.clone_from(&b.s0);
+        let r0 = &b.r0;
         let strength = !r0.ds.is_empty();
         for i in 0..n {
+            let acc = &r0.sums.acc[i];
             for k in 0..D {
-                x1[i][k] += dt * drift(&r0, &v0, i, k);
-                v1[i][k] += dt * r0.a[i][k];
+                b.x1[i][k] += dt * drift(r0, &b.v0, i, k);
+                b.v1[i][k] += dt * acc.a[k];
             }
-            rho1[i] += dt * r0.drho[i];
-            e1[i] += dt * r0.de[i];
+            b.rho1[i] += dt * acc.drho;
+            b.e1[i] += dt * acc.de;
             if strength {
                 for a in 0..D {
-                    for b in 0..D {
-                        s1[i][a][b] += dt * r0.ds[i][a][b];
+                    for c in 0..D {
+                        b.s1[i][a][c] += dt * r0.ds[i][a][c];
                     }
                 }
             }
         }
         if strength {
             // The predicted deviator is returned to the yield surface too (no strain recorded).
-            self.plasticity(&mut s1, &e1, &r0.strain_rate, false);
+            self.plasticity(&mut b.s1, &b.e1, &r0.strain_rate, false);
         }
-        self.check(&rho1, &e1, &x1, &v1)?;
-        self.update_eos(&rho1, &e1);
-        let moved = x0
-            .iter()
-            .zip(&x1)
-            .map(|(a, b)| dot(&sub(a, b), &sub(a, b)))
-            .fold(0.0, Real::max)
-            .sqrt();
-        let r1 = self.rates(&x1, &v1, &rho1, &s1, Some(moved));
+        self.check(&b.rho1, &b.e1, &b.x1, &b.v1)?;
+        self.update_eos(&b.rho1, &b.e1);
+        self.rates(&b.x1, &b.v1, &b.rho1, &b.s1, &mut b.r1);
         // Corrector: the trapezoidal average of the two rates.
+        let (r0, r1) = (&b.r0, &b.r1);
         let p = &mut self.particles;
         for i in 0..n {
+            let (a0, a1) = (&r0.sums.acc[i], &r1.sums.acc[i]);
             for k in 0..D {
-                p.x[i][k] = x0[i][k] + 0.5 * dt * (drift(&r0, &v0, i, k) + drift(&r1, &v1, i, k));
-                p.v[i][k] = v0[i][k] + 0.5 * dt * (r0.a[i][k] + r1.a[i][k]);
+                p.x[i][k] =
+                    b.x0[i][k] + 0.5 * dt * (drift(r0, &b.v0, i, k) + drift(r1, &b.v1, i, k));
+                p.v[i][k] = b.v0[i][k] + 0.5 * dt * (a0.a[k] + a1.a[k]);
             }
-            p.rho[i] = rho0[i] + 0.5 * dt * (r0.drho[i] + r1.drho[i]);
-            p.e[i] = e0[i] + 0.5 * dt * (r0.de[i] + r1.de[i]);
+            p.rho[i] = b.rho0[i] + 0.5 * dt * (a0.drho + a1.drho);
+            p.e[i] = b.e0[i] + 0.5 * dt * (a0.de + a1.de);
             if strength {
                 for a in 0..D {
-                    for b in 0..D {
-                        p.s[i][a][b] = s0[i][a][b] + 0.5 * dt * (r0.ds[i][a][b] + r1.ds[i][a][b]);
+                    for c in 0..D {
+                        p.s[i][a][c] = b.s0[i][a][c] + 0.5 * dt * (r0.ds[i][a][c] + r1.ds[i][a][c]);
                     }
                 }
             }
@@ -963,10 +920,10 @@ impl<const D: usize> Simulation<D> {
         if strength {
             let mut s = std::mem::take(&mut self.particles.s);
             let e = std::mem::take(&mut self.particles.e);
-            let rate: Vec<Real> = (0..n)
-                .map(|i| 0.5 * (r0.strain_rate[i] + r1.strain_rate[i]))
-                .collect();
-            self.plasticity(&mut s, &e, &rate, true);
+            b.rate.clear();
+            b.rate
+                .extend((0..n).map(|i| 0.5 * (r0.strain_rate[i] + r1.strain_rate[i])));
+            self.plasticity(&mut s, &e, &b.rate, true);
             (self.particles.s, self.particles.e) = (s, e);
         }
         self.time += dt;

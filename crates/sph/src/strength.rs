@@ -174,8 +174,16 @@ pub fn sym_eigen<const D: usize>(a: &Tensor<D>) -> ([Real; D], Tensor<D>) {
                 if m[p][q] == 0.0 {
                     continue;
                 }
-                let theta = 0.5 * (2.0 * m[p][q]).atan2(m[q][q] - m[p][p]);
-                let (s, c) = theta.sin_cos();
+                // The rotation tan 2 theta = 2 m_pq / (m_qq - m_pp) by its algebraic form
+                // (the smaller angle, |theta| <= pi/4), without trigonometric calls.
+                let tau = (m[q][q] - m[p][p]) / (2.0 * m[p][q]);
+                let t = if tau.abs() > 1e150 {
+                    0.5 / tau
+                } else {
+                    tau.signum() / (tau.abs() + (tau * tau + 1.0).sqrt())
+                };
+                let c = 1.0 / (t * t + 1.0).sqrt();
+                let s = t * c;
                 // m <- J^T m J with J the rotation in the (p, q) plane.
                 for k in 0..D {
                     let (mkp, mkq) = (m[k][p], m[k][q]);
@@ -205,6 +213,19 @@ pub fn sym_eigen<const D: usize>(a: &Tensor<D>) -> ([Real; D], Tensor<D>) {
 /// Gray-Monaghan artificial stress of a particle: R = -eps sum over positive principal stresses
 /// of lambda / rho^2 e e^T (only tension is countered).
 pub fn artificial_stress<const D: usize>(sigma: &Tensor<D>, rho: Real, eps: Real) -> Tensor<D> {
+    // Gershgorin: no principal stress can be positive when every row's diagonal plus its
+    // off-diagonal magnitudes is not, so a compressed particle needs no eigen-decomposition.
+    let tension_possible = (0..D).any(|a| {
+        sigma[a][a]
+            + (0..D)
+                .filter(|&b| b != a)
+                .map(|b| sigma[a][b].abs())
+                .sum::<Real>()
+            > 0.0
+    });
+    if !tension_possible {
+        return [[0.0; D]; D];
+    }
     let (l, v) = sym_eigen(sigma);
     let mut r = [[0.0; D]; D];
     for k in 0..D {
@@ -289,10 +310,18 @@ mod tests {
     fn eigen_reconstructs() {
         fn check<const D: usize>(a: Tensor<D>) {
             let (l, v) = sym_eigen(&a);
+            // The Jacobi sweeps stop at 1e-14 of the norm; 1e-12 of it leaves round-off room.
+            let norm = a
+                .iter()
+                .flatten()
+                .map(|x| x * x)
+                .sum::<f64>()
+                .sqrt()
+                .max(1.0);
             for i in 0..D {
                 for j in 0..D {
                     let r: f64 = (0..D).map(|k| l[k] * v[i][k] * v[j][k]).sum();
-                    assert!((r - a[i][j]).abs() < 1e-12, "{a:?}");
+                    assert!((r - a[i][j]).abs() < 1e-12 * norm, "{a:?}");
                 }
             }
         }
@@ -300,5 +329,44 @@ mod tests {
         check([[4.0, 1.0, -2.0], [1.0, 2.0, 0.5], [-2.0, 0.5, -1.0]]);
         let r = artificial_stress(&[[3.0, 0.0], [0.0, -1.0]], 2.0, 0.3);
         assert!((r[0][0] + 0.3 * 3.0 / 4.0).abs() < 1e-15 && r[1][1].abs() < 1e-15);
+        // Nearly degenerate and diagonal-dominant cases converge too.
+        check([
+            [1.0, 1e-9, 0.0],
+            [1e-9, 1.0, 1e-12],
+            [0.0, 1e-12, 1.0 + 1e-15],
+        ]);
+        check([[1e6, 1.0, 2.0], [1.0, -1e6, 3.0], [2.0, 3.0, 5.0]]);
+    }
+
+    /// The artificial stress in 3-D: R = -eps / rho^2 sum over positive principal stresses of
+    /// lambda e e^T, checked on a rotated diag(5, -2, 1) (the Gershgorin shortcut must not
+    /// drop it); a fully compressed stress, which the shortcut skips, gives exactly zero.
+    #[test]
+    fn artificial_stress_in_3d() {
+        let (c, s) = (0.6f64, 0.8f64);
+        let q = [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]];
+        let l = [5.0, -2.0, 1.0];
+        let mut sigma = [[0.0; 3]; 3];
+        let mut want = [[0.0; 3]; 3];
+        for a in 0..3 {
+            for b in 0..3 {
+                for k in 0..3 {
+                    sigma[a][b] += l[k] * q[a][k] * q[b][k];
+                    want[a][b] += -0.3 * l[k].max(0.0) / 4.0 * q[a][k] * q[b][k];
+                }
+            }
+        }
+        let r = artificial_stress(&sigma, 2.0, 0.3);
+        for a in 0..3 {
+            for b in 0..3 {
+                assert!((r[a][b] - want[a][b]).abs() < 1e-14, "{r:?}");
+            }
+        }
+        let compressed = [[-5.0, 1.0, 0.5], [1.0, -4.0, 0.2], [0.5, 0.2, -3.0]];
+        assert_eq!(artificial_stress(&compressed, 2.0, 0.3), [[0.0; 3]; 3]);
+        // Compressed on every axis, yet a principal stress is tensile: no shortcut.
+        let shear = [[-1.0, 3.0, 0.0], [3.0, -1.0, 0.0], [0.0, 0.0, -1.0]];
+        let r = artificial_stress(&shear, 1.0, 0.3);
+        assert!((r[0][0] + 0.3 * 2.0 / 2.0).abs() < 1e-14, "{r:?}");
     }
 }
