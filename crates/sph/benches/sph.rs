@@ -8,7 +8,7 @@
 //! core, list builds per step and where the time goes (search, packing the pair inputs, the
 //! pair pass, the per-particle gradient and stress-rate work, the update).
 
-use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criterion, Throughput};
 use ricochet_sph::{
     ArtificialStress, Eos, Options, Particles, Simulation, SphMaterial, Strength, Yield,
 };
@@ -68,6 +68,8 @@ fn one_thread() -> rayon::ThreadPool {
         .unwrap()
 }
 
+/// Each iteration steps a copy of the same warm state (the copy is not timed), so the numbers
+/// do not drift as a gas block expands over hundreds of iterations.
 fn bench_case<const D: usize>(c: &mut Criterion, name: &str, per_side: usize, solid: bool) {
     let mut s = block::<D>(per_side, solid);
     s.step().unwrap();
@@ -75,14 +77,24 @@ fn bench_case<const D: usize>(c: &mut Criterion, name: &str, per_side: usize, so
     let mut g = c.benchmark_group("sph_step");
     g.sample_size(10);
     g.throughput(Throughput::Elements(2 * n as u64));
+    let step = |mut s: Simulation<D>| {
+        black_box(s.step().unwrap());
+        s
+    };
     g.bench_with_input(BenchmarkId::new(name, n), &n, |b, _| {
-        b.iter(|| black_box(s.step().unwrap()))
+        b.iter_batched(|| s.clone(), step, BatchSize::LargeInput)
     });
     let one = one_thread();
     g.bench_with_input(
         BenchmarkId::new(format!("{name}_one_thread"), n),
         &n,
-        |b, _| b.iter(|| one.install(|| black_box(s.step().unwrap()))),
+        |b, _| {
+            b.iter_batched(
+                || s.clone(),
+                |s| one.install(|| step(s)),
+                BatchSize::LargeInput,
+            )
+        },
     );
     g.finish();
 }

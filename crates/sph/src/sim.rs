@@ -753,29 +753,47 @@ impl<const D: usize> Simulation<D> {
     /// the AV term) and the acceleration limit, over particles that have neighbours.
     fn time_step(&self, r: &Rates<D>) -> (Real, usize) {
         let o = self.options;
-        let mut best = (o.dt_max, usize::MAX);
-        for i in 0..self.particles.len() {
+        let (h, c) = (&self.particles.h, &self.c);
+        let limit = |i: usize| -> Real {
             let acc = &r.sums.acc[i];
             if acc.neighbours == 0 {
-                continue;
+                return Real::INFINITY;
             }
-            let h = self.particles.h[i];
-            let c = self.c[i];
-            let signal = c + 1.2 * (o.av_alpha * c + o.av_beta * acc.mu_max);
+            let signal = c[i] + 1.2 * (o.av_alpha * c[i] + o.av_beta * acc.mu_max);
             let mut dt = if signal > 0.0 {
-                o.cfl * h / signal
+                o.cfl * h[i] / signal
             } else {
                 Real::INFINITY
             };
             let a = dot(&acc.a, &acc.a).sqrt();
             if a > 0.0 {
-                dt = dt.min(o.accel_factor * (h / a).sqrt());
+                dt = dt.min(o.accel_factor * (h[i] / a).sqrt());
             }
-            if dt < best.0 {
-                best = (dt, i);
+            dt
+        };
+        // The smallest, ties to the lower index, so the answer does not depend on the threads;
+        // a NaN limit wins (it must stop the run, not be skipped).
+        let pick = |a: (Real, usize), b: (Real, usize)| {
+            let a_first = if a.0.is_nan() || b.0.is_nan() {
+                a.0.is_nan() && (!b.0.is_nan() || a.1 < b.1)
+            } else {
+                a.0 < b.0 || (a.0 == b.0 && a.1 < b.1)
+            };
+            if a_first {
+                a
+            } else {
+                b
             }
+        };
+        let best = (0..self.particles.len())
+            .into_par_iter()
+            .map(|i| (limit(i), i))
+            .reduce(|| (Real::INFINITY, usize::MAX), pick);
+        if best.0.is_nan() || best.0 < o.dt_max {
+            best
+        } else {
+            (o.dt_max, usize::MAX)
         }
-        best
     }
 
     /// Checks every particle for non-finite values and density bounds.
@@ -786,40 +804,49 @@ impl<const D: usize> Simulation<D> {
         x: &[[Real; D]],
         v: &[[Real; D]],
     ) -> Result<(), SphError> {
-        for i in 0..rho.len() {
-            let bad = |q: &'static str, value: Real| SphError::Blowup {
-                time: self.time,
-                step: self.steps,
-                particle: self.particles.id[i] as usize,
-                body: self.particles.body[i],
-                quantity: q,
-                value,
-            };
-            if let Some(&c) = x[i].iter().find(|c| !c.is_finite()) {
-                return Err(bad("position", c));
-            }
-            if let Some(&c) = v[i].iter().find(|c| !c.is_finite()) {
-                return Err(bad("velocity", c));
-            }
-            if !e[i].is_finite() {
-                return Err(bad("specific internal energy", e[i]));
-            }
-            if !rho[i].is_finite() {
-                return Err(bad("density", rho[i]));
-            }
-            let (lo, hi) = self.materials[self.particles.material[i] as usize].density_bounds;
-            if rho[i] < lo || rho[i] > hi {
-                return Err(SphError::DensityOutOfBounds {
-                    time: self.time,
-                    step: self.steps,
-                    particle: self.particles.id[i] as usize,
-                    body: self.particles.body[i],
-                    density: rho[i],
-                    bounds: (lo, hi),
-                });
-            }
+        let mats = &self.materials;
+        let mat = &self.particles.material;
+        let sound = |i: usize| {
+            let (lo, hi) = mats[mat[i] as usize].density_bounds;
+            x[i].iter().chain(&v[i]).all(|c| c.is_finite())
+                && e[i].is_finite()
+                && rho[i].is_finite()
+                && rho[i] >= lo
+                && rho[i] <= hi
+        };
+        // In parallel, the first unsound particle (the lowest index, whatever the threads);
+        // then what is wrong with it.
+        let Some(i) = (0..rho.len()).into_par_iter().position_first(|i| !sound(i)) else {
+            return Ok(());
+        };
+        let bad = |q: &'static str, value: Real| SphError::Blowup {
+            time: self.time,
+            step: self.steps,
+            particle: self.particles.id[i] as usize,
+            body: self.particles.body[i],
+            quantity: q,
+            value,
+        };
+        if let Some(&c) = x[i].iter().find(|c| !c.is_finite()) {
+            return Err(bad("position", c));
         }
-        Ok(())
+        if let Some(&c) = v[i].iter().find(|c| !c.is_finite()) {
+            return Err(bad("velocity", c));
+        }
+        if !e[i].is_finite() {
+            return Err(bad("specific internal energy", e[i]));
+        }
+        if !rho[i].is_finite() {
+            return Err(bad("density", rho[i]));
+        }
+        Err(SphError::DensityOutOfBounds {
+            time: self.time,
+            step: self.steps,
+            particle: self.particles.id[i] as usize,
+            body: self.particles.body[i],
+            density: rho[i],
+            bounds: mats[mat[i] as usize].density_bounds,
+        })
     }
 
     /// One predictor-corrector (Heun) step; returns the time step taken.
@@ -874,21 +901,29 @@ impl<const D: usize> Simulation<D> {
         b.s1.clone_from(&b.s0);
         let r0 = &b.r0;
         let strength = !r0.ds.is_empty();
-        for i in 0..n {
-            let acc = &r0.sums.acc[i];
-            for k in 0..D {
-                b.x1[i][k] += dt * drift(r0, &b.v0, i, k);
-                b.v1[i][k] += dt * acc.a[k];
-            }
-            b.rho1[i] += dt * acc.drho;
-            b.e1[i] += dt * acc.de;
-            if strength {
+        let v0 = &b.v0;
+        b.x1.par_iter_mut()
+            .zip(b.v1.par_iter_mut())
+            .zip(b.rho1.par_iter_mut())
+            .zip(b.e1.par_iter_mut())
+            .enumerate()
+            .for_each(|(i, (((x1, v1), rho1), e1))| {
+                let acc = &r0.sums.acc[i];
+                for k in 0..D {
+                    x1[k] += dt * drift(r0, v0, i, k);
+                    v1[k] += dt * acc.a[k];
+                }
+                *rho1 += dt * acc.drho;
+                *e1 += dt * acc.de;
+            });
+        if strength {
+            b.s1.par_iter_mut().zip(&r0.ds).for_each(|(s1, ds)| {
                 for a in 0..D {
                     for c in 0..D {
-                        b.s1[i][a][c] += dt * r0.ds[i][a][c];
+                        s1[a][c] += dt * ds[a][c];
                     }
                 }
-            }
+            });
         }
         if strength {
             // The predicted deviator is returned to the yield surface too (no strain recorded).
@@ -900,22 +935,29 @@ impl<const D: usize> Simulation<D> {
         // Corrector: the trapezoidal average of the two rates.
         let (r0, r1) = (&b.r0, &b.r1);
         let p = &mut self.particles;
-        for i in 0..n {
-            let (a0, a1) = (&r0.sums.acc[i], &r1.sums.acc[i]);
-            for k in 0..D {
-                p.x[i][k] =
-                    b.x0[i][k] + 0.5 * dt * (drift(r0, &b.v0, i, k) + drift(r1, &b.v1, i, k));
-                p.v[i][k] = b.v0[i][k] + 0.5 * dt * (a0.a[k] + a1.a[k]);
-            }
-            p.rho[i] = b.rho0[i] + 0.5 * dt * (a0.drho + a1.drho);
-            p.e[i] = b.e0[i] + 0.5 * dt * (a0.de + a1.de);
-            if strength {
+        let (x0, v0, v1, rho0, e0, s0) = (&b.x0, &b.v0, &b.v1, &b.rho0, &b.e0, &b.s0);
+        p.x.par_iter_mut()
+            .zip(p.v.par_iter_mut())
+            .zip(p.rho.par_iter_mut())
+            .zip(p.e.par_iter_mut())
+            .enumerate()
+            .for_each(|(i, (((x, v), rho), e))| {
+                let (a0, a1) = (&r0.sums.acc[i], &r1.sums.acc[i]);
+                for k in 0..D {
+                    x[k] = x0[i][k] + 0.5 * dt * (drift(r0, v0, i, k) + drift(r1, v1, i, k));
+                    v[k] = v0[i][k] + 0.5 * dt * (a0.a[k] + a1.a[k]);
+                }
+                *rho = rho0[i] + 0.5 * dt * (a0.drho + a1.drho);
+                *e = e0[i] + 0.5 * dt * (a0.de + a1.de);
+            });
+        if strength {
+            p.s.par_iter_mut().enumerate().for_each(|(i, s)| {
                 for a in 0..D {
                     for c in 0..D {
-                        p.s[i][a][c] = b.s0[i][a][c] + 0.5 * dt * (r0.ds[i][a][c] + r1.ds[i][a][c]);
+                        s[a][c] = s0[i][a][c] + 0.5 * dt * (r0.ds[i][a][c] + r1.ds[i][a][c]);
                     }
                 }
-            }
+            });
         }
         if strength {
             let mut s = std::mem::take(&mut self.particles.s);
@@ -947,24 +989,29 @@ impl<const D: usize> Simulation<D> {
     /// and the Johnson-Cook damage (D += d eps_p / eps_f) are accumulated.
     fn plasticity(&mut self, s: &mut [Tensor<D>], e: &[Real], rate: &[Real], record: bool) {
         let p = &mut self.particles;
-        for i in 0..s.len() {
-            let Some(st) = self.materials[p.material[i] as usize].strength else {
-                continue;
-            };
-            let Some(y) = st.yield_stress(p.eps_p[i], rate[i], e[i]) else {
-                continue;
-            };
-            let eq = crate::strength::von_mises(&s[i]);
-            let dep = radial_return(&mut s[i], y, st.shear_modulus);
-            if record && dep > 0.0 {
-                p.eps_p[i] += dep;
-                // Triaxiality sigma* = mean stress / von Mises = -p / sigma_eq.
-                let star = if eq > 0.0 { -self.p[i] / eq } else { 0.0 };
-                if let Some(ef) = st.failure_strain(star, rate[i], e[i]) {
-                    p.damage[i] = (p.damage[i] + dep / ef).min(1.0);
+        let (mats, mat, pressure) = (&self.materials, &p.material, &self.p);
+        s.par_iter_mut()
+            .zip(p.eps_p.par_iter_mut())
+            .zip(p.damage.par_iter_mut())
+            .enumerate()
+            .for_each(|(i, ((s, eps_p), damage))| {
+                let Some(st) = mats[mat[i] as usize].strength else {
+                    return;
+                };
+                let Some(y) = st.yield_stress(*eps_p, rate[i], e[i]) else {
+                    return;
+                };
+                let eq = crate::strength::von_mises(s);
+                let dep = radial_return(s, y, st.shear_modulus);
+                if record && dep > 0.0 {
+                    *eps_p += dep;
+                    // Triaxiality sigma* = mean stress / von Mises = -p / sigma_eq.
+                    let star = if eq > 0.0 { -pressure[i] / eq } else { 0.0 };
+                    if let Some(ef) = st.failure_strain(star, rate[i], e[i]) {
+                        *damage = (*damage + dep / ef).min(1.0);
+                    }
                 }
-            }
-        }
+            });
     }
 
     /// One step, shortened if needed so that it does not pass `t_end`; returns the step taken.
