@@ -12,6 +12,10 @@ pub struct VerifyArgs {
     /// Print one JSON record per line instead of a table.
     #[arg(long)]
     json: bool,
+    /// Run only the named case (repeatable; e.g. --case taylor_bar). Unknown names are an
+    /// error that lists the cases.
+    #[arg(long = "case", value_name = "NAME")]
+    cases: Vec<String>,
 }
 
 pub fn run(a: &VerifyArgs) -> Result<()> {
@@ -29,7 +33,21 @@ pub fn run(a: &VerifyArgs) -> Result<()> {
             "wall_s"
         );
     }
-    for (name, case) in verification::cases(a.quick) {
+    let all = verification::cases(a.quick);
+    let names: Vec<&str> = all.iter().map(|(n, _)| *n).collect();
+    for c in &a.cases {
+        if !names.contains(&c.as_str()) {
+            bail!(
+                "--case {c:?} is not a case{}; the cases are {}",
+                if a.quick { " of the quick suite" } else { "" },
+                names.join(", ")
+            );
+        }
+    }
+    for (name, case) in all {
+        if !a.cases.is_empty() && !a.cases.iter().any(|c| c == name) {
+            continue;
+        }
         match case().map_err(|e| (name.to_string(), e)) {
             Ok(records) => {
                 for r in records {

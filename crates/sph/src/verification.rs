@@ -1155,6 +1155,14 @@ pub fn taylor_bar(dx: Real) -> Result<Vec<Record>, SphError> {
         .map(|&i| pp.x[i][0].hypot(pp.x[i][1]))
         .fold(0.0, Real::max)
         + 0.5 * dx;
+    // The footprint: the volume of the layer at the wall (0 < z < dx) over its thickness is
+    // the contact area, R = sqrt(A / pi); a sum over a few hundred particles, not one particle.
+    let layer: Real = bar
+        .iter()
+        .filter(|&&i| pp.x[i][2] < dx)
+        .map(|&i| pp.mass[i] / pp.rho[i])
+        .sum();
+    let footprint = (layer / dx / std::f64::consts::PI).sqrt();
     let n = pp.len();
     let mut r = vec![
         record(
@@ -1167,8 +1175,21 @@ pub fn taylor_bar(dx: Real) -> Result<Vec<Record>, SphError> {
             n,
             wall,
         ),
-        // The outermost particle is a noisy radius measure (7.77 mm here, 7.29 without the
-        // switch, 5.92 at 0.6 mm spacing): reported, not checked; the issue checks the length.
+        // Two radius measures bracket the 7.0 mm: the footprint area (5.97 mm) and the
+        // outermost particle (7.71 mm; 7.29 without the switch, 5.92 at 0.6 mm spacing). With
+        // four particles across the initial radius the rim is not resolved: reported, not
+        // checked; the issue checks the length.
+        Record {
+            name: "taylor_bar",
+            quantity: "footprint_radius_mm (reported)",
+            measured: footprint * 1e3,
+            reference: 7.0,
+            tolerance: Real::INFINITY,
+            relative: false,
+            passed: footprint.is_finite(),
+            particles: n,
+            wall_time_s: wall,
+        },
         Record {
             name: "taylor_bar",
             quantity: "mushroom_radius_mm (reported)",
