@@ -9,56 +9,11 @@
 //! pair pass, the per-particle gradient and stress-rate work, the update).
 
 use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criterion, Throughput};
-use ricochet_sph::{
-    ArtificialStress, Eos, Options, Particles, Simulation, SphMaterial, Strength, Yield,
-};
+use ricochet_sph::{verification, Simulation};
 use std::hint::black_box;
 
-/// A block of per_side^D particles at spacing 1/per_side with h = 1.3 dx and a gentle shear
-/// and compression velocity field (so the viscosity and the stress rate are exercised).
 fn block<const D: usize>(per_side: usize, solid: bool) -> Simulation<D> {
-    let dx = 1.0 / per_side as f64;
-    let n = per_side.pow(D as u32);
-    let mut p = Particles::<D>::default();
-    for k in 0..n {
-        let mut x = [0.0; D];
-        let mut rem = k;
-        for c in x.iter_mut() {
-            *c = ((rem % per_side) as f64 + 0.5) * dx;
-            rem /= per_side;
-        }
-        let mut v = [0.0; D];
-        v[0] = 0.01 * (6.0 * x[D - 1]).sin() - 0.01 * x[0];
-        // The gas carries internal energy; the solid starts cold at its reference density.
-        let e = if solid { 0.0 } else { 1.0 };
-        p.push(x, v, dx.powi(D as i32), 1.0, e, 1.3 * dx, 0, 0);
-    }
-    let mut mat = SphMaterial::fluid("gas", Eos::IdealGas { gamma: 1.4 }, (1e-3, 1e3));
-    let mut o = Options::default();
-    if solid {
-        mat = SphMaterial {
-            name: "solid",
-            eos: Eos::MieGruneisen {
-                rho0: 1.0,
-                c0: 1.0,
-                s: 1.3,
-                gamma0: 2.0,
-                p_min: -0.1,
-            },
-            density_bounds: (0.1, 10.0),
-            strength: Some(Strength {
-                shear_modulus: 0.3,
-                yield_model: Yield::VonMises(0.01),
-                damage: None,
-            }),
-        };
-        o.artificial_stress = Some(ArtificialStress {
-            epsilon: 0.3,
-            exponent: 4,
-            spacing: dx,
-        });
-    }
-    Simulation::new(p, vec![mat], o).unwrap()
+    verification::block::<D>(per_side, solid).unwrap()
 }
 
 fn one_thread() -> rayon::ThreadPool {

@@ -58,6 +58,8 @@ pub enum SphError {
     },
     #[error("{path}: {message}")]
     Io { path: String, message: String },
+    #[error("t = {time:e} s, step {step}: nothing bounds the time step (no particle has a neighbour or moves relative to the centre of mass); give Options::dt_max or step toward an end time")]
+    UnboundedTimeStep { time: Real, step: u64 },
     #[error("t = {time:e} s, step {step}: time step {dt:e} s fell below the floor, set by particle {particle} (body {body})")]
     TimeStepCollapse {
         time: Real,

@@ -753,11 +753,47 @@ impl<const D: usize> Simulation<D> {
     /// the AV term) and the acceleration limit, over particles that have neighbours.
     fn time_step(&self, r: &Rates<D>) -> (Real, usize) {
         let o = self.options;
-        let (h, c) = (&self.particles.h, &self.c);
+        let (h, c, v, m) = (
+            &self.particles.h,
+            &self.c,
+            &self.particles.v,
+            &self.particles.mass,
+        );
+        // Free particles (no neighbours: debris in flight) feel no force, but must not cross a
+        // plate in one step: they move at most a CFL fraction of h per step relative to the
+        // centre of mass (a frame-independent speed).
+        let (mv, mass) = (0..v.len())
+            .into_par_iter()
+            .map(|i| {
+                let mut p = [0.0; D];
+                for k in 0..D {
+                    p[k] = m[i] * v[i][k];
+                }
+                (p, m[i])
+            })
+            .reduce(
+                || ([0.0; D], 0.0),
+                |(a, ma), (b, mb)| {
+                    let mut p = a;
+                    for k in 0..D {
+                        p[k] += b[k];
+                    }
+                    (p, ma + mb)
+                },
+            );
+        let mut v_cm = [0.0; D];
+        for k in 0..D {
+            v_cm[k] = mv[k] / mass;
+        }
         let limit = |i: usize| -> Real {
             let acc = &r.sums.acc[i];
             if acc.neighbours == 0 {
-                return Real::INFINITY;
+                let rel = dot(&sub(&v[i], &v_cm), &sub(&v[i], &v_cm)).sqrt();
+                return if rel > 0.0 {
+                    o.cfl * h[i] / rel
+                } else {
+                    Real::INFINITY
+                };
             }
             let signal = c[i] + 1.2 * (o.av_alpha * c[i] + o.av_beta * acc.mu_max);
             let mut dt = if signal > 0.0 {
@@ -882,6 +918,12 @@ impl<const D: usize> Simulation<D> {
         self.update_eos(&b.rho0, &b.e0);
         self.rates(&b.x0, &b.v0, &b.rho0, &b.s0, &mut b.r0);
         let (dt, who) = self.time_step(&b.r0);
+        if dt == Real::INFINITY {
+            return Err(SphError::UnboundedTimeStep {
+                time: self.time,
+                step: self.steps,
+            });
+        }
         if !(dt.is_finite() && dt >= self.options.dt_min) {
             let i = if who == usize::MAX { 0 } else { who };
             return Err(SphError::TimeStepCollapse {

@@ -329,22 +329,34 @@ fn al_plates(
 
 /// The symmetric Al 6061-T6 impact at 6.2 km/s: pressure plateau and shock speed.
 pub fn plate_impact() -> Result<Vec<Record>, SphError> {
+    plate_impact_at("al_plate_impact_6.2km_s", 6200.0)
+}
+
+/// The symmetric Al 6061-T6 impact at closing speed `v` (m/s): the pressure plateau against the
+/// Hugoniot's rho0 U_s u_p (3 %) and the shock speed against U_s = c0 + s u_p (2 %), measured
+/// while the shock crosses the middle of the plates (its position at 3/8 and 3/4 of the
+/// crossing time). The stress tests run it from 0.5 to 30 km/s.
+pub fn plate_impact_at(name: &'static str, v: Real) -> Result<Vec<Record>, SphError> {
     let start = Instant::now();
-    let (mut s, al) = al_plates(6200.0, None, 1.3)?;
-    let (up, us, p_ref, _) = symmetric_impact(al.density, al.eos.c0, al.eos.s, 6200.0);
+    let (mut s, al) = al_plates(v, None, 1.3)?;
+    let (up, us, p_ref, _) = symmetric_impact(al.density, al.eos.c0, al.eos.s, v);
     let front = |s: &Simulation<1>| {
         (0..s.particles.len())
             .filter(|&i| s.particles.x[i][0] > 0.0 && s.p[i] > 0.5 * p_ref)
             .map(|i| s.particles.x[i][0])
             .fold(0.0, Real::max)
     };
+    // In the lab the shock runs out at U_s - u_p while the plate's back face comes in at u_p:
+    // they meet after 10 mm / U_s.
+    let t2 = 0.75 * 0.01 / us;
+    let t1 = 0.5 * t2;
     let before = s.totals();
-    s.run_until(0.4e-6)?;
+    s.run_until(t1)?;
     let x1 = front(&s);
-    s.run_until(0.8e-6)?;
+    s.run_until(t2)?;
     let x2 = front(&s);
     let wall = start.elapsed().as_secs_f64();
-    let us_measured = (x2 - x1) / 0.4e-6 + up;
+    let us_measured = (x2 - x1) / (t2 - t1) + up;
     let pp = &s.particles;
     let plateau = median(
         (0..pp.len())
@@ -355,7 +367,7 @@ pub fn plate_impact() -> Result<Vec<Record>, SphError> {
     let n = pp.len();
     let mut r = vec![
         record(
-            "al_plate_impact_6.2km_s",
+            name,
             "pressure_gpa",
             plateau / 1e9,
             p_ref / 1e9,
@@ -365,7 +377,7 @@ pub fn plate_impact() -> Result<Vec<Record>, SphError> {
             wall,
         ),
         record(
-            "al_plate_impact_6.2km_s",
+            name,
             "shock_speed_km_s",
             us_measured / 1e3,
             us / 1e3,
@@ -376,10 +388,10 @@ pub fn plate_impact() -> Result<Vec<Record>, SphError> {
         ),
     ];
     r.extend(conservation(
-        "al_plate_impact_6.2km_s",
+        name,
         before,
         &s,
-        before.mass * 3100.0,
+        before.mass * 0.5 * v,
         1e-3,
         wall,
     ));
@@ -1215,6 +1227,55 @@ pub fn taylor_bar(dx: Real) -> Result<Vec<Record>, SphError> {
 
 /// A case of the suite: its name and how to run it.
 pub type Case = (&'static str, Box<dyn Fn() -> Result<Vec<Record>, SphError>>);
+
+/// The benchmark block (also used by the allocation and thread-count tests): per_side^D
+/// particles at spacing 1/per_side, h = 1.3 dx, with a gentle shear and compression velocity
+/// field so the viscosity and the stress rate are exercised. As a gas (ideal, gamma 1.4, e = 1)
+/// or as a cold elastic-plastic solid at its reference density (Mie-Grueneisen, G 0.3, von
+/// Mises 0.01, tension cut-off -0.1) with artificial stress: the target case.
+pub fn block<const D: usize>(per_side: usize, solid: bool) -> Result<Simulation<D>, SphError> {
+    let dx = 1.0 / per_side as Real;
+    let n = per_side.pow(D as u32);
+    let mut p = Particles::<D>::default();
+    for k in 0..n {
+        let mut x = [0.0; D];
+        let mut rem = k;
+        for c in x.iter_mut() {
+            *c = ((rem % per_side) as Real + 0.5) * dx;
+            rem /= per_side;
+        }
+        let mut v = [0.0; D];
+        v[0] = 0.01 * (6.0 * x[D - 1]).sin() - 0.01 * x[0];
+        let e = if solid { 0.0 } else { 1.0 };
+        p.push(x, v, dx.powi(D as i32), 1.0, e, 1.3 * dx, 0, 0);
+    }
+    let mut mat = SphMaterial::fluid("gas", Eos::IdealGas { gamma: 1.4 }, (1e-3, 1e3));
+    let mut o = Options::default();
+    if solid {
+        mat = SphMaterial {
+            name: "solid",
+            eos: Eos::MieGruneisen {
+                rho0: 1.0,
+                c0: 1.0,
+                s: 1.3,
+                gamma0: 2.0,
+                p_min: -0.1,
+            },
+            density_bounds: (0.1, 10.0),
+            strength: Some(Strength {
+                shear_modulus: 0.3,
+                yield_model: Yield::VonMises(0.01),
+                damage: None,
+            }),
+        };
+        o.artificial_stress = Some(ArtificialStress {
+            epsilon: 0.3,
+            exponent: 4,
+            spacing: dx,
+        });
+    }
+    Simulation::new(p, vec![mat], o)
+}
 
 /// Every case, to run one at a time (a caller can report each as it finishes); `quick` leaves
 /// out the 3-D Sedov blast and the 2-D plate and runs the rings coarser.

@@ -4,9 +4,7 @@
 //! grows its grid and pair list with headroom when the cloud's box or pair count grows; a
 //! steady run stays inside it.)
 
-use ricochet_sph::{
-    ArtificialStress, Eos, Options, Particles, Simulation, SphMaterial, Strength, Yield,
-};
+use ricochet_sph::{verification, Simulation};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
@@ -39,51 +37,24 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
-/// A block of n^3 particles with a shear-and-compression velocity field, as a solid with every
-/// option on (strength, artificial stress, Balsara, XSPH) or as a gas.
+/// The benchmark block with every option on: strength, artificial stress, Balsara, XSPH (or a
+/// gas with Balsara and XSPH, held in a box of fixed particles: a free gas expands, and its
+/// growing box legitimately grows the search grid).
 fn block(n: usize, solid: bool) -> Simulation<3> {
-    let dx = 1.0 / n as f64;
-    let mut p = Particles::<3>::default();
-    for k in 0..n * n * n {
-        let x = [
-            ((k % n) as f64 + 0.5) * dx,
-            ((k / n % n) as f64 + 0.5) * dx,
-            ((k / (n * n)) as f64 + 0.5) * dx,
-        ];
-        let v = [0.05 * (6.0 * x[1]).sin(), -0.02 * x[1], 0.01 * x[0]];
-        p.push(x, v, dx.powi(3), 1.0, 0.1, 1.3 * dx, 0, 0);
-    }
-    let mut o = Options {
-        balsara: true,
-        xsph: Some(0.1),
-        ..Options::default()
-    };
-    let mat = if solid {
-        o.artificial_stress = Some(ArtificialStress {
-            epsilon: 0.3,
-            exponent: 4,
-            spacing: dx,
-        });
-        SphMaterial {
-            name: "solid",
-            eos: Eos::MieGruneisen {
-                rho0: 1.0,
-                c0: 1.0,
-                s: 1.3,
-                gamma0: 2.0,
-                p_min: -0.1,
-            },
-            density_bounds: (0.1, 10.0),
-            strength: Some(Strength {
-                shear_modulus: 0.3,
-                yield_model: Yield::VonMises(0.01),
-                damage: None,
-            }),
+    let mut s = verification::block::<3>(n, solid).unwrap();
+    s.options.balsara = true;
+    s.options.xsph = Some(0.1);
+    if !solid {
+        let wall = 2.0 / n as f64;
+        let p = &mut s.particles;
+        for i in 0..p.len() {
+            if p.x[i].iter().any(|&c| c < wall || c > 1.0 - wall) {
+                p.fixed[i] = true;
+                p.v[i] = [0.0; 3];
+            }
         }
-    } else {
-        SphMaterial::fluid("gas", Eos::IdealGas { gamma: 1.4 }, (1e-3, 1e3))
-    };
-    Simulation::new(p, vec![mat], o).unwrap()
+    }
+    s
 }
 
 /// The steps run inside a two-thread pool, as the run driver does: a parallel loop started

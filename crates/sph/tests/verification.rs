@@ -110,6 +110,42 @@ fn results_do_not_depend_on_the_thread_count() {
     }
 }
 
+/// The same in 3-D with every option on (strength, artificial stress, Balsara, XSPH), a case
+/// with enough pairs for the pair pass to split its rows between threads: one thread and three
+/// (an uneven split) agree to round-off after ten steps.
+#[test]
+fn the_parallel_pair_pass_matches_one_thread() {
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut s = verification::block::<3>(14, true).unwrap();
+            s.options.balsara = true;
+            s.options.xsph = Some(0.1);
+            for _ in 0..10 {
+                s.step().unwrap();
+            }
+            s
+        })
+    };
+    let (a, b) = (run(1), run(3));
+    assert_eq!(a.steps, b.steps);
+    let pa = &a.particles;
+    let pb = &b.particles;
+    for i in 0..pa.len() {
+        assert!((pa.rho[i] - pb.rho[i]).abs() <= 1e-12 * pa.rho[i]);
+        for k in 0..3 {
+            assert!((pa.x[i][k] - pb.x[i][k]).abs() <= 1e-12);
+            assert!((pa.v[i][k] - pb.v[i][k]).abs() <= 1e-12 * 0.02);
+            for l in 0..3 {
+                assert!((pa.s[i][k][l] - pb.s[i][k][l]).abs() <= 1e-10 * 0.01);
+            }
+        }
+    }
+}
+
 /// A NaN, a collapsing time step and a density out of bounds each stop the run with the
 /// particle, its body and the quantity named.
 #[test]
