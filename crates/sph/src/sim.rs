@@ -896,7 +896,9 @@ impl<const D: usize> Simulation<D> {
         let mut buf = std::mem::take(&mut self.step_buf);
         let clock = std::time::Instant::now();
         let before = self.timings;
-        let r = self.step_with(&mut buf);
+        // Inside the pool for the whole step: a parallel loop started from outside it is
+        // handed to the pool and waited for, a round trip per loop that small runs feel.
+        let r = rayon::scope(|_| self.step_with(&mut buf));
         let inner = self.timings.total() - before.total();
         self.timings.update += clock.elapsed().as_secs_f64() - inner;
         self.step_buf = buf;

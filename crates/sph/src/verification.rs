@@ -493,10 +493,54 @@ pub fn plastic_yield() -> Result<Vec<Record>, SphError> {
     ])
 }
 
-/// The Gray et al. (2001) oscillating plate in 2-D plane strain, `per` particles through the
-/// thickness: period against thin-plate theory (T = 0.254 s).
-pub fn oscillating_plate(per: usize) -> Result<Vec<Record>, SphError> {
+/// The Gray et al. (2001) oscillating plate in 2-D plane strain at 6 and 12 particles through
+/// the thickness: the period at 12 against thin-plate theory (T = 0.254 s, 10 %, the issue's),
+/// and the convergence: the period's error falls from 6 to 12 by more than 1.5 (first order
+/// would halve it; sph-reference section 2 asks for two resolutions).
+pub fn oscillating_plate() -> Result<Vec<Record>, SphError> {
     let start = Instant::now();
+    let (coarse, _) = plate_period(6)?;
+    let (fine, n) = plate_period(12)?;
+    let wall = start.elapsed().as_secs_f64();
+    let ratio = (coarse - 0.254).abs() / (fine - 0.254).abs();
+    Ok(vec![
+        record(
+            "oscillating_plate",
+            "period_s",
+            fine,
+            0.254,
+            0.10,
+            true,
+            n,
+            wall,
+        ),
+        Record {
+            name: "oscillating_plate",
+            quantity: "period_s at 6 (reported)",
+            measured: coarse,
+            reference: 0.254,
+            tolerance: Real::INFINITY,
+            relative: false,
+            passed: coarse.is_finite(),
+            particles: n / 4,
+            wall_time_s: wall,
+        },
+        Record {
+            name: "oscillating_plate",
+            quantity: "period error ratio 6 -> 12",
+            measured: ratio,
+            reference: 2.0,
+            tolerance: 0.5,
+            relative: false,
+            passed: ratio > 1.5,
+            particles: n,
+            wall_time_s: wall,
+        },
+    ])
+}
+
+/// The plate's first period and particle count at `per` particles through the thickness.
+fn plate_period(per: usize) -> Result<(Real, usize), SphError> {
     let (l, hgt, rho, e, nu): (Real, Real, Real, Real, Real) = (0.2, 0.02, 1000.0, 2.0e6, 0.3975);
     let g = e / (2.0 * (1.0 + nu));
     let c0 = (e / (3.0 * (1.0 - 2.0 * nu)) / rho).sqrt();
@@ -563,17 +607,7 @@ pub fn oscillating_plate(per: usize) -> Result<Vec<Record>, SphError> {
     } else {
         Real::NAN
     };
-    let wall = start.elapsed().as_secs_f64();
-    Ok(vec![record(
-        "oscillating_plate",
-        "period_s",
-        period,
-        0.254,
-        0.10,
-        true,
-        s.particles.len(),
-        wall,
-    )])
+    Ok((period, s.particles.len()))
 }
 
 /// Two bodies of different materials: the paper's Table-2 6061 projectile onto SLM AlSi10Mg at
@@ -1296,7 +1330,7 @@ pub fn cases(quick: bool) -> Vec<Case> {
     if !quick {
         c.push(("sedov_3d", Box::new(|| sedov(30))));
         c.push(("taylor_bar", Box::new(|| taylor_bar(0.8e-3))));
-        c.push(("oscillating_plate", Box::new(|| oscillating_plate(12))));
+        c.push(("oscillating_plate", Box::new(oscillating_plate)));
     }
     c
 }
