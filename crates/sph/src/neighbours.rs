@@ -13,6 +13,128 @@ const MAX_CELLS_PER_AXIS: Real = 2_097_151.0;
 /// A dense grid may hold this many cells per particle before the sparse path is taken.
 const DENSE_CELLS_PER_PARTICLE: usize = 4;
 
+/// Cells are a half support wide and the stencil reaches two cells each way: the candidates
+/// around a particle fill 5^3/8 support^3 instead of 27 (42 % fewer distance tests in 3-D)
+/// for more, smaller runs.
+const SUBDIV: usize = 2;
+
+/// Particles below which one thread scans the cells (a split costs more than it saves).
+const PARALLEL_PARTICLES: usize = 20_000;
+
+/// The rows one thread found for its share of the cells, with its scratch.
+#[derive(Debug, Default, Clone)]
+struct Part {
+    rows: Vec<u32>,
+    /// Starts relative to this part's `nbr`, one per row.
+    start: Vec<u32>,
+    nbr: Vec<u32>,
+    near: Vec<(usize, usize)>,
+    row: Vec<u32>,
+}
+
+/// What the scan of a share of cells reads.
+struct Grid<'a, const D: usize> {
+    dims: [u64; D],
+    sparse: bool,
+    keys: &'a [u64],
+    runs: &'a [u32],
+    starts: &'a [u32],
+    order: &'a [u32],
+    sorted: &'a [[Real; D]],
+    forward: &'a [[i64; D]],
+    s2: Real,
+}
+
+impl<const D: usize> Grid<'_, D> {
+    fn linear(&self, c: &[u64; D]) -> u64 {
+        let mut i = 0u64;
+        for k in (0..D).rev() {
+            i = i * self.dims[k] + c[k];
+        }
+        i
+    }
+
+    /// The rows of the occupied cells `cells` (indices into `keys`) into `out`.
+    fn scan(&self, cells: std::ops::Range<usize>, out: &mut Part) {
+        out.rows.clear();
+        out.start.clear();
+        out.nbr.clear();
+        let s2 = self.s2;
+        let close = |a: &[Real; D], b: &[Real; D]| {
+            let mut r2 = 0.0;
+            for k in 0..D {
+                let d = a[k] - b[k];
+                r2 += d * d;
+            }
+            r2 < s2
+        };
+        for c in cells {
+            let (a0, a1) = (self.runs[c] as usize, self.runs[c + 1] as usize);
+            let mut cc = [0u64; D];
+            let mut rem = self.keys[c];
+            for k in 0..D {
+                cc[k] = rem % self.dims[k];
+                rem /= self.dims[k];
+            }
+            out.near.clear();
+            for d in self.forward {
+                let mut nc = [0u64; D];
+                let mut ok = true;
+                for k in 0..D {
+                    let v = cc[k] as i64 + d[k];
+                    if v < 0 || v >= self.dims[k] as i64 {
+                        ok = false;
+                        break;
+                    }
+                    nc[k] = v as u64;
+                }
+                if !ok {
+                    continue;
+                }
+                let key = self.linear(&nc);
+                if self.sparse {
+                    if let Ok(m) = self.keys.binary_search(&key) {
+                        out.near
+                            .push((self.runs[m] as usize, self.runs[m + 1] as usize));
+                    }
+                } else {
+                    let (b0, b1) = (
+                        self.starts[key as usize] as usize,
+                        self.starts[key as usize + 1] as usize,
+                    );
+                    if b1 > b0 {
+                        out.near.push((b0, b1));
+                    }
+                }
+            }
+            // Candidates per row, at most: the buffer below takes them without a check each.
+            let most = (a1 - a0) + out.near.iter().map(|&(b0, b1)| b1 - b0).sum::<usize>();
+            if out.row.len() < most {
+                out.row.resize(most, 0);
+            }
+            for a in a0..a1 {
+                let pa = self.sorted[a];
+                out.rows.push(self.order[a]);
+                out.start.push(out.nbr.len() as u32);
+                // Written always, kept when close: no branch per candidate (a tenth of them
+                // are neighbours, an unpredictable branch).
+                let mut m = 0;
+                for b in a + 1..a1 {
+                    out.row[m] = self.order[b];
+                    m += usize::from(close(&pa, &self.sorted[b]));
+                }
+                for &(b0, b1) in &out.near {
+                    for b in b0..b1 {
+                        out.row[m] = self.order[b];
+                        m += usize::from(close(&pa, &self.sorted[b]));
+                    }
+                }
+                out.nbr.extend_from_slice(&out.row[..m]);
+            }
+        }
+    }
+}
+
 /// Reused buffers of the search: no allocation per step once warm.
 #[derive(Debug, Default, Clone)]
 pub struct CellList<const D: usize> {
@@ -33,7 +155,8 @@ pub struct CellList<const D: usize> {
     /// Scratch of the build, kept so that a rebuild allocates nothing.
     fill: Vec<u32>,
     forward: Vec<[i64; D]>,
-    near: Vec<(usize, usize)>,
+    /// One share of the scan per thread (its rows, their starts and neighbours, and scratch).
+    parts: Vec<Part>,
     /// Whether the last build used the sparse grid.
     pub sparse: bool,
 }
@@ -80,11 +203,11 @@ impl<const D: usize> CellList<D> {
                 hi[k] = hi[k].max(p[k]);
             }
         }
-        // Cells at least one support wide, so every neighbour is in the 3^D block around.
+        // Cells at least a half support wide, so every neighbour is in the 5^D block around.
         let mut cell = [support; D];
         let mut dims = [1u64; D];
         for k in 0..D {
-            cell[k] = support.max((hi[k] - lo[k]) / MAX_CELLS_PER_AXIS);
+            cell[k] = (support / SUBDIV as Real).max((hi[k] - lo[k]) / MAX_CELLS_PER_AXIS);
             dims[k] = ((hi[k] - lo[k]) / cell[k]).floor() as u64 + 1;
         }
         let coord = |p: &[Real; D]| {
@@ -159,14 +282,15 @@ impl<const D: usize> CellList<D> {
         self.sorted.clear();
         self.sorted
             .extend(self.order.iter().map(|&i| x[i as usize]));
-        // The forward half of the 3^D stencil: each pair of neighbouring cells is visited once.
+        // The forward half of the (2 SUBDIV + 1)^D stencil: each pair of cells is visited once.
         if self.forward.is_empty() {
-            for o in 0..3usize.pow(D as u32) {
+            let side = 2 * SUBDIV + 1;
+            for o in 0..side.pow(D as u32) {
                 let mut d = [0i64; D];
                 let mut rem = o;
                 for v in d.iter_mut() {
-                    *v = (rem % 3) as i64 - 1;
-                    rem /= 3;
+                    *v = (rem % side) as i64 - SUBDIV as i64;
+                    rem /= side;
                 }
                 // Lexicographically positive, reading from the slowest-varying axis.
                 if let Some(&first) = d.iter().rev().find(|&&v| v != 0) {
@@ -176,73 +300,50 @@ impl<const D: usize> CellList<D> {
                 }
             }
         }
-        let close = |a: &[Real; D], b: &[Real; D]| {
-            let mut r2 = 0.0;
-            for k in 0..D {
-                let d = a[k] - b[k];
-                r2 += d * d;
-            }
-            r2 < s2
+        let grid = Grid {
+            dims,
+            sparse: self.sparse,
+            keys: &self.keys,
+            runs: &self.runs,
+            starts: &self.starts,
+            order: &self.order,
+            sorted: &self.sorted,
+            forward: &self.forward,
+            s2,
         };
-        let mut near = std::mem::take(&mut self.near);
-        for c in 0..self.keys.len() {
-            let (a0, a1) = (self.runs[c] as usize, self.runs[c + 1] as usize);
-            let mut cc = [0u64; D];
-            let mut rem = self.keys[c];
-            for k in 0..D {
-                cc[k] = rem % dims[k];
-                rem /= dims[k];
+        // Shares of the occupied cells with equal numbers of particles, one per thread.
+        let cells = self.keys.len();
+        let threads = if n < PARALLEL_PARTICLES {
+            1
+        } else {
+            rayon::current_num_threads().max(1)
+        };
+        if self.parts.len() < threads {
+            self.parts.resize_with(threads, Part::default);
+        }
+        let runs = &self.runs;
+        let cut = |t: usize| -> usize {
+            if t >= threads {
+                return cells;
             }
-            near.clear();
-            for d in &self.forward {
-                let mut nc = [0u64; D];
-                let mut ok = true;
-                for k in 0..D {
-                    let v = cc[k] as i64 + d[k];
-                    if v < 0 || v >= dims[k] as i64 {
-                        ok = false;
-                        break;
-                    }
-                    nc[k] = v as u64;
-                }
-                if !ok {
-                    continue;
-                }
-                let key = linear(&nc);
-                if self.sparse {
-                    if let Ok(m) = self.keys.binary_search(&key) {
-                        near.push((self.runs[m] as usize, self.runs[m + 1] as usize));
-                    }
-                } else {
-                    let (b0, b1) = (
-                        self.starts[key as usize] as usize,
-                        self.starts[key as usize + 1] as usize,
-                    );
-                    if b1 > b0 {
-                        near.push((b0, b1));
-                    }
-                }
-            }
-            for a in a0..a1 {
-                let pa = self.sorted[a];
-                self.rows.push(self.order[a]);
-                self.start.push(self.nbr.len() as u32);
-                for b in a + 1..a1 {
-                    if close(&pa, &self.sorted[b]) {
-                        self.nbr.push(self.order[b]);
-                    }
-                }
-                for &(b0, b1) in &near {
-                    for b in b0..b1 {
-                        if close(&pa, &self.sorted[b]) {
-                            self.nbr.push(self.order[b]);
-                        }
-                    }
-                }
-            }
+            let target = (n * t / threads) as u32;
+            runs[..cells].partition_point(|&r| r < target)
+        };
+        {
+            use rayon::prelude::*;
+            self.parts[..threads]
+                .par_iter_mut()
+                .enumerate()
+                .for_each(|(t, part)| grid.scan(cut(t)..cut(t + 1), part));
+        }
+        // The shares in order, their starts shifted by the neighbours before them.
+        for part in &self.parts[..threads] {
+            let base = self.nbr.len() as u32;
+            self.rows.extend_from_slice(&part.rows);
+            self.start.extend(part.start.iter().map(|&s| s + base));
+            self.nbr.extend_from_slice(&part.nbr);
         }
         self.start.push(self.nbr.len() as u32);
-        self.near = near;
         // Headroom for the pair list, which grows a little as material compresses.
         let pairs = self.nbr.len();
         if self.nbr.capacity() < pairs + pairs / 8 {
@@ -331,5 +432,27 @@ mod tests {
         check::<2>(1e4);
         check::<3>(1e4);
         check::<3>(1e12);
+    }
+
+    /// Above `PARALLEL_PARTICLES` the cells are scanned in shares, one per thread: the list
+    /// is the serial one, in the same order, for one, two and three threads.
+    #[test]
+    fn the_split_scan_gives_the_serial_list() {
+        let x = random_points::<3>(30_000, 1.0);
+        let build = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            pool.install(|| {
+                let mut cl = CellList::<3>::default();
+                cl.build(&x, 0.06);
+                (cl.rows, cl.start, cl.nbr)
+            })
+        };
+        let one = build(1);
+        assert!(one.2.len() > 100_000, "{} pairs", one.2.len());
+        assert_eq!(one, build(2));
+        assert_eq!(one, build(3));
     }
 }
