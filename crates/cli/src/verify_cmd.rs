@@ -6,7 +6,8 @@ use serde_json::json;
 
 #[derive(clap::Args)]
 pub struct VerifyArgs {
-    /// Leave out the heavy cases (the 2-D oscillating plate).
+    /// Leave out the heavy cases (3-D Sedov, the Taylor bar, the 2-D plate, the 3-D sphere on a
+    /// sheet) and run the rubber rings coarser.
     #[arg(long)]
     quick: bool,
     /// Print one JSON record per line instead of a table.

@@ -1262,6 +1262,146 @@ pub fn taylor_bar(dx: Real) -> Result<Vec<Record>, SphError> {
 /// A case of the suite: its name and how to run it.
 pub type Case = (&'static str, Box<dyn Fn() -> Result<Vec<Record>, SphError>>);
 
+/// A 3-D hypervelocity impact, the stress test of the whole solver: a 5 mm Al 6061-T6 sphere at
+/// 6.7 km/s onto a 1 mm Al 6061-T6 sheet (t/D = 0.2, a Piekutowski-type shot), both with
+/// Johnson-Cook strength and damage and the artificial stress, spacing `dx`, 4 us. The sheet
+/// must be perforated and the run must stay sound while the debris spreads (the neighbour
+/// grid goes sparse); momentum to round-off, energy to 1e-3. The debris-cloud leading edge
+/// (the 99th percentile of the axial velocity behind the sheet) is checked against the
+/// physics reference's sanity bound: about 1.0-1.05 V from u_p = V/2 released twice [I],
+/// within 10 % of V here; it is a bound, not validation data.
+pub fn sphere_on_plate(dx: Real) -> Result<Vec<Record>, SphError> {
+    let start = Instant::now();
+    let name = "sphere_on_plate_6.7km_s";
+    let al = material("al6061-t6")?;
+    let mat = SphMaterial {
+        name: "al6061-t6",
+        eos: Eos::mie_gruneisen(&al, Real::NEG_INFINITY),
+        density_bounds: (0.01 * al.density, 3.0 * al.density),
+        strength: Some(Strength {
+            shear_modulus: al.shear_modulus(),
+            yield_model: Yield::JohnsonCook {
+                law: al.strength,
+                specific_heat: al.specific_heat,
+            },
+            damage: Some(al.damage),
+        }),
+    };
+    let (d, t, half, v) = (5e-3, 1e-3, 10e-3, 6700.0);
+    let mut p = Particles::<3>::default();
+    let m = al.density * dx.powi(3);
+    let h = 1.3 * dx;
+    // The sheet occupies 0 < z < t; the sphere sits one spacing above it, moving in +z.
+    let (nl, nt) = ((half / dx).round() as i64, (t / dx).round() as i64);
+    for i in -nl..nl {
+        for j in -nl..nl {
+            for k in 0..nt {
+                let x = [
+                    (i as Real + 0.5) * dx,
+                    (j as Real + 0.5) * dx,
+                    (k as Real + 0.5) * dx,
+                ];
+                p.push(x, [0.0; 3], m, al.density, 0.0, h, 1, 0);
+            }
+        }
+    }
+    let nr = (0.5 * d / dx).ceil() as i64;
+    let zc = -0.5 * d - dx;
+    for i in -nr..=nr {
+        for j in -nr..=nr {
+            for k in -nr..=nr {
+                let o = [i as Real * dx, j as Real * dx, k as Real * dx];
+                if o[0] * o[0] + o[1] * o[1] + o[2] * o[2] <= 0.25 * d * d {
+                    p.push(
+                        [o[0], o[1], zc + o[2]],
+                        [0.0, 0.0, v],
+                        m,
+                        al.density,
+                        0.0,
+                        h,
+                        0,
+                        0,
+                    );
+                }
+            }
+        }
+    }
+    let o = Options {
+        artificial_stress: Some(ArtificialStress {
+            epsilon: 0.3,
+            exponent: 4,
+            spacing: dx,
+        }),
+        ..Options::default()
+    };
+    let mut s = Simulation::new(p, vec![mat], o)?;
+    let before = s.totals();
+    s.run_until(4e-6)?;
+    let wall = start.elapsed().as_secs_f64();
+    let pp = &s.particles;
+    let n = pp.len();
+    let projectile: Vec<usize> = (0..n).filter(|&i| pp.body[i] == 0).collect();
+    let through =
+        projectile.iter().filter(|&&i| pp.x[i][2] > t).count() as Real / projectile.len() as Real;
+    let behind: Vec<Real> = (0..n)
+        .filter(|&i| pp.x[i][2] > t)
+        .map(|i| pp.v[i][2])
+        .collect();
+    let leading = if behind.is_empty() {
+        Real::NAN
+    } else {
+        let mut b = behind;
+        b.sort_by(Real::total_cmp);
+        b[((b.len() - 1) as Real * 0.99) as usize]
+    };
+    let failed = (0..n)
+        .filter(|&i| pp.body[i] == 1 && pp.damage[i] >= 1.0)
+        .count();
+    let mut r = vec![
+        record(
+            name,
+            "leading_edge_velocity_over_v",
+            leading / v,
+            1.0,
+            0.1,
+            false,
+            n,
+            wall,
+        ),
+        Record {
+            name,
+            quantity: "projectile_fraction_behind_the_sheet",
+            measured: through,
+            reference: 0.9,
+            tolerance: 0.0,
+            relative: false,
+            passed: through > 0.9,
+            particles: n,
+            wall_time_s: wall,
+        },
+        Record {
+            name,
+            quantity: "failed_sheet_particles (reported)",
+            measured: failed as Real,
+            reference: 0.0,
+            tolerance: Real::INFINITY,
+            relative: false,
+            passed: true,
+            particles: n,
+            wall_time_s: wall,
+        },
+    ];
+    r.extend(conservation(
+        name,
+        before,
+        &s,
+        before.momentum[2],
+        1e-3,
+        wall,
+    ));
+    Ok(r)
+}
+
 /// The benchmark block (also used by the allocation and thread-count tests): per_side^D
 /// particles at spacing 1/per_side, h = 1.3 dx, with a gentle shear and compression velocity
 /// field so the viscosity and the stress rate are exercised. As a gas (ideal, gamma 1.4, e = 1)
@@ -1312,7 +1452,8 @@ pub fn block<const D: usize>(per_side: usize, solid: bool) -> Result<Simulation<
 }
 
 /// Every case, to run one at a time (a caller can report each as it finishes); `quick` leaves
-/// out the 3-D Sedov blast and the 2-D plate and runs the rings coarser.
+/// out the heavy cases (3-D Sedov, the Taylor bar, the 2-D plate, the sphere on a sheet) and runs
+/// the rings coarser.
 pub fn cases(quick: bool) -> Vec<Case> {
     let ring_dx = if quick { 0.2 } else { 0.1 };
     let mut c: Vec<Case> = vec![
@@ -1331,6 +1472,7 @@ pub fn cases(quick: bool) -> Vec<Case> {
         c.push(("sedov_3d", Box::new(|| sedov(30))));
         c.push(("taylor_bar", Box::new(|| taylor_bar(0.8e-3))));
         c.push(("oscillating_plate", Box::new(oscillating_plate)));
+        c.push(("sphere_on_plate", Box::new(|| sphere_on_plate(0.25e-3))));
     }
     c
 }

@@ -40,6 +40,15 @@ fn plate_impact_from_half_to_thirty_km_s() {
     }
 }
 
+/// A 3-D hypervelocity impact at 0.5 mm spacing (3715 particles; `cargo xtask verify` runs it
+/// at 0.25 mm): a 5 mm Al sphere at 6.7 km/s perforates a 1 mm Al sheet with strength, damage
+/// and artificial stress on, the debris spreads until the neighbour grid goes sparse, and the
+/// leading edge stays within the sanity bound (0.9-1.1 V); momentum to round-off, energy 1e-3.
+#[test]
+fn sphere_through_a_sheet_at_6_7_km_s() {
+    check(&verification::sphere_on_plate(0.5e-3).unwrap());
+}
+
 /// A target three particles thick (1-D ideal gas, gamma 5/3, h = 2 dx) hit by a 40-particle
 /// slab of the same gas at 50 m/s, Mach 48: the thin target is blown apart. The run must reach
 /// its end with every value finite, momentum to round-off and energy to 1e-3.
