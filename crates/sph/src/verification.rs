@@ -1272,7 +1272,14 @@ pub type Case = (&'static str, Box<dyn Fn() -> Result<Vec<Record>, SphError>>);
 /// within 10 % of V here; it is a bound, not validation data.
 pub fn sphere_on_plate(dx: Real) -> Result<Vec<Record>, SphError> {
     let start = Instant::now();
-    let name = "sphere_on_plate_6.7km_s";
+    let (s, before, t, v) = sphere_run(dx)?;
+    let wall = start.elapsed().as_secs_f64();
+    Ok(sphere_records(&s, before, t, v, wall))
+}
+
+/// Sets up and runs the sphere on the sheet; the run, its initial totals, the sheet thickness
+/// and the impact speed.
+fn sphere_run(dx: Real) -> Result<(Simulation<3>, crate::Totals<3>, Real, Real), SphError> {
     let al = material("al6061-t6")?;
     let mat = SphMaterial {
         name: "al6061-t6",
@@ -1337,7 +1344,24 @@ pub fn sphere_on_plate(dx: Real) -> Result<Vec<Record>, SphError> {
     let mut s = Simulation::new(p, vec![mat], o)?;
     let before = s.totals();
     s.run_until(4e-6)?;
-    let wall = start.elapsed().as_secs_f64();
+    Ok((s, before, t, v))
+}
+
+/// The sphere-on-sheet run at spacing `dx` (see [`sphere_on_plate`]), run to its end; for
+/// benchmarks of the target problem.
+pub fn sphere_on_plate_sim(dx: Real) -> Result<Simulation<3>, SphError> {
+    Ok(sphere_run(dx)?.0)
+}
+
+/// The records of [`sphere_on_plate`] from its run.
+fn sphere_records(
+    s: &Simulation<3>,
+    before: crate::Totals<3>,
+    t: Real,
+    v: Real,
+    wall: Real,
+) -> Vec<Record> {
+    let name = "sphere_on_plate_6.7km_s";
     let pp = &s.particles;
     let n = pp.len();
     let projectile: Vec<usize> = (0..n).filter(|&i| pp.body[i] == 0).collect();
@@ -1394,12 +1418,12 @@ pub fn sphere_on_plate(dx: Real) -> Result<Vec<Record>, SphError> {
     r.extend(conservation(
         name,
         before,
-        &s,
+        s,
         before.momentum[2],
         1e-3,
         wall,
     ));
-    Ok(r)
+    r
 }
 
 /// The benchmark block (also used by the allocation and thread-count tests): per_side^D
