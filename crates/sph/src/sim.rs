@@ -579,15 +579,45 @@ impl<const D: usize> Simulation<D> {
         }
         let h_max = self.particles.h.iter().copied().fold(0.0, Real::max);
         // A Verlet skin: the list is built 10 % wider than the support and kept, over
-        // evaluations and steps, while it still holds every interacting pair: while no
-        // particle has moved more than half the skin since the build. The pair loop checks
+        // evaluations and steps, while it still holds every interacting pair: while no two
+        // particles have closed in by more than the skin since the build. The pair loop checks
         // the true support.
         let need = kernel::SUPPORT * h_max;
+        // How far the particles moved relative to one another: every pair's separation has
+        // changed by at most twice the largest distance of a displacement from the centre c of
+        // the displacements' box (|d_i - d_j| <= |d_i - c| + |d_j - c|). Measured from c, not
+        // from zero, so a debris cloud flying off as a whole does not force rebuilds.
         let moved = if self.x_at_build.len() == n {
-            self.x_at_build
+            let build = &self.x_at_build;
+            let (lo, hi) = build
                 .par_iter()
                 .zip(x.par_iter())
-                .map(|(a, b)| dot(&sub(a, b), &sub(a, b)))
+                .map(|(a, b)| {
+                    let d = sub(b, a);
+                    (d, d)
+                })
+                .reduce(
+                    || ([Real::INFINITY; D], [Real::NEG_INFINITY; D]),
+                    |(l1, h1), (l2, h2)| {
+                        let (mut l, mut h) = (l1, h1);
+                        for k in 0..D {
+                            l[k] = l[k].min(l2[k]);
+                            h[k] = h[k].max(h2[k]);
+                        }
+                        (l, h)
+                    },
+                );
+            let mut c = [0.0; D];
+            for k in 0..D {
+                c[k] = 0.5 * (lo[k] + hi[k]);
+            }
+            build
+                .par_iter()
+                .zip(x.par_iter())
+                .map(|(a, b)| {
+                    let d = sub(&sub(b, a), &c);
+                    dot(&d, &d)
+                })
                 .reduce(|| 0.0, Real::max)
                 .sqrt()
         } else {

@@ -85,9 +85,10 @@ fn check(solid: bool) {
     for _ in 0..10 {
         s.step().unwrap();
     }
-    // A uniform shift beyond the skin: the next step must rebuild the list.
+    // A stretch beyond the skin (a uniform shift would not do: the list follows relative
+    // motion): the next step must rebuild the list.
     for x in &mut s.particles.x {
-        x[0] += 0.05;
+        x[0] *= 1.05;
     }
     s.step().unwrap();
     COUNTING.store(false, Ordering::Relaxed);

@@ -146,6 +146,51 @@ fn the_parallel_pair_pass_matches_one_thread() {
     }
 }
 
+/// Galilean invariance: the solid block with every option on, at rest and flying at 500 times
+/// its internal speeds, gives the same relative state (positions less the drift, velocities
+/// less the flight) to 1e-9 after 20 steps with the same time steps, and the flight forces no
+/// extra rebuild of the neighbour list (the skin is measured in relative motion).
+#[test]
+fn a_flying_block_is_the_block_at_rest() {
+    let run = |flight: f64| {
+        let mut s = verification::block::<3>(12, true).unwrap();
+        s.options.balsara = true;
+        for v in &mut s.particles.v {
+            v[0] += flight;
+            v[2] -= 0.5 * flight;
+        }
+        for _ in 0..20 {
+            s.step().unwrap();
+        }
+        s
+    };
+    let (a, b) = (run(0.0), run(5.0));
+    assert_eq!(a.steps, b.steps);
+    assert!(
+        (a.time - b.time).abs() <= 1e-12 * a.time,
+        "{} {}",
+        a.time,
+        b.time
+    );
+    assert_eq!(a.list_builds, b.list_builds);
+    let (pa, pb) = (&a.particles, &b.particles);
+    let drift = [5.0 * b.time, 0.0, -2.5 * b.time];
+    for i in 0..pa.len() {
+        assert!((pa.rho[i] - pb.rho[i]).abs() <= 1e-9 * pa.rho[i]);
+        for k in 0..3 {
+            let flight = [5.0, 0.0, -2.5][k];
+            assert!(
+                (pa.x[i][k] - (pb.x[i][k] - drift[k])).abs() <= 1e-9,
+                "x {i} {k}"
+            );
+            assert!(
+                (pa.v[i][k] - (pb.v[i][k] - flight)).abs() <= 1e-9 * 5.0,
+                "v {i} {k}"
+            );
+        }
+    }
+}
+
 /// A NaN, a collapsing time step and a density out of bounds each stop the run with the
 /// particle, its body and the quantity named.
 #[test]
