@@ -32,6 +32,16 @@ struct Part {
     row: Vec<u32>,
 }
 
+/// A row of the forward stencil: the offset on the slower axes (`offset[0]` unused) and the
+/// span of offsets along axis 0. Cells along axis 0 are consecutive keys, and so their
+/// particles are one run of the sorted order: a row is one range, found with one lookup.
+#[derive(Debug, Clone, Copy)]
+struct Row<const D: usize> {
+    offset: [i64; D],
+    x_lo: i64,
+    x_hi: i64,
+}
+
 /// What the scan of a share of cells reads.
 struct Grid<'a, const D: usize> {
     dims: [u64; D],
@@ -41,7 +51,7 @@ struct Grid<'a, const D: usize> {
     starts: &'a [u32],
     order: &'a [u32],
     sorted: &'a [[Real; D]],
-    forward: &'a [[i64; D]],
+    forward: &'a [Row<D>],
     s2: Real,
 }
 
@@ -77,34 +87,38 @@ impl<const D: usize> Grid<'_, D> {
                 rem /= self.dims[k];
             }
             out.near.clear();
-            for d in self.forward {
+            for row in self.forward {
                 let mut nc = [0u64; D];
                 let mut ok = true;
-                for k in 0..D {
-                    let v = cc[k] as i64 + d[k];
+                for k in 1..D {
+                    let v = cc[k] as i64 + row.offset[k];
                     if v < 0 || v >= self.dims[k] as i64 {
                         ok = false;
                         break;
                     }
                     nc[k] = v as u64;
                 }
-                if !ok {
+                let lo = (cc[0] as i64 + row.x_lo).max(0);
+                let hi = (cc[0] as i64 + row.x_hi).min(self.dims[0] as i64 - 1);
+                if !ok || lo > hi {
                     continue;
                 }
-                let key = self.linear(&nc);
-                if self.sparse {
-                    if let Ok(m) = self.keys.binary_search(&key) {
-                        out.near
-                            .push((self.runs[m] as usize, self.runs[m + 1] as usize));
-                    }
+                nc[0] = lo as u64;
+                let key_lo = self.linear(&nc);
+                nc[0] = hi as u64;
+                let key_hi = self.linear(&nc);
+                let (b0, b1) = if self.sparse {
+                    let m0 = self.keys.partition_point(|&k| k < key_lo);
+                    let m1 = m0 + self.keys[m0..].partition_point(|&k| k <= key_hi);
+                    (self.runs[m0] as usize, self.runs[m1] as usize)
                 } else {
-                    let (b0, b1) = (
-                        self.starts[key as usize] as usize,
-                        self.starts[key as usize + 1] as usize,
-                    );
-                    if b1 > b0 {
-                        out.near.push((b0, b1));
-                    }
+                    (
+                        self.starts[key_lo as usize] as usize,
+                        self.starts[key_hi as usize + 1] as usize,
+                    )
+                };
+                if b1 > b0 {
+                    out.near.push((b0, b1));
                 }
             }
             // Candidates per row, at most: the buffer below takes them without a check each.
@@ -154,7 +168,7 @@ pub struct CellList<const D: usize> {
     sorted: Vec<[Real; D]>,
     /// Scratch of the build, kept so that a rebuild allocates nothing.
     fill: Vec<u32>,
-    forward: Vec<[i64; D]>,
+    forward: Vec<Row<D>>,
     /// One share of the scan per thread (its rows, their starts and neighbours, and scratch).
     parts: Vec<Part>,
     /// Whether the last build used the sparse grid.
@@ -282,21 +296,31 @@ impl<const D: usize> CellList<D> {
         self.sorted.clear();
         self.sorted
             .extend(self.order.iter().map(|&i| x[i as usize]));
-        // The forward half of the (2 SUBDIV + 1)^D stencil: each pair of cells is visited once.
+        // The forward half of the (2 SUBDIV + 1)^D stencil, by rows along axis 0: each pair of
+        // cells is visited once. On the slower axes, offsets lexicographically positive
+        // (reading from the slowest) take the whole row; the zero offset takes x > 0.
         if self.forward.is_empty() {
             let side = 2 * SUBDIV + 1;
-            for o in 0..side.pow(D as u32) {
-                let mut d = [0i64; D];
+            let reach = SUBDIV as i64;
+            for o in 0..side.pow(D as u32 - 1) {
+                let mut offset = [0i64; D];
                 let mut rem = o;
-                for v in d.iter_mut() {
-                    *v = (rem % side) as i64 - SUBDIV as i64;
+                for v in offset.iter_mut().skip(1) {
+                    *v = (rem % side) as i64 - reach;
                     rem /= side;
                 }
-                // Lexicographically positive, reading from the slowest-varying axis.
-                if let Some(&first) = d.iter().rev().find(|&&v| v != 0) {
-                    if first > 0 {
-                        self.forward.push(d);
-                    }
+                match offset.iter().skip(1).rev().find(|&&v| v != 0) {
+                    None => self.forward.push(Row {
+                        offset,
+                        x_lo: 1,
+                        x_hi: reach,
+                    }),
+                    Some(&first) if first > 0 => self.forward.push(Row {
+                        offset,
+                        x_lo: -reach,
+                        x_hi: reach,
+                    }),
+                    Some(_) => {}
                 }
             }
         }
