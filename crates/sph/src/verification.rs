@@ -1280,6 +1280,20 @@ pub fn sphere_on_plate(dx: Real) -> Result<Vec<Record>, SphError> {
 /// Sets up and runs the sphere on the sheet; the run, its initial totals, the sheet thickness
 /// and the impact speed.
 fn sphere_run(dx: Real) -> Result<(Simulation<3>, crate::Totals<3>, Real, Real), SphError> {
+    let mut s = sphere_on_plate_setup(dx)?;
+    let before = s.totals();
+    s.run_until(SPHERE_END)?;
+    Ok((s, before, SHEET, SPHERE_SPEED))
+}
+
+/// The sphere on the sheet: 1 mm sheet, 6.7 km/s, 4 us.
+const SHEET: Real = 1e-3;
+const SPHERE_SPEED: Real = 6700.0;
+pub const SPHERE_END: Real = 4e-6;
+
+/// The sphere-on-sheet initial state at spacing `dx` (see [`sphere_on_plate`]), to be run to
+/// [`SPHERE_END`]; for benchmarks of the target problem.
+pub fn sphere_on_plate_setup(dx: Real) -> Result<Simulation<3>, SphError> {
     let al = material("al6061-t6")?;
     let mat = SphMaterial {
         name: "al6061-t6",
@@ -1294,7 +1308,7 @@ fn sphere_run(dx: Real) -> Result<(Simulation<3>, crate::Totals<3>, Real, Real),
             damage: Some(al.damage),
         }),
     };
-    let (d, t, half, v) = (5e-3, 1e-3, 10e-3, 6700.0);
+    let (d, t, half, v) = (5e-3, SHEET, 10e-3, SPHERE_SPEED);
     let mut p = Particles::<3>::default();
     let m = al.density * dx.powi(3);
     let h = 1.3 * dx;
@@ -1341,16 +1355,7 @@ fn sphere_run(dx: Real) -> Result<(Simulation<3>, crate::Totals<3>, Real, Real),
         }),
         ..Options::default()
     };
-    let mut s = Simulation::new(p, vec![mat], o)?;
-    let before = s.totals();
-    s.run_until(4e-6)?;
-    Ok((s, before, t, v))
-}
-
-/// The sphere-on-sheet run at spacing `dx` (see [`sphere_on_plate`]), run to its end; for
-/// benchmarks of the target problem.
-pub fn sphere_on_plate_sim(dx: Real) -> Result<Simulation<3>, SphError> {
-    Ok(sphere_run(dx)?.0)
+    Simulation::new(p, vec![mat], o)
 }
 
 /// The records of [`sphere_on_plate`] from its run.
