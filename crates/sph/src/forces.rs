@@ -2,7 +2,7 @@
 //! of each pair, the acceleration, the density and energy rates, the viscous signal and, for
 //! strength or the Balsara switch, the velocity gradient and its correction matrix.
 //!
-//! Layout (the solver's hot loop; see docs/sph.md, "Performance"):
+//! Layout (the solver's hot loop; see docs/sph.md, "The pair pass" and "Speed"):
 //! - The state stays structure-of-arrays; before the pass each particle's pair inputs are packed
 //!   into one record ([`Core`], plus [`StressIn`] for strength), so a neighbour is read from a
 //!   few consecutive cache lines instead of a dozen arrays.
@@ -12,8 +12,8 @@
 //!   its own accumulators, which are added afterwards; no atomics, no locks.
 //! - What a run does not use is compiled out (const parameters): a gas never touches a tensor,
 //!   and the artificial stress, the gradient and XSPH cost nothing when off.
-//! - The kernel and the viscosity are branch-free (max instead of if), so the only branch per
-//!   pair is the support test of the skinned list.
+//! - The kernel and the viscosity are branch-free (max instead of if), and the support test of
+//!   the skinned list compacts the batch without a branch per pair.
 
 use std::ops::Range;
 
