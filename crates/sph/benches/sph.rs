@@ -6,7 +6,8 @@
 //! elastic-plastic solid with artificial stress, the target case. After criterion's
 //! timings, a throughput report per case: particles, mean neighbours, M particle-RHS/s per
 //! core, list builds per step and where the time goes (search, packing the pair inputs, the
-//! pair pass, the per-particle gradient and stress-rate work, the update).
+//! pair pass, the per-particle gradient and stress-rate work, the update); then run time against
+//! error for Sod from 200 to 1600 particles per unit length.
 
 use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criterion, Throughput};
 use ricochet_sph::{verification, Simulation};
@@ -94,6 +95,18 @@ fn report<const D: usize>(name: &str, per_side: usize, solid: bool, steps: usize
     );
 }
 
+/// Run time against error: Sod's L1(rho) error over [0, 1] at t = 0.2 and the wall time of the
+/// run, from 200 to 1600 particles per unit length (first order expected: the error halves as
+/// the cost grows about fourfold, twice the particles and twice the steps).
+fn time_against_error() {
+    println!("\nrun time against error, Sod (gamma 1.4, t = 0.2): particles per unit length, wall s, L1(rho)");
+    for n in [200, 400, 800, 1600] {
+        let t = std::time::Instant::now();
+        let (_, l1) = verification::sod(n).unwrap();
+        println!("{n:>6} {:>9.3} {l1:>10.5}", t.elapsed().as_secs_f64());
+    }
+}
+
 fn benches(c: &mut Criterion) {
     bench_case::<1>(c, "1d_gas", 20_000, false);
     bench_case::<2>(c, "2d_gas", 150, false);
@@ -110,6 +123,7 @@ fn benches(c: &mut Criterion) {
     report::<3>("gas", 28, false, 5);
     report::<2>("solid", 150, true, 10);
     report::<3>("solid", 28, true, 5);
+    time_against_error();
 }
 
 criterion_group!(sph_benches, benches);
