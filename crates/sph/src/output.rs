@@ -133,7 +133,7 @@ pub fn history_row<const D: usize>(sim: &Simulation<D>, bodies: usize) -> String
     s
 }
 
-const MAGIC: &[u8; 8] = b"RICSPH02";
+const MAGIC: &[u8; 8] = b"RICSPH03";
 
 fn put(buf: &mut Vec<u8>, v: Real) {
     buf.extend_from_slice(&v.to_le_bytes());
@@ -169,6 +169,22 @@ pub fn checkpoint<const D: usize>(sim: &Simulation<D>) -> Vec<u8> {
         b.extend_from_slice(&p.material[i].to_le_bytes());
         b.push(p.fixed[i] as u8);
         b.extend_from_slice(&p.id[i].to_le_bytes());
+    }
+    // The neighbour list's build state and the lagged Balsara factors, so that the continued
+    // run sums in the same order as the uninterrupted one.
+    let (support, x_at_build, balsara) = sim.resume_state();
+    b.extend_from_slice(&sim.list_builds.to_le_bytes());
+    b.extend_from_slice(&sim.evaluations.to_le_bytes());
+    put(&mut b, support);
+    b.extend_from_slice(&(x_at_build.len() as u64).to_le_bytes());
+    for x in x_at_build {
+        for &c in x {
+            put(&mut b, c);
+        }
+    }
+    b.extend_from_slice(&(balsara.len() as u64).to_le_bytes());
+    for &f in balsara {
+        put(&mut b, f);
     }
     b
 }
@@ -253,6 +269,43 @@ pub fn restore<const D: usize>(sim: &mut Simulation<D>, bytes: &[u8]) -> Result<
         p.damage[last] = damage;
         p.fixed[last] = fixed;
     }
+    let (list_builds, evaluations) = (r.u64()?, r.u64()?);
+    let support = r.f()?;
+    let built = r.u64()? as usize;
+    if built != 0 && built != n {
+        return Err(crate::input(
+            "checkpoint list positions",
+            built,
+            &format!("0 or the particle count {n}"),
+        ));
+    }
+    let mut x_at_build = Vec::with_capacity(built);
+    for _ in 0..built {
+        let mut x = [0.0; D];
+        for c in x.iter_mut() {
+            *c = r.f()?;
+        }
+        x_at_build.push(x);
+    }
+    let nb = r.u64()? as usize;
+    if nb != 0 && nb != n {
+        return Err(crate::input(
+            "checkpoint Balsara factors",
+            nb,
+            &format!("0 or the particle count {n}"),
+        ));
+    }
+    let mut balsara = Vec::with_capacity(nb);
+    for _ in 0..nb {
+        balsara.push(r.f()?);
+    }
+    if r.at != bytes.len() {
+        return Err(crate::input(
+            "checkpoint",
+            format!("{} bytes after the end", bytes.len() - r.at),
+            "a checkpoint and nothing else",
+        ));
+    }
     if p.material
         .iter()
         .any(|&m| m as usize >= sim.materials.len())
@@ -269,6 +322,14 @@ pub fn restore<const D: usize>(sim: &mut Simulation<D>, bytes: &[u8]) -> Result<
     sim.dt_range = dt_range;
     sim.p = vec![0.0; n];
     sim.c = vec![0.0; n];
+    sim.list_builds = list_builds;
+    sim.evaluations = evaluations;
+    let balsara = if balsara.is_empty() {
+        vec![1.0; n]
+    } else {
+        balsara
+    };
+    sim.set_resume_state(support, x_at_build, balsara);
     Ok(())
 }
 

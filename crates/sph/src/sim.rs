@@ -512,6 +512,31 @@ impl<const D: usize> Simulation<D> {
         self.cells_support = 0.0;
     }
 
+    /// What a checkpoint needs beyond the particles for the continued run to match the
+    /// uninterrupted one to the bit: the support and positions the neighbour list was built
+    /// with (the list's order follows them) and the lagged Balsara factors.
+    pub(crate) fn resume_state(&self) -> (Real, &[[Real; D]], &[Real]) {
+        (self.cells_support, &self.x_at_build, &self.balsara)
+    }
+
+    /// Restores [`Self::resume_state`]: rebuilds the neighbour list from the same positions and
+    /// support.
+    pub(crate) fn set_resume_state(
+        &mut self,
+        support: Real,
+        x_at_build: Vec<[Real; D]>,
+        balsara: Vec<Real>,
+    ) {
+        self.balsara = balsara;
+        if !x_at_build.is_empty() && support > 0.0 {
+            self.cells.build(&x_at_build, support);
+            self.cells_support = support;
+        } else {
+            self.cells_support = 0.0;
+        }
+        self.x_at_build = x_at_build;
+    }
+
     /// Conserved totals now.
     pub fn totals(&self) -> Totals<D> {
         let p = &self.particles;

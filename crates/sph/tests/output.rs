@@ -62,6 +62,44 @@ fn restart_matches_the_uninterrupted_run() {
     });
 }
 
+/// The same in 3-D with strength, artificial stress and the lagged Balsara switch, where the
+/// neighbour list is kept across steps: the checkpoint carries the list's build positions and
+/// the Balsara factors, so the continued run sums in the same order and ends on the same bits,
+/// on one thread and on two.
+#[test]
+fn restart_matches_in_3d_with_the_list_kept() {
+    for threads in [1, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let block = || {
+                let mut s = ricochet_sph::verification::block::<3>(14, true).unwrap();
+                s.options.balsara = true;
+                s
+            };
+            let mut whole = block();
+            for _ in 0..24 {
+                whole.step().unwrap();
+            }
+            let mut first = block();
+            for _ in 0..12 {
+                first.step().unwrap();
+            }
+            let bytes = checkpoint(&first);
+            let mut resumed = block();
+            restore(&mut resumed, &bytes).unwrap();
+            for _ in 0..12 {
+                resumed.step().unwrap();
+            }
+            assert_eq!(resumed.time, whole.time, "{threads} threads");
+            assert_eq!(resumed.list_builds, whole.list_builds);
+            assert_eq!(resumed.particles, whole.particles, "{threads} threads");
+        });
+    }
+}
+
 #[test]
 fn frames_index_and_history() {
     let mut s = tube();
