@@ -70,6 +70,13 @@ pub struct Summary {
     pub stop: StopReason,
     pub frames: usize,
     pub checkpoint: Option<PathBuf>,
+    /// Right-hand sides evaluated and neighbour lists built over the whole run (a restarted
+    /// run counts from the start), the mean neighbour count at the end, and where the wall
+    /// time of this invocation went.
+    pub evaluations: u64,
+    pub list_builds: u64,
+    pub mean_neighbours: Real,
+    pub timings: crate::Timings,
 }
 
 impl Summary {
@@ -100,6 +107,16 @@ impl Summary {
             "error": match &self.stop { StopReason::Failed(m) => Some(m.clone()), _ => None },
             "frames": self.frames,
             "checkpoint": self.checkpoint.as_ref().map(|p| p.display().to_string()),
+            "rhs_evaluations": self.evaluations,
+            "neighbour_list_builds": self.list_builds,
+            "mean_neighbours": self.mean_neighbours,
+            "time_in_s": {
+                "search": self.timings.search,
+                "pack": self.timings.pack,
+                "pairs": self.timings.pairs,
+                "gradients": self.timings.gradients,
+                "update": self.timings.update,
+            },
         });
         serde_json::to_string_pretty(&v).unwrap_or_default()
     }
@@ -238,6 +255,10 @@ pub fn run<const D: usize>(
         stop,
         frames: frames.len(),
         checkpoint,
+        evaluations: sim.evaluations,
+        list_builds: sim.list_builds,
+        mean_neighbours: sim.mean_neighbours,
+        timings: sim.timings,
     };
     if let Some(dir) = control.out_dir {
         write_atomic(&dir.join("summary.json"), summary.to_json().as_bytes())?;
