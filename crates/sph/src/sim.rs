@@ -152,6 +152,101 @@ pub struct Options {
     pub reorder_every: Option<u64>,
 }
 
+impl Options {
+    /// Every option inside its range, or an error naming the option, its value and the range.
+    pub fn validate(&self) -> Result<(), SphError> {
+        let check = |field: &str, v: Real, ok: bool, allowed: &str| {
+            if ok {
+                Ok(())
+            } else {
+                Err(crate::input(field, v, allowed))
+            }
+        };
+        check(
+            "options.av_alpha",
+            self.av_alpha,
+            self.av_alpha >= 0.0 && self.av_alpha.is_finite(),
+            "[0, inf)",
+        )?;
+        check(
+            "options.av_beta",
+            self.av_beta,
+            self.av_beta >= 0.0 && self.av_beta.is_finite(),
+            "[0, inf)",
+        )?;
+        check(
+            "options.av_eta2",
+            self.av_eta2,
+            self.av_eta2 > 0.0 && self.av_eta2 <= 1.0,
+            "(0, 1]",
+        )?;
+        check(
+            "options.cfl",
+            self.cfl,
+            self.cfl > 0.0 && self.cfl <= 1.0,
+            "(0, 1]",
+        )?;
+        check(
+            "options.accel_factor",
+            self.accel_factor,
+            self.accel_factor > 0.0 && self.accel_factor <= 1.0,
+            "(0, 1]",
+        )?;
+        check(
+            "options.dt_min",
+            self.dt_min,
+            self.dt_min >= 0.0 && self.dt_min.is_finite(),
+            "[0, inf) s",
+        )?;
+        check(
+            "options.dt_max",
+            self.dt_max,
+            self.dt_max > self.dt_min,
+            "(dt_min, inf] s",
+        )?;
+        if let Some(eta) = self.adaptive_h {
+            check(
+                "options.adaptive_h",
+                eta,
+                eta > 0.0 && eta.is_finite(),
+                "(0, inf)",
+            )?;
+        }
+        if let Some(a) = self.artificial_stress {
+            check(
+                "options.artificial_stress.epsilon",
+                a.epsilon,
+                (0.0..=1.0).contains(&a.epsilon),
+                "[0, 1]",
+            )?;
+            check(
+                "options.artificial_stress.exponent",
+                a.exponent as Real,
+                (1..=16).contains(&a.exponent),
+                "1..=16",
+            )?;
+            check(
+                "options.artificial_stress.spacing",
+                a.spacing,
+                a.spacing > 0.0 && a.spacing.is_finite(),
+                "(0, inf) m",
+            )?;
+        }
+        if let Some(e) = self.xsph {
+            check("options.xsph", e, (0.0..=1.0).contains(&e), "[0, 1]")?;
+        }
+        if let Some(k) = self.reorder_every {
+            check(
+                "options.reorder_every",
+                k as Real,
+                k >= 1,
+                "1 or more steps",
+            )?;
+        }
+        Ok(())
+    }
+}
+
 impl Default for Options {
     /// alpha 1, beta 2, eta^2 0.01 (sph-reference 7); CFL 0.25, acceleration factor 0.25.
     fn default() -> Self {
@@ -373,6 +468,17 @@ impl<const D: usize> Simulation<D> {
         let n = particles.len();
         if n == 0 {
             return Err(crate::input("particles", 0, "at least one particle"));
+        }
+        options.validate()?;
+        for (k, m) in materials.iter().enumerate() {
+            let (lo, hi) = m.density_bounds;
+            if !(lo >= 0.0 && lo < hi) {
+                return Err(crate::input(
+                    &format!("materials[{k}].density_bounds"),
+                    format!("({lo}, {hi})"),
+                    "0 <= min < max (kg/m3)",
+                ));
+            }
         }
         for i in 0..n {
             let m = particles.material[i] as usize;

@@ -191,6 +191,77 @@ fn a_flying_block_is_the_block_at_rest() {
     }
 }
 
+/// Options and materials out of range are refused when the run is made, with the field, the
+/// value and the allowed range in the message.
+#[test]
+fn bad_options_are_refused_by_name() {
+    let base = sod(50);
+    let make = |o: ricochet_sph::Options| {
+        Simulation::new(base.particles.clone(), base.materials.clone(), o)
+            .unwrap_err()
+            .to_string()
+    };
+    let o = base.options;
+    let cases = [
+        (ricochet_sph::Options { cfl: 0.0, ..o }, "options.cfl"),
+        (ricochet_sph::Options { cfl: 2.0, ..o }, "options.cfl"),
+        (
+            ricochet_sph::Options {
+                av_alpha: -1.0,
+                ..o
+            },
+            "options.av_alpha",
+        ),
+        (
+            ricochet_sph::Options { av_eta2: 0.0, ..o },
+            "options.av_eta2",
+        ),
+        (ricochet_sph::Options { dt_max: 0.0, ..o }, "options.dt_max"),
+        (
+            ricochet_sph::Options {
+                xsph: Some(1.5),
+                ..o
+            },
+            "options.xsph",
+        ),
+        (
+            ricochet_sph::Options {
+                adaptive_h: Some(f64::NAN),
+                ..o
+            },
+            "options.adaptive_h",
+        ),
+        (
+            ricochet_sph::Options {
+                reorder_every: Some(0),
+                ..o
+            },
+            "options.reorder_every",
+        ),
+        (
+            ricochet_sph::Options {
+                artificial_stress: Some(ricochet_sph::ArtificialStress {
+                    epsilon: 0.3,
+                    exponent: 4,
+                    spacing: 0.0,
+                }),
+                ..o
+            },
+            "options.artificial_stress.spacing",
+        ),
+    ];
+    for (options, field) in cases {
+        let e = make(options);
+        assert!(e.contains(field) && e.contains("allowed range"), "{e}");
+    }
+    let mut mats = base.materials.clone();
+    mats[0].density_bounds = (2.0, 1.0);
+    let e = Simulation::new(base.particles.clone(), mats, o)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("materials[0].density_bounds"), "{e}");
+}
+
 /// A NaN, a collapsing time step and a density out of bounds each stop the run with the
 /// particle, its body and the quantity named.
 #[test]
