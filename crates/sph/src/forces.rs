@@ -303,15 +303,6 @@ fn dispatch<const D: usize>(
     }
 }
 
-/// The M4 shape f(q) without branches: (2-q)+^3 / 4 - (1-q)+^3 (the same polynomial pieces as
-/// `kernel::shape`).
-#[inline(always)]
-pub(crate) fn shape(q: Real) -> Real {
-    let t2 = (2.0 - q).max(0.0);
-    let t1 = (1.0 - q).max(0.0);
-    0.25 * t2 * t2 * t2 - t1 * t1 * t1
-}
-
 /// x^n for a small non-negative n by squaring, inlined (powi with a run-time exponent is a
 /// library call per pair).
 #[inline(always)]
@@ -421,14 +412,11 @@ impl<const D: usize> Batch<D> {
             // 1/(rho_ij den^2) = r inv.
             let den = r2 + eta2 * hij * hij;
             let inv = 1.0 / (rr * rbar * den * den);
-            // M4 spline without branches: f = (2-q)+^3 / 4 - (1-q)+^3.
-            let t2 = (2.0 - q).max(0.0);
-            let t1 = (1.0 - q).max(0.0);
             let mut inv_hd = inv_h;
             for _ in 1..D {
                 inv_hd *= inv_h;
             }
-            let dfdq = -0.75 * t2 * t2 + 3.0 * t1 * t1;
+            let dfdq = kernel::dshape(q);
             self.scale[l] = sigma_d * inv_hd * inv_h * dfdq * (rbar * den * den * inv);
             // Monaghan-Gingold viscosity, zero for receding pairs: with mu = h vr- / den,
             // Pi = (-alpha c mu + beta mu^2) / rho_ij
@@ -441,10 +429,10 @@ impl<const D: usize> Batch<D> {
                 * self.bal[l];
             // |mu| = -h vr- / den.
             self.mu[l] = -hij * vm * (rbar * den * inv * rr);
-            let wq = 0.25 * t2 * t2 * t2 - t1 * t1 * t1;
+            let wq = kernel::shape(q);
             if A {
                 // f = W(r) / W(dp) at the pair's h: the normalisation cancels.
-                self.f[l] = wq / shape(params.as_spacing * inv_h).max(Real::MIN_POSITIVE);
+                self.f[l] = wq / kernel::shape(params.as_spacing * inv_h).max(Real::MIN_POSITIVE);
             }
             if X {
                 self.w[l] = sigma_d * inv_hd * wq * (den * den * rr * inv);

@@ -16,43 +16,33 @@ pub fn sigma(dim: usize) -> Real {
 pub const SUPPORT: Real = 2.0;
 
 /// The M4 shape f(q), W = sigma_D / h^D f(q): ratios W(r)/W(r0) at one h need only this.
-#[inline]
+/// Written without branches, f = (2-q)+^3 / 4 - (1-q)+^3 (on q < 1 the familiar
+/// 1 - 3/2 q^2 + 3/4 q^3), so the pair pass can evaluate it in vector lanes.
+#[inline(always)]
 pub fn shape(q: Real) -> Real {
-    if q < 1.0 {
-        1.0 - 1.5 * q * q + 0.75 * q * q * q
-    } else if q < 2.0 {
-        0.25 * (2.0 - q).powi(3)
-    } else {
-        0.0
-    }
+    let t2 = (2.0 - q).max(0.0);
+    let t1 = (1.0 - q).max(0.0);
+    0.25 * t2 * t2 * t2 - t1 * t1 * t1
+}
+
+/// df/dq of [`shape`], also without branches: -3/4 (2-q)+^2 + 3 (1-q)+^2.
+#[inline(always)]
+pub fn dshape(q: Real) -> Real {
+    let t2 = (2.0 - q).max(0.0);
+    let t1 = (1.0 - q).max(0.0);
+    -0.75 * t2 * t2 + 3.0 * t1 * t1
 }
 
 /// W(r, h) in `dim` dimensions.
 #[inline]
 pub fn w(dim: usize, r: Real, h: Real) -> Real {
-    let q = r / h;
-    let f = if q < 1.0 {
-        1.0 - 1.5 * q * q + 0.75 * q * q * q
-    } else if q < 2.0 {
-        0.25 * (2.0 - q).powi(3)
-    } else {
-        0.0
-    };
-    sigma(dim) / h.powi(dim as i32) * f
+    sigma(dim) / h.powi(dim as i32) * shape(r / h)
 }
 
 /// dW/dr (r, h) in `dim` dimensions (<= 0).
 #[inline]
 pub fn dw(dim: usize, r: Real, h: Real) -> Real {
-    let q = r / h;
-    let df = if q < 1.0 {
-        -3.0 * q + 2.25 * q * q
-    } else if q < 2.0 {
-        -0.75 * (2.0 - q).powi(2)
-    } else {
-        0.0
-    };
-    sigma(dim) / h.powi(dim as i32 + 1) * df
+    sigma(dim) / h.powi(dim as i32 + 1) * dshape(r / h)
 }
 
 #[cfg(test)]

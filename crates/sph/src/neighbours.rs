@@ -42,6 +42,17 @@ struct Row<const D: usize> {
     x_hi: i64,
 }
 
+/// The key of cell `c` in a grid of `dims` cells: axis 0 varies fastest, so the cells of a row
+/// along it have consecutive keys.
+#[inline]
+fn cell_key<const D: usize>(dims: &[u64; D], c: &[u64; D]) -> u64 {
+    let mut i = 0u64;
+    for k in (0..D).rev() {
+        i = i * dims[k] + c[k];
+    }
+    i
+}
+
 /// What the scan of a share of cells reads.
 struct Grid<'a, const D: usize> {
     dims: [u64; D],
@@ -57,11 +68,7 @@ struct Grid<'a, const D: usize> {
 
 impl<const D: usize> Grid<'_, D> {
     fn linear(&self, c: &[u64; D]) -> u64 {
-        let mut i = 0u64;
-        for k in (0..D).rev() {
-            i = i * self.dims[k] + c[k];
-        }
-        i
+        cell_key(&self.dims, c)
     }
 
     /// The rows of the occupied cells `cells` (indices into `keys`) into `out`.
@@ -231,13 +238,7 @@ impl<const D: usize> CellList<D> {
             }
             c
         };
-        let linear = |c: &[u64; D]| {
-            let mut i = 0u64;
-            for k in (0..D).rev() {
-                i = i * dims[k] + c[k];
-            }
-            i
-        };
+        let linear = |c: &[u64; D]| cell_key(&dims, c);
         let cells = dims
             .iter()
             .try_fold(1u64, |a, &d| a.checked_mul(d))

@@ -218,6 +218,23 @@ impl Reader<'_> {
             self.take(8)?.try_into().unwrap_or([0; 8]),
         ))
     }
+    /// A block of either none or one value per particle, after its count.
+    fn per_particle<T>(
+        &mut self,
+        field: &str,
+        n: usize,
+        mut read: impl FnMut(&mut Self) -> Result<T, SphError>,
+    ) -> Result<Vec<T>, SphError> {
+        let count = self.u64()? as usize;
+        if count != 0 && count != n {
+            return Err(crate::input(
+                field,
+                count,
+                &format!("0 or the particle count {n}"),
+            ));
+        }
+        (0..count).map(|_| read(self)).collect()
+    }
     fn u16(&mut self) -> Result<u16, SphError> {
         Ok(u16::from_le_bytes(
             self.take(2)?.try_into().unwrap_or([0; 2]),
@@ -271,34 +288,14 @@ pub fn restore<const D: usize>(sim: &mut Simulation<D>, bytes: &[u8]) -> Result<
     }
     let (list_builds, evaluations) = (r.u64()?, r.u64()?);
     let support = r.f()?;
-    let built = r.u64()? as usize;
-    if built != 0 && built != n {
-        return Err(crate::input(
-            "checkpoint list positions",
-            built,
-            &format!("0 or the particle count {n}"),
-        ));
-    }
-    let mut x_at_build = Vec::with_capacity(built);
-    for _ in 0..built {
+    let x_at_build = r.per_particle("checkpoint list positions", n, |r| {
         let mut x = [0.0; D];
         for c in x.iter_mut() {
             *c = r.f()?;
         }
-        x_at_build.push(x);
-    }
-    let nb = r.u64()? as usize;
-    if nb != 0 && nb != n {
-        return Err(crate::input(
-            "checkpoint Balsara factors",
-            nb,
-            &format!("0 or the particle count {n}"),
-        ));
-    }
-    let mut balsara = Vec::with_capacity(nb);
-    for _ in 0..nb {
-        balsara.push(r.f()?);
-    }
+        Ok(x)
+    })?;
+    let balsara = r.per_particle("checkpoint Balsara factors", n, |r| r.f())?;
     if r.at != bytes.len() {
         return Err(crate::input(
             "checkpoint",

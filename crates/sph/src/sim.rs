@@ -1098,15 +1098,14 @@ impl<const D: usize> Simulation<D> {
             });
         }
         let n = b.x0.len();
-        // Predictor.
-        b.x1.clone_from(&b.x0);
-        b.v1.clone_from(&b.v0);
-        b.rho1.clone_from(&b.rho0);
-        b.e1.clone_from(&b.e0);
-        b.s1.clone_from(&b.s0);
+        // Predictor: state 1 = state 0 + dt rates 0, written in one pass.
+        b.x1.resize(n, [0.0; D]);
+        b.v1.resize(n, [0.0; D]);
+        b.rho1.resize(n, 0.0);
+        b.e1.resize(n, 0.0);
         let r0 = &b.r0;
         let strength = !r0.ds.is_empty();
-        let v0 = &b.v0;
+        let (x0, v0, rho0, e0) = (&b.x0, &b.v0, &b.rho0, &b.e0);
         b.x1.par_iter_mut()
             .zip(b.v1.par_iter_mut())
             .zip(b.rho1.par_iter_mut())
@@ -1115,24 +1114,25 @@ impl<const D: usize> Simulation<D> {
             .for_each(|(i, (((x1, v1), rho1), e1))| {
                 let acc = &r0.sums.acc[i];
                 for k in 0..D {
-                    x1[k] += dt * drift(r0, v0, i, k);
-                    v1[k] += dt * acc.a[k];
+                    x1[k] = x0[i][k] + dt * drift(r0, v0, i, k);
+                    v1[k] = v0[i][k] + dt * acc.a[k];
                 }
-                *rho1 += dt * acc.drho;
-                *e1 += dt * acc.de;
+                *rho1 = rho0[i] + dt * acc.drho;
+                *e1 = e0[i] + dt * acc.de;
             });
         if strength {
-            b.s1.par_iter_mut().zip(&r0.ds).for_each(|(s1, ds)| {
+            b.s1.resize(n, [[0.0; D]; D]);
+            b.s1.par_iter_mut().enumerate().for_each(|(i, s1)| {
                 for a in 0..D {
                     for c in 0..D {
-                        s1[a][c] += dt * ds[a][c];
+                        s1[a][c] = b.s0[i][a][c] + dt * r0.ds[i][a][c];
                     }
                 }
             });
-        }
-        if strength {
             // The predicted deviator is returned to the yield surface too (no strain recorded).
             self.plasticity(&mut b.s1, &b.e1, &r0.strain_rate, false);
+        } else {
+            b.s1.clone_from(&b.s0);
         }
         self.check(&b.rho1, &b.e1, &b.x1, &b.v1)?;
         self.update_eos(&b.rho1, &b.e1);

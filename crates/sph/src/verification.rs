@@ -493,6 +493,38 @@ pub fn plastic_yield() -> Result<Vec<Record>, SphError> {
     ])
 }
 
+/// A linear elastic solid (the benchmarks' rubber, plate and copper) from Young's modulus `e`
+/// (Pa), Poisson's ratio `nu` and density `rho` (kg/m3): a linear EOS at the bulk sound speed
+/// c0 = sqrt(E / (3 (1 - 2 nu)) / rho), no tension cut-off, shear modulus E / (2 (1 + nu)) and
+/// the given yield; densities outside `bounds` times rho stop the run. Returns it with c0.
+fn linear_solid(
+    name: &'static str,
+    e: Real,
+    nu: Real,
+    rho: Real,
+    bounds: (Real, Real),
+    yield_model: Yield,
+) -> (SphMaterial, Real) {
+    let c0 = (e / (3.0 * (1.0 - 2.0 * nu)) / rho).sqrt();
+    let mat = SphMaterial {
+        name,
+        eos: Eos::MieGruneisen {
+            rho0: rho,
+            c0,
+            s: 0.0,
+            gamma0: 0.0,
+            p_min: Real::NEG_INFINITY,
+        },
+        density_bounds: (bounds.0 * rho, bounds.1 * rho),
+        strength: Some(Strength {
+            shear_modulus: e / (2.0 * (1.0 + nu)),
+            yield_model,
+            damage: None,
+        }),
+    };
+    (mat, c0)
+}
+
 /// The Gray et al. (2001) oscillating plate in 2-D plane strain at 6 and 12 particles through
 /// the thickness: the period at 12 against thin-plate theory (T = 0.254 s, 10 %, the issue's),
 /// and the convergence: the period's error falls from 6 to 12 by more than 1.5 (first order
@@ -542,24 +574,7 @@ pub fn oscillating_plate() -> Result<Vec<Record>, SphError> {
 /// The plate's first period and particle count at `per` particles through the thickness.
 fn plate_period(per: usize) -> Result<(Real, usize), SphError> {
     let (l, hgt, rho, e, nu): (Real, Real, Real, Real, Real) = (0.2, 0.02, 1000.0, 2.0e6, 0.3975);
-    let g = e / (2.0 * (1.0 + nu));
-    let c0 = (e / (3.0 * (1.0 - 2.0 * nu)) / rho).sqrt();
-    let mat = SphMaterial {
-        name: "plate",
-        eos: Eos::MieGruneisen {
-            rho0: rho,
-            c0,
-            s: 0.0,
-            gamma0: 0.0,
-            p_min: Real::NEG_INFINITY,
-        },
-        density_bounds: (0.8 * rho, 1.25 * rho),
-        strength: Some(Strength {
-            shear_modulus: g,
-            yield_model: Yield::Elastic,
-            damage: None,
-        }),
-    };
+    let (mat, c0) = linear_solid("plate", e, nu, rho, (0.8, 1.25), Yield::Elastic);
     let dx = hgt / per as Real;
     let kk = 1.875 / l;
     let a = ((kk * l).cos() + (kk * l).cosh()) / ((kk * l).sin() + (kk * l).sinh());
@@ -904,24 +919,7 @@ fn min_distance<const D: usize>(x: &[[Real; D]], body: &[u16]) -> Real {
 pub fn rubber_rings(dx: Real) -> Result<Vec<Record>, SphError> {
     let start = Instant::now();
     let (e, nu, rho): (Real, Real, Real) = (1.0e7, 0.3975, 1.0);
-    let g = e / (2.0 * (1.0 + nu));
-    let c0 = (e / (3.0 * (1.0 - 2.0 * nu)) / rho).sqrt();
-    let mat = SphMaterial {
-        name: "rubber",
-        eos: Eos::MieGruneisen {
-            rho0: rho,
-            c0,
-            s: 0.0,
-            gamma0: 0.0,
-            p_min: Real::NEG_INFINITY,
-        },
-        density_bounds: (0.5 * rho, 2.0 * rho),
-        strength: Some(Strength {
-            shear_modulus: g,
-            yield_model: Yield::Elastic,
-            damage: None,
-        }),
-    };
+    let (mat, c0) = linear_solid("rubber", e, nu, rho, (0.5, 2.0), Yield::Elastic);
     let (ri, ro, v) = (3.0, 4.0, 0.059 * c0);
     let n = (2.0 * ro / dx).ceil() as i64;
     let mut p = Particles::<2>::default();
@@ -1132,28 +1130,12 @@ pub fn taylor_bar(dx: Real) -> Result<Vec<Record>, SphError> {
     let start = Instant::now();
     let (r0, l0, v, rho): (Real, Real, Real, Real) = (3.2e-3, 32.4e-3, 227.0, 8930.0);
     let (e, nu, y0, et): (Real, Real, Real, Real) = (117e9, 0.35, 0.4e9, 0.1e9);
-    let g = e / (2.0 * (1.0 + nu));
-    let c0 = (e / (3.0 * (1.0 - 2.0 * nu)) / rho).sqrt();
-    let mat = SphMaterial {
-        name: "copper",
-        eos: Eos::MieGruneisen {
-            rho0: rho,
-            c0,
-            s: 0.0,
-            gamma0: 0.0,
-            p_min: Real::NEG_INFINITY,
-        },
-        density_bounds: (0.5 * rho, 2.0 * rho),
-        strength: Some(Strength {
-            shear_modulus: g,
-            // The tangent modulus E_t of the bilinear curve is a plastic modulus E E_t / (E - E_t).
-            yield_model: Yield::LinearHardening {
-                y0,
-                modulus: e * et / (e - et),
-            },
-            damage: None,
-        }),
+    // The tangent modulus E_t of the bilinear curve is a plastic modulus E E_t / (E - E_t).
+    let hardening = Yield::LinearHardening {
+        y0,
+        modulus: e * et / (e - et),
     };
+    let (mat, _) = linear_solid("copper", e, nu, rho, (0.5, 2.0), hardening);
     let mut p = Particles::<3>::default();
     let (nr, nl) = ((r0 / dx).ceil() as i64, (l0 / dx).round() as i64);
     for (body, sign) in [(0u16, -1.0), (1u16, 1.0)] {
@@ -1221,7 +1203,7 @@ pub fn taylor_bar(dx: Real) -> Result<Vec<Record>, SphError> {
             n,
             wall,
         ),
-        // Two radius measures bracket the 7.0 mm: the footprint area (5.97 mm) and the
+        // Two radius measures bracket the 7.0 mm: the footprint area (6.04 mm) and the
         // outermost particle (7.71 mm; 7.29 without the switch, 5.92 at 0.6 mm spacing). With
         // four particles across the initial radius the rim is not resolved: reported, not
         // checked; the issue checks the length.

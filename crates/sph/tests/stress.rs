@@ -2,25 +2,11 @@
 //! runs"): each either runs to its end with its physics and conservation intact or would stop
 //! with a named error; none may hand back a NaN.
 
-use ricochet_sph::verification::{self, Record};
-use ricochet_sph::{Eos, Options, Particles, Simulation, SphMaterial};
+mod common;
 
-fn check(records: &[Record]) {
-    for r in records {
-        eprintln!(
-            "{}: {} = {:.6} (reference {:.6}, tolerance {}) {}",
-            r.name,
-            r.quantity,
-            r.measured,
-            r.reference,
-            r.tolerance,
-            if r.passed { "ok" } else { "FAILED" }
-        );
-    }
-    for r in records {
-        assert!(r.passed, "{r:?}");
-    }
-}
+use common::check;
+use ricochet_sph::verification;
+use ricochet_sph::{Eos, Options, Particles, Simulation, SphMaterial};
 
 /// The symmetric Al 6061-T6 plate impact from 1 to 30 km/s (closing speed): the plateau
 /// pressure stays within 3 % of the Hugoniot's rho0 U_s u_p and the shock speed within 2 % of
@@ -36,7 +22,7 @@ fn plate_impact_from_half_to_thirty_km_s() {
         ("al_plate_impact_20km_s", 20000.0),
         ("al_plate_impact_30km_s", 30000.0),
     ] {
-        check(&verification::plate_impact_at(name, v).unwrap());
+        check(verification::plate_impact_at(name, v).unwrap());
     }
 }
 
@@ -46,7 +32,7 @@ fn plate_impact_from_half_to_thirty_km_s() {
 /// leading edge stays within the sanity bound (0.9-1.1 V); momentum to round-off, energy 1e-3.
 #[test]
 fn sphere_through_a_sheet_at_6_7_km_s() {
-    check(&verification::sphere_on_plate(0.5e-3).unwrap());
+    check(verification::sphere_on_plate(0.5e-3).unwrap());
 }
 
 /// A target three particles thick (1-D ideal gas, gamma 5/3, h = 2 dx) hit by a 40-particle

@@ -1,29 +1,14 @@
 //! Verification problems (sph-reference section 2), each with its number, tolerance and source,
 //! in an optimised build. Conservation is checked in every one.
 
-use ricochet_sph::verification::{self, Record};
+mod common;
+
+use common::check;
+use ricochet_sph::verification;
 use ricochet_sph::{Simulation, SphError};
 
 fn sod(n: usize) -> Simulation<1> {
     verification::sod_setup(n).unwrap()
-}
-
-fn check(records: Vec<Record>) {
-    for r in &records {
-        eprintln!(
-            "{}: {} = {:.6} (reference {:.6}, tolerance {}{}) {}",
-            r.name,
-            r.quantity,
-            r.measured,
-            r.reference,
-            r.tolerance,
-            if r.relative { " relative" } else { "" },
-            if r.passed { "ok" } else { "FAILED" }
-        );
-    }
-    for r in &records {
-        assert!(r.passed, "{r:?}");
-    }
 }
 
 /// Sod (gamma 1.4, t = 0.2), sph-reference table row 1: p* = 0.30313, u* = 0.92745 (2 %),
