@@ -199,6 +199,18 @@ pub(crate) fn pass<const D: usize>(
 ) {
     use rayon::prelude::*;
     let n = core.len();
+    // The pair loops index the neighbours without bounds checks: every index in the list is
+    // an entry of `order`, a permutation of 0..n, so these two checks make them sound.
+    assert!(
+        cells.order.len() == n && (stress.is_empty() || stress.len() == n),
+        "pair list built for {} particles, pass given {n} ({} stress records)",
+        cells.order.len(),
+        stress.len()
+    );
+    assert!(
+        !features.strength || stress.len() == n,
+        "strength pass without stress records"
+    );
     let pairs = cells.pair_count();
     let threads = if pairs < PARALLEL_PAIRS {
         1
@@ -303,6 +315,17 @@ fn dispatch<const D: usize>(
     }
 }
 
+/// a b + c, fused (one rounding) in the FMA build and plain in the baseline one: the pair
+/// pass is mostly multiply-adds, and fusing them cuts its instruction count by about a third.
+#[inline(always)]
+fn madd<const F: bool>(a: Real, b: Real, c: Real) -> Real {
+    if F {
+        a.mul_add(b, c)
+    } else {
+        a * b + c
+    }
+}
+
 /// x^n for a small non-negative n by squaring, inlined (powi with a run-time exponent is a
 /// library call per pair).
 #[inline(always)]
@@ -333,10 +356,11 @@ struct Batch<const D: usize> {
     xij: [[Real; BATCH]; D],
     vij: [[Real; BATCH]; D],
     r2: [Real; BATCH],
-    hij: [Real; BATCH],
-    rbar: [Real; BATCH],
-    cbar: [Real; BATCH],
-    bal: [Real; BATCH],
+    /// The neighbour's own h, rho, c and Balsara factor (the pair means are taken in lanes).
+    hj: [Real; BATCH],
+    rhoj: [Real; BATCH],
+    cj: [Real; BATCH],
+    balj: [Real; BATCH],
     /// Outputs: grad W = scale x_ij, the viscosity Pi, |mu|, the artificial-stress f^n and the
     /// XSPH weight W / rho_ij.
     scale: [Real; BATCH],
@@ -354,10 +378,10 @@ impl<const D: usize> Batch<D> {
             xij: [[0.0; BATCH]; D],
             vij: [[0.0; BATCH]; D],
             r2: [0.0; BATCH],
-            hij: [0.0; BATCH],
-            rbar: [0.0; BATCH],
-            cbar: [0.0; BATCH],
-            bal: [0.0; BATCH],
+            hj: [0.0; BATCH],
+            rhoj: [0.0; BATCH],
+            cj: [0.0; BATCH],
+            balj: [0.0; BATCH],
             scale: [0.0; BATCH],
             pi: [0.0; BATCH],
             mu: [0.0; BATCH],
@@ -370,10 +394,11 @@ impl<const D: usize> Batch<D> {
     /// are not coincident, compacted without a branch per pair.
     #[inline(always)]
     fn gather(&mut self, pi: &Core<D>, list: &[u32], core: &[Core<D>]) {
+        debug_assert!(list.len() <= BATCH);
         let mut n = 0;
         for &j in list {
-            let pj = &core[j as usize];
-            let hij = 0.5 * (pi.h + pj.h);
+            // SAFETY: the list holds indices of these particles (checked in `pass`).
+            let pj = unsafe { core.get_unchecked(j as usize) };
             let mut r2 = 0.0;
             for k in 0..D {
                 let d = pi.x[k] - pj.x[k];
@@ -383,11 +408,13 @@ impl<const D: usize> Batch<D> {
             }
             self.j[n] = j;
             self.r2[n] = r2;
-            self.hij[n] = hij;
-            self.rbar[n] = 0.5 * (pi.rho + pj.rho);
-            self.cbar[n] = 0.5 * (pi.c + pj.c);
-            self.bal[n] = 0.5 * (pi.bal + pj.bal);
-            let support = kernel::SUPPORT * hij;
+            // The neighbour's own values; the pair means are taken in the lane loop.
+            self.hj[n] = pj.h;
+            self.rhoj[n] = pj.rho;
+            self.cj[n] = pj.c;
+            self.balj[n] = pj.bal;
+            // 2 h_ij = h_i + h_j exactly (a power-of-two scaling).
+            let support = pi.h + pj.h;
             n += usize::from(r2 < support * support && r2 > 0.0);
         }
         self.len = n;
@@ -395,11 +422,15 @@ impl<const D: usize> Batch<D> {
 
     /// The pair scalars of the batch: branch-free, one lane per pair.
     #[inline(always)]
-    fn scalars<const A: bool, const X: bool>(&mut self, params: &PassParams) {
+    fn scalars<const A: bool, const X: bool>(&mut self, pi: &Core<D>, params: &PassParams) {
         let sigma_d = kernel::sigma(D);
         let (alpha, beta, eta2) = (params.av_alpha, params.av_beta, params.av_eta2);
         for l in 0..self.len {
-            let (r2, hij, rbar) = (self.r2[l], self.hij[l], self.rbar[l]);
+            let r2 = self.r2[l];
+            let hij = 0.5 * (pi.h + self.hj[l]);
+            let rbar = 0.5 * (pi.rho + self.rhoj[l]);
+            let cbar = 0.5 * (pi.c + self.cj[l]);
+            let bal = 0.5 * (pi.bal + self.balj[l]);
             let inv_h = 1.0 / hij;
             let rr = r2.sqrt();
             let q = rr * inv_h;
@@ -422,11 +453,7 @@ impl<const D: usize> Batch<D> {
             // Pi = (-alpha c mu + beta mu^2) / rho_ij
             //    = h vr- (-alpha c den + beta h vr-) / (rho_ij den^2).
             let vm = vr.min(0.0);
-            self.pi[l] = hij
-                * vm
-                * (-alpha * self.cbar[l] * den + beta * hij * vm)
-                * (rr * inv)
-                * self.bal[l];
+            self.pi[l] = hij * vm * (-alpha * cbar * den + beta * hij * vm) * (rr * inv) * bal;
             // |mu| = -h vr- / den.
             self.mu[l] = -hij * vm * (rbar * den * inv * rr);
             let wq = kernel::shape(q);
@@ -466,12 +493,13 @@ fn rows_pass_base<const D: usize, const S: bool, const G: bool, const A: bool, c
     params: &PassParams,
     sums: &mut Sums<D>,
 ) {
-    rows_pass::<D, S, G, A, X>(cells, rows, core, stress, params, sums)
+    rows_pass::<D, S, G, A, X, false>(cells, rows, core, stress, params, sums)
 }
 
-/// The same pass compiled with AVX2 (four lanes for the batch's scalar phase), chosen at run
-/// time. Rust never fuses a multiply and an add on its own, so both versions round alike and
-/// give the same bits.
+/// The same pass compiled with AVX2 and FMA (four lanes for the batch's scalar phase, fused
+/// multiply-adds in the tensor work), chosen at run time. The two builds round differently in
+/// the last bits (a test bounds the difference); each is deterministic and independent of the
+/// thread count.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 fn rows_pass_avx2<const D: usize, const S: bool, const G: bool, const A: bool, const X: bool>(
@@ -482,13 +510,20 @@ fn rows_pass_avx2<const D: usize, const S: bool, const G: bool, const A: bool, c
     params: &PassParams,
     sums: &mut Sums<D>,
 ) {
-    rows_pass::<D, S, G, A, X>(cells, rows, core, stress, params, sums)
+    rows_pass::<D, S, G, A, X, true>(cells, rows, core, stress, params, sums)
 }
 
 /// The pass over `rows` of the list, with S (strength stress), G (gradient), A (artificial
 /// stress) and X (XSPH) compiled in or out.
 #[inline(always)]
-fn rows_pass<const D: usize, const S: bool, const G: bool, const A: bool, const X: bool>(
+fn rows_pass<
+    const D: usize,
+    const S: bool,
+    const G: bool,
+    const A: bool,
+    const X: bool,
+    const F: bool,
+>(
     cells: &CellList<D>,
     rows: Range<usize>,
     core: &[Core<D>],
@@ -508,10 +543,11 @@ fn rows_pass<const D: usize, const S: bool, const G: bool, const A: bool, const 
         let list = &cells.nbr[cells.start[row] as usize..cells.start[row + 1] as usize];
         for chunk in list.chunks(BATCH) {
             b.gather(&pi, chunk, core);
-            b.scalars::<A, X>(params);
+            b.scalars::<A, X>(&pi, params);
             for l in 0..b.len {
                 let j = b.j[l] as usize;
-                let pj = &core[j];
+                // SAFETY (this and the three below): j < n, checked in `pass`.
+                let pj = unsafe { core.get_unchecked(j) };
                 let mut xij = [0.0; D];
                 let mut vij = [0.0; D];
                 let mut g = [0.0; D];
@@ -520,7 +556,7 @@ fn rows_pass<const D: usize, const S: bool, const G: bool, const A: bool, const 
                     xij[k] = b.xij[k][l];
                     vij[k] = b.vij[k][l];
                     g[k] = b.scale[l] * xij[k];
-                    vg += vij[k] * g[k];
+                    vg = madd::<F>(vij[k], g[k], vg);
                 }
                 let pi_ij = b.pi[l];
                 if X {
@@ -533,24 +569,25 @@ fn rows_pass<const D: usize, const S: bool, const G: bool, const A: bool, const 
                 // Force direction tg = T_ij grad_i W with T_ij the pair's stress term.
                 let mut tg = [0.0; D];
                 if S {
-                    let sj = &stress[j];
+                    let sj = unsafe { stress.get_unchecked(j) };
                     let f = b.f[l];
                     // The pair's stress is symmetric: its upper triangle, used both ways.
                     let mut t = [[0.0; D]; D];
                     for a in 0..D {
                         for c in a..D {
-                            let mut tab = si.t[a][c] + sj.t[a][c];
-                            if A {
-                                tab += f * (si.r[a][c] + sj.r[a][c]);
-                            }
-                            t[a][c] = tab;
+                            let tab = si.t[a][c] + sj.t[a][c];
+                            t[a][c] = if A {
+                                madd::<F>(f, si.r[a][c] + sj.r[a][c], tab)
+                            } else {
+                                tab
+                            };
                         }
                     }
                     for a in 0..D {
                         let mut acc = -pi_ij * g[a];
                         for c in 0..D {
                             let tab = if a <= c { t[a][c] } else { t[c][a] };
-                            acc += tab * g[c];
+                            acc = madd::<F>(tab, g[c], acc);
                         }
                         tg[a] = acc;
                     }
@@ -563,37 +600,43 @@ fn rows_pass<const D: usize, const S: bool, const G: bool, const A: bool, const 
                 if G {
                     // grad_j W_ji = -grad_i W_ij, so both ends add the same sign. M is
                     // symmetric (grad W is along x_ij): its upper triangle only, mirrored
-                    // afterwards.
-                    let gj = &mut sums.grad[j];
+                    // afterwards. The volumes are folded into the gradient first.
+                    let gj = unsafe { sums.grad.get_unchecked_mut(j) };
+                    let mut gi_vol = [0.0; D];
+                    let mut gj_vol = [0.0; D];
+                    for c in 0..D {
+                        gi_vol[c] = -pj.vol * g[c];
+                        gj_vol[c] = -pi.vol * g[c];
+                    }
                     for a in 0..D {
                         for c in 0..D {
-                            let lv = -vij[a] * g[c];
-                            grad_i.l[a][c] += pj.vol * lv;
-                            gj.l[a][c] += pi.vol * lv;
+                            grad_i.l[a][c] = madd::<F>(vij[a], gi_vol[c], grad_i.l[a][c]);
+                            gj.l[a][c] = madd::<F>(vij[a], gj_vol[c], gj.l[a][c]);
                         }
                         for c in a..D {
-                            let mx = -xij[a] * g[c];
-                            grad_i.m[a][c] += pj.vol * mx;
-                            gj.m[a][c] += pi.vol * mx;
+                            grad_i.m[a][c] = madd::<F>(xij[a], gi_vol[c], grad_i.m[a][c]);
+                            gj.m[a][c] = madd::<F>(xij[a], gj_vol[c], gj.m[a][c]);
                         }
                     }
                 }
                 let mut work = 0.0;
                 for k in 0..D {
-                    work += vij[k] * tg[k];
+                    work = madd::<F>(vij[k], tg[k], work);
                 }
                 let mu = b.mu[l];
-                let aj = &mut sums.acc[j];
+                let aj = unsafe { sums.acc.get_unchecked_mut(j) };
                 for k in 0..D {
-                    acc_i.a[k] += pj.m * tg[k];
-                    aj.a[k] -= pi.m * tg[k];
+                    acc_i.a[k] = madd::<F>(pj.m, tg[k], acc_i.a[k]);
+                    aj.a[k] = madd::<F>(-pi.m, tg[k], aj.a[k]);
                 }
-                acc_i.drho += pj.m * vg;
-                aj.drho += pi.m * vg;
-                acc_i.de -= 0.5 * pj.m * work;
-                aj.de -= 0.5 * pi.m * work;
-                acc_i.mu_max = acc_i.mu_max.max(mu);
-                aj.mu_max = aj.mu_max.max(mu);
+                acc_i.drho = madd::<F>(pj.m, vg, acc_i.drho);
+                aj.drho = madd::<F>(pi.m, vg, aj.drho);
+                acc_i.de = madd::<F>(-0.5 * pj.m, work, acc_i.de);
+                aj.de = madd::<F>(-0.5 * pi.m, work, aj.de);
+                // A plain compare, not f64::max: mu is finite, and max's NaN rule costs three
+                // instructions per use.
+                acc_i.mu_max = if mu > acc_i.mu_max { mu } else { acc_i.mu_max };
+                aj.mu_max = if mu > aj.mu_max { mu } else { aj.mu_max };
                 acc_i.neighbours += 1;
                 aj.neighbours += 1;
             }
@@ -617,6 +660,145 @@ pub(crate) fn symmetrise<const D: usize>(grad: &mut [Grad<D>]) {
             for b in 0..a {
                 g.m[a][b] = g.m[b][a];
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A jittered 3-D block with made-up but smooth states: stress, artificial stress, velocity.
+    fn block(per_side: usize) -> (CellList<3>, Vec<Core<3>>, Vec<StressIn<3>>) {
+        let dx = 1.0 / per_side as Real;
+        let h = 1.3 * dx;
+        let mut core = Vec::new();
+        let mut stress = Vec::new();
+        for k in 0..per_side.pow(3) {
+            let (a, b, c) = (
+                k % per_side,
+                k / per_side % per_side,
+                k / per_side / per_side,
+            );
+            let jitter = |s: usize| 0.1 * dx * ((k * 7919 + s * 104_729) % 1000) as Real / 1000.0;
+            let x = [
+                a as Real * dx + jitter(1),
+                b as Real * dx + jitter(2),
+                c as Real * dx + jitter(3),
+            ];
+            let rho = 1.0 + 0.1 * (3.0 * x[0]).sin();
+            let m = dx * dx * dx;
+            core.push(Core {
+                x,
+                v: [(5.0 * x[1]).sin(), 0.3 * x[2], -(2.0 * x[0]).cos()],
+                m,
+                rho,
+                c: 1.0 + 0.2 * x[1],
+                h,
+                vol: m / rho,
+                bal: 1.0,
+                pr: 0.0,
+            });
+            let mut t = [[0.0; 3]; 3];
+            let mut r = [[0.0; 3]; 3];
+            for p in 0..3 {
+                for q in p..3 {
+                    t[p][q] = ((p + 2 * q) as Real * x[0] + x[1]).sin();
+                    t[q][p] = t[p][q];
+                    r[p][q] = 0.1 * ((q + 3 * p) as Real * x[2]).cos();
+                    r[q][p] = r[p][q];
+                }
+            }
+            stress.push(StressIn { t, r });
+        }
+        let mut cells = CellList::default();
+        let x: Vec<_> = core.iter().map(|c| c.x).collect();
+        cells.build(&x, 1.1 * kernel::SUPPORT * h);
+        (cells, core, stress)
+    }
+
+    /// The FMA build and the baseline build of the pass agree to rounding: every sum within
+    /// 1e-11 of the largest magnitude of its kind (fused multiply-adds round once instead of
+    /// twice, a relative 1e-16 per operation over about 70 neighbours).
+    #[test]
+    #[cfg(target_arch = "x86_64")]
+    fn fma_build_matches_baseline() {
+        if !(std::arch::is_x86_feature_detected!("avx2")
+            && std::arch::is_x86_feature_detected!("fma"))
+        {
+            return;
+        }
+        let (cells, core, stress) = block(10);
+        let params = PassParams {
+            av_alpha: 1.0,
+            av_beta: 2.0,
+            av_eta2: 0.01,
+            as_spacing: 0.1,
+            as_exponent: 4,
+        };
+        let n = core.len();
+        let run = |wide: bool| {
+            let mut sums = Sums::<3>::default();
+            sums.reset(n, true, false);
+            let rows = 0..cells.rows.len();
+            if wide {
+                // SAFETY: AVX2 and FMA checked above.
+                unsafe {
+                    rows_pass_avx2::<3, true, true, true, false>(
+                        &cells, rows, &core, &stress, &params, &mut sums,
+                    )
+                }
+            } else {
+                rows_pass_base::<3, true, true, true, false>(
+                    &cells, rows, &core, &stress, &params, &mut sums,
+                )
+            }
+            sums
+        };
+        let (base, fma) = (run(false), run(true));
+        let close = |a: &[Real], b: &[Real], what: &str| {
+            let scale = a.iter().fold(0.0, |m: Real, x| m.max(x.abs()));
+            assert!(scale > 0.0, "{what} is all zero");
+            for (x, y) in a.iter().zip(b) {
+                assert!((x - y).abs() <= 1e-11 * scale, "{what}: {x} against {y}");
+            }
+        };
+        let pick =
+            |s: &Sums<3>, f: &dyn Fn(&Acc<3>) -> Real| s.acc.iter().map(f).collect::<Vec<_>>();
+        for k in 0..3 {
+            close(
+                &pick(&base, &|a| a.a[k]),
+                &pick(&fma, &|a| a.a[k]),
+                "acceleration",
+            );
+        }
+        close(
+            &pick(&base, &|a| a.drho),
+            &pick(&fma, &|a| a.drho),
+            "density rate",
+        );
+        close(
+            &pick(&base, &|a| a.de),
+            &pick(&fma, &|a| a.de),
+            "energy rate",
+        );
+        close(
+            &pick(&base, &|a| a.mu_max),
+            &pick(&fma, &|a| a.mu_max),
+            "viscous mu",
+        );
+        for p in 0..3 {
+            for q in 0..3 {
+                let l = |s: &Sums<3>| s.grad.iter().map(|g| g.l[p][q]).collect::<Vec<_>>();
+                close(&l(&base), &l(&fma), "velocity gradient");
+                if q >= p {
+                    let m = |s: &Sums<3>| s.grad.iter().map(|g| g.m[p][q]).collect::<Vec<_>>();
+                    close(&m(&base), &m(&fma), "correction matrix");
+                }
+            }
+        }
+        for (a, b) in base.acc.iter().zip(&fma.acc) {
+            assert_eq!(a.neighbours, b.neighbours);
         }
     }
 }

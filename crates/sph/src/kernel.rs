@@ -4,7 +4,8 @@ use ricochet_units::Real;
 use std::f64::consts::PI;
 
 /// Normalisation sigma_D of the M4 spline with W = sigma_D / h^D f(q).
-pub fn sigma(dim: usize) -> Real {
+#[inline]
+pub const fn sigma(dim: usize) -> Real {
     match dim {
         1 => 2.0 / 3.0,
         2 => 10.0 / (7.0 * PI),
