@@ -180,6 +180,9 @@ pub(crate) struct PassParams {
 pub(crate) struct Features {
     pub strength: bool,
     pub gradient: bool,
+    /// The correction matrix M as well (the corrected gradient of the stress rate; a gas with
+    /// the Balsara switch, or a solid without the correction, needs only L).
+    pub correction: bool,
     pub artificial_stress: bool,
     pub xsph: bool,
 }
@@ -291,27 +294,38 @@ fn dispatch<const D: usize>(
     #[cfg(not(target_arch = "x86_64"))]
     let wide = false;
     macro_rules! go {
-        ($s:literal, $g:literal, $a:literal, $x:literal) => {
+        ($s:literal, $g:literal, $c:literal, $a:literal, $x:literal) => {
             if wide {
                 #[cfg(target_arch = "x86_64")]
                 // SAFETY: the CPU has AVX2 and FMA (checked just above).
                 unsafe {
-                    rows_pass_avx2::<D, $s, $g, $a, $x>(cells, rows, core, stress, params, sums)
+                    rows_pass_avx2::<D, $s, $g, $c, $a, $x>(cells, rows, core, stress, params, sums)
                 }
             } else {
-                rows_pass_base::<D, $s, $g, $a, $x>(cells, rows, core, stress, params, sums)
+                rows_pass_base::<D, $s, $g, $c, $a, $x>(cells, rows, core, stress, params, sums)
             }
         };
     }
-    match (f.strength, f.gradient, f.artificial_stress, f.xsph) {
-        (false, false, _, false) => go!(false, false, false, false),
-        (false, false, _, true) => go!(false, false, false, true),
-        (false, true, _, false) => go!(false, true, false, false),
-        (false, true, _, true) => go!(false, true, false, true),
-        (true, _, false, false) => go!(true, true, false, false),
-        (true, _, false, true) => go!(true, true, false, true),
-        (true, _, true, false) => go!(true, true, true, false),
-        (true, _, true, true) => go!(true, true, true, true),
+    // Strength always needs L (the stress rate); the correction matrix only a solid can use.
+    match (
+        f.strength,
+        f.gradient,
+        f.correction,
+        f.artificial_stress,
+        f.xsph,
+    ) {
+        (false, false, _, _, false) => go!(false, false, false, false, false),
+        (false, false, _, _, true) => go!(false, false, false, false, true),
+        (false, true, _, _, false) => go!(false, true, false, false, false),
+        (false, true, _, _, true) => go!(false, true, false, false, true),
+        (true, _, false, false, false) => go!(true, true, false, false, false),
+        (true, _, false, false, true) => go!(true, true, false, false, true),
+        (true, _, false, true, false) => go!(true, true, false, true, false),
+        (true, _, false, true, true) => go!(true, true, false, true, true),
+        (true, _, true, false, false) => go!(true, true, true, false, false),
+        (true, _, true, false, true) => go!(true, true, true, false, true),
+        (true, _, true, true, false) => go!(true, true, true, true, false),
+        (true, _, true, true, true) => go!(true, true, true, true, true),
     }
 }
 
@@ -485,7 +499,14 @@ impl<const D: usize> Batch<D> {
 
 /// The pass compiled for the baseline x86-64 (SSE2) or any other target.
 #[inline(never)]
-fn rows_pass_base<const D: usize, const S: bool, const G: bool, const A: bool, const X: bool>(
+fn rows_pass_base<
+    const D: usize,
+    const S: bool,
+    const G: bool,
+    const C: bool,
+    const A: bool,
+    const X: bool,
+>(
     cells: &CellList<D>,
     rows: Range<usize>,
     core: &[Core<D>],
@@ -493,7 +514,7 @@ fn rows_pass_base<const D: usize, const S: bool, const G: bool, const A: bool, c
     params: &PassParams,
     sums: &mut Sums<D>,
 ) {
-    rows_pass::<D, S, G, A, X, false>(cells, rows, core, stress, params, sums)
+    rows_pass::<D, S, G, C, A, X, false>(cells, rows, core, stress, params, sums)
 }
 
 /// The same pass compiled with AVX2 and FMA (four lanes for the batch's scalar phase, fused
@@ -502,7 +523,14 @@ fn rows_pass_base<const D: usize, const S: bool, const G: bool, const A: bool, c
 /// thread count.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-fn rows_pass_avx2<const D: usize, const S: bool, const G: bool, const A: bool, const X: bool>(
+fn rows_pass_avx2<
+    const D: usize,
+    const S: bool,
+    const G: bool,
+    const C: bool,
+    const A: bool,
+    const X: bool,
+>(
     cells: &CellList<D>,
     rows: Range<usize>,
     core: &[Core<D>],
@@ -510,7 +538,7 @@ fn rows_pass_avx2<const D: usize, const S: bool, const G: bool, const A: bool, c
     params: &PassParams,
     sums: &mut Sums<D>,
 ) {
-    rows_pass::<D, S, G, A, X, true>(cells, rows, core, stress, params, sums)
+    rows_pass::<D, S, G, C, A, X, true>(cells, rows, core, stress, params, sums)
 }
 
 /// The pass over `rows` of the list, with S (strength stress), G (gradient), A (artificial
@@ -520,6 +548,7 @@ fn rows_pass<
     const D: usize,
     const S: bool,
     const G: bool,
+    const C: bool,
     const A: bool,
     const X: bool,
     const F: bool,
@@ -613,9 +642,11 @@ fn rows_pass<
                             grad_i.l[a][c] = madd::<F>(vij[a], gi_vol[c], grad_i.l[a][c]);
                             gj.l[a][c] = madd::<F>(vij[a], gj_vol[c], gj.l[a][c]);
                         }
-                        for c in a..D {
-                            grad_i.m[a][c] = madd::<F>(xij[a], gi_vol[c], grad_i.m[a][c]);
-                            gj.m[a][c] = madd::<F>(xij[a], gj_vol[c], gj.m[a][c]);
+                        if C {
+                            for c in a..D {
+                                grad_i.m[a][c] = madd::<F>(xij[a], gi_vol[c], grad_i.m[a][c]);
+                                gj.m[a][c] = madd::<F>(xij[a], gj_vol[c], gj.m[a][c]);
+                            }
                         }
                     }
                 }
@@ -744,12 +775,12 @@ mod tests {
             if wide {
                 // SAFETY: AVX2 and FMA checked above.
                 unsafe {
-                    rows_pass_avx2::<3, true, true, true, false>(
+                    rows_pass_avx2::<3, true, true, true, true, false>(
                         &cells, rows, &core, &stress, &params, &mut sums,
                     )
                 }
             } else {
-                rows_pass_base::<3, true, true, true, false>(
+                rows_pass_base::<3, true, true, true, true, false>(
                     &cells, rows, &core, &stress, &params, &mut sums,
                 )
             }
@@ -800,5 +831,43 @@ mod tests {
         for (a, b) in base.acc.iter().zip(&fma.acc) {
             assert_eq!(a.neighbours, b.neighbours);
         }
+    }
+
+    /// Without the correction the pass skips M and nothing else: the same accelerations,
+    /// rates and L to the bit, and M left at zero.
+    #[test]
+    fn correction_off_skips_only_the_correction_matrix() {
+        let (cells, core, stress) = block(8);
+        let params = PassParams {
+            av_alpha: 1.0,
+            av_beta: 2.0,
+            av_eta2: 0.01,
+            as_spacing: 0.125,
+            as_exponent: 4,
+        };
+        let run = |correction: bool| {
+            let mut sums = Sums::<3>::default();
+            sums.reset(core.len(), true, false);
+            let rows = 0..cells.rows.len();
+            if correction {
+                rows_pass_base::<3, true, true, true, true, false>(
+                    &cells, rows, &core, &stress, &params, &mut sums,
+                )
+            } else {
+                rows_pass_base::<3, true, true, false, true, false>(
+                    &cells, rows, &core, &stress, &params, &mut sums,
+                )
+            }
+            sums
+        };
+        let (with, without) = (run(true), run(false));
+        for (a, b) in with.acc.iter().zip(&without.acc) {
+            assert_eq!((a.a, a.drho, a.de, a.mu_max), (b.a, b.drho, b.de, b.mu_max));
+        }
+        for (a, b) in with.grad.iter().zip(&without.grad) {
+            assert_eq!(a.l, b.l);
+            assert_eq!(b.m, [[0.0; 3]; 3]);
+        }
+        assert!(with.grad.iter().any(|g| g.m[0][0] != 0.0));
     }
 }

@@ -771,6 +771,7 @@ impl<const D: usize> Simulation<D> {
             strength,
             // The velocity gradient serves the stress rate and the Balsara switch.
             gradient: strength || o.balsara,
+            correction: strength && o.corrected_gradient,
             artificial_stress: strength && o.artificial_stress.is_some(),
             xsph: o.xsph.is_some(),
         };
