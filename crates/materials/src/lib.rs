@@ -90,10 +90,19 @@ impl JohnsonCook {
     /// The rate term is floored at the reference rate (no softening below it) and the thermal
     /// term is clamped to [0, 1], as hydrocodes do, so the result is finite and non-negative.
     pub fn flow_stress(&self, eps_p: Real, rate: Real, t: Real) -> Real {
-        let hard = self.a + self.b * eps_p.max(0.0).powf(self.n);
-        let rate_term = 1.0 + self.c * (rate / self.ref_strain_rate).max(1.0).ln();
+        // Most particles of a run have not yielded, are at room temperature and strain slower
+        // than the reference: the zero bases and the unit ratio skip their powf and ln (the
+        // same numbers, without the library calls).
+        let power = |x: Real, e: Real| if x == 0.0 && e > 0.0 { 0.0 } else { x.powf(e) };
+        let hard = self.a + self.b * power(eps_p.max(0.0), self.n);
+        let ratio = (rate / self.ref_strain_rate).max(1.0);
+        let rate_term = if ratio > 1.0 {
+            1.0 + self.c * ratio.ln()
+        } else {
+            1.0
+        };
         let t_star = ((t - self.t_room) / (self.t_melt - self.t_room)).clamp(0.0, 1.0);
-        let thermal = 1.0 - t_star.powf(self.m);
+        let thermal = 1.0 - power(t_star, self.m);
         hard * rate_term * thermal
     }
 }
