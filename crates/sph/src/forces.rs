@@ -23,6 +23,9 @@ use crate::kernel;
 use crate::neighbours::CellList;
 use crate::strength::Tensor;
 
+#[cfg(target_arch = "x86_64")]
+mod avx3;
+
 /// Per-particle inputs every pair reads.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Core<const D: usize> {
@@ -73,8 +76,9 @@ impl<const D: usize> Default for StressIn<D> {
     }
 }
 
-/// Per-particle sums of the pass.
+/// Per-particle sums of the pass. `repr(C)`: the 3-D vector pass adds [a, drho] as one vector.
 #[derive(Debug, Clone, Copy)]
+#[repr(C)]
 pub(crate) struct Acc<const D: usize> {
     /// Acceleration (m/s2).
     pub a: [Real; D],
@@ -111,7 +115,9 @@ impl<const D: usize> Acc<D> {
 }
 
 /// The uncorrected velocity gradient L and the correction matrix M (both sums over V_j).
+/// `repr(C)`: the 3-D vector pass reads and writes the rows as vectors.
 #[derive(Debug, Clone, Copy)]
+#[repr(C)]
 pub(crate) struct Grad<const D: usize> {
     pub l: Tensor<D>,
     pub m: Tensor<D>,
@@ -293,6 +299,36 @@ fn dispatch<const D: usize>(
         std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma");
     #[cfg(not(target_arch = "x86_64"))]
     let wide = false;
+    #[cfg(target_arch = "x86_64")]
+    if wide && D == 3 && f.strength && !f.xsph {
+        // SAFETY: D == 3, so these are the same types; the CPU has AVX2 and FMA (checked
+        // above), and AVX-512F/VL for the wider build (checked below); `pass` checked the
+        // indices and record counts.
+        unsafe {
+            let cells = &*(cells as *const CellList<D> as *const CellList<3>);
+            let core = &*(core as *const [Core<D>] as *const [Core<3>]);
+            let stress = &*(stress as *const [StressIn<D>] as *const [StressIn<3>]);
+            let sums = &mut *(sums as *mut Sums<D> as *mut Sums<3>);
+            let wider = std::arch::is_x86_feature_detected!("avx512f")
+                && std::arch::is_x86_feature_detected!("avx512vl");
+            macro_rules! go3 {
+                ($c:literal, $a:literal) => {
+                    if wider {
+                        avx3::rows_pass_512::<$c, $a>(cells, rows, core, stress, params, sums)
+                    } else {
+                        avx3::rows_pass_256::<$c, $a>(cells, rows, core, stress, params, sums)
+                    }
+                };
+            }
+            match (f.correction, f.artificial_stress) {
+                (false, false) => go3!(false, false),
+                (false, true) => go3!(false, true),
+                (true, false) => go3!(true, false),
+                (true, true) => go3!(true, true),
+            }
+        }
+        return;
+    }
     macro_rules! go {
         ($s:literal, $g:literal, $c:literal, $a:literal, $x:literal) => {
             if wide {
@@ -380,6 +416,8 @@ struct Batch<const D: usize> {
     scale: [Real; BATCH],
     pi: [Real; BATCH],
     mu: [Real; BATCH],
+    /// v_ij . x_ij, from the lean gather (the 3-D vector pass also takes v . grad W from it).
+    vr: [Real; BATCH],
     f: [Real; BATCH],
     w: [Real; BATCH],
 }
@@ -399,6 +437,7 @@ impl<const D: usize> Batch<D> {
             scale: [0.0; BATCH],
             pi: [0.0; BATCH],
             mu: [0.0; BATCH],
+            vr: [0.0; BATCH],
             f: [0.0; BATCH],
             w: [0.0; BATCH],
         }
@@ -406,22 +445,33 @@ impl<const D: usize> Batch<D> {
 
     /// Gathers the neighbours in `list` that lie inside the support (the list has a skin) and
     /// are not coincident, compacted without a branch per pair.
+    /// `LEAN`: keep only what the lane scalars need (v_ij . x_ij instead of the two vectors),
+    /// for the 3-D vector pass, which takes the vectors from the records itself.
     #[inline(always)]
-    fn gather(&mut self, pi: &Core<D>, list: &[u32], core: &[Core<D>]) {
+    fn gather<const LEAN: bool>(&mut self, pi: &Core<D>, list: &[u32], core: &[Core<D>]) {
         debug_assert!(list.len() <= BATCH);
         let mut n = 0;
         for &j in list {
             // SAFETY: the list holds indices of these particles (checked in `pass`).
             let pj = unsafe { core.get_unchecked(j as usize) };
             let mut r2 = 0.0;
+            let mut vr = 0.0;
             for k in 0..D {
                 let d = pi.x[k] - pj.x[k];
-                self.xij[k][n] = d;
-                self.vij[k][n] = pi.v[k] - pj.v[k];
+                let dv = pi.v[k] - pj.v[k];
+                if LEAN {
+                    vr += dv * d;
+                } else {
+                    self.xij[k][n] = d;
+                    self.vij[k][n] = dv;
+                }
                 r2 += d * d;
             }
             self.j[n] = j;
             self.r2[n] = r2;
+            if LEAN {
+                self.vr[n] = vr;
+            }
             // The neighbour's own values; the pair means are taken in the lane loop.
             self.hj[n] = pj.h;
             self.rhoj[n] = pj.rho;
@@ -436,7 +486,11 @@ impl<const D: usize> Batch<D> {
 
     /// The pair scalars of the batch: branch-free, one lane per pair.
     #[inline(always)]
-    fn scalars<const A: bool, const X: bool>(&mut self, pi: &Core<D>, params: &PassParams) {
+    fn scalars<const A: bool, const X: bool, const LEAN: bool>(
+        &mut self,
+        pi: &Core<D>,
+        params: &PassParams,
+    ) {
         let sigma_d = kernel::sigma(D);
         let (alpha, beta, eta2) = (params.av_alpha, params.av_beta, params.av_eta2);
         for l in 0..self.len {
@@ -448,10 +502,15 @@ impl<const D: usize> Batch<D> {
             let inv_h = 1.0 / hij;
             let rr = r2.sqrt();
             let q = rr * inv_h;
-            let mut vr = 0.0;
-            for k in 0..D {
-                vr += self.vij[k][l] * self.xij[k][l];
-            }
+            let vr = if LEAN {
+                self.vr[l]
+            } else {
+                let mut vr = 0.0;
+                for k in 0..D {
+                    vr += self.vij[k][l] * self.xij[k][l];
+                }
+                vr
+            };
             // One division serves 1/r, the viscosity's 1/(r^2 + eta^2 h^2) and 1/rho_ij:
             // inv = 1 / (r rho_ij den^2), so 1/r = rho_ij den^2 inv and
             // 1/(rho_ij den^2) = r inv.
@@ -571,8 +630,8 @@ fn rows_pass<
         let mut xsph_i = [0.0; D];
         let list = &cells.nbr[cells.start[row] as usize..cells.start[row + 1] as usize];
         for chunk in list.chunks(BATCH) {
-            b.gather(&pi, chunk, core);
-            b.scalars::<A, X>(&pi, params);
+            b.gather::<false>(&pi, chunk, core);
+            b.scalars::<A, X, false>(&pi, params);
             for l in 0..b.len {
                 let j = b.j[l] as usize;
                 // SAFETY (this and the three below): j < n, checked in `pass`.
@@ -748,12 +807,13 @@ mod tests {
         (cells, core, stress)
     }
 
-    /// The FMA build and the baseline build of the pass agree to rounding: every sum within
-    /// 1e-11 of the largest magnitude of its kind (fused multiply-adds round once instead of
-    /// twice, a relative 1e-16 per operation over about 70 neighbours).
+    /// The FMA build of the generic pass and the 3-D vector pass agree with the baseline build
+    /// to rounding: every sum within 1e-11 of the largest magnitude of its kind (fused
+    /// multiply-adds round once instead of twice, and the vector pass adds in another order: a
+    /// relative 1e-16 per operation over about 70 neighbours).
     #[test]
     #[cfg(target_arch = "x86_64")]
-    fn fma_build_matches_baseline() {
+    fn fast_builds_match_baseline() {
         if !(std::arch::is_x86_feature_detected!("avx2")
             && std::arch::is_x86_feature_detected!("fma"))
         {
@@ -768,25 +828,36 @@ mod tests {
             as_exponent: 4,
         };
         let n = core.len();
-        let run = |wide: bool| {
+        // 0: baseline build, 1: the generic pass in the AVX2/FMA build, 2 and 3: the 3-D vector
+        // pass for AVX2 and for AVX-512VL.
+        let run = |variant: u8| {
             let mut sums = Sums::<3>::default();
             sums.reset(n, true, false);
             let rows = 0..cells.rows.len();
-            if wide {
-                // SAFETY: AVX2 and FMA checked above.
-                unsafe {
+            // SAFETY: AVX2 and FMA checked above, AVX-512 below; the list indexes these
+            // particles.
+            match variant {
+                0 => rows_pass_base::<3, true, true, true, true, false>(
+                    &cells, rows, &core, &stress, &params, &mut sums,
+                ),
+                1 => unsafe {
                     rows_pass_avx2::<3, true, true, true, true, false>(
                         &cells, rows, &core, &stress, &params, &mut sums,
                     )
-                }
-            } else {
-                rows_pass_base::<3, true, true, true, true, false>(
-                    &cells, rows, &core, &stress, &params, &mut sums,
-                )
+                },
+                2 => unsafe {
+                    avx3::rows_pass_256::<true, true>(
+                        &cells, rows, &core, &stress, &params, &mut sums,
+                    )
+                },
+                _ => unsafe {
+                    avx3::rows_pass_512::<true, true>(
+                        &cells, rows, &core, &stress, &params, &mut sums,
+                    )
+                },
             }
             sums
         };
-        let (base, fma) = (run(false), run(true));
         let close = |a: &[Real], b: &[Real], what: &str| {
             let scale = a.iter().fold(0.0, |m: Real, x| m.max(x.abs()));
             assert!(scale > 0.0, "{what} is all zero");
@@ -794,42 +865,51 @@ mod tests {
                 assert!((x - y).abs() <= 1e-11 * scale, "{what}: {x} against {y}");
             }
         };
-        let pick =
+        let acc =
             |s: &Sums<3>, f: &dyn Fn(&Acc<3>) -> Real| s.acc.iter().map(f).collect::<Vec<_>>();
-        for k in 0..3 {
-            close(
-                &pick(&base, &|a| a.a[k]),
-                &pick(&fma, &|a| a.a[k]),
-                "acceleration",
-            );
+        let base = run(0);
+        let mut others = vec![run(1), run(2)];
+        if std::arch::is_x86_feature_detected!("avx512f")
+            && std::arch::is_x86_feature_detected!("avx512vl")
+        {
+            others.push(run(3));
         }
-        close(
-            &pick(&base, &|a| a.drho),
-            &pick(&fma, &|a| a.drho),
-            "density rate",
-        );
-        close(
-            &pick(&base, &|a| a.de),
-            &pick(&fma, &|a| a.de),
-            "energy rate",
-        );
-        close(
-            &pick(&base, &|a| a.mu_max),
-            &pick(&fma, &|a| a.mu_max),
-            "viscous mu",
-        );
-        for p in 0..3 {
-            for q in 0..3 {
-                let l = |s: &Sums<3>| s.grad.iter().map(|g| g.l[p][q]).collect::<Vec<_>>();
-                close(&l(&base), &l(&fma), "velocity gradient");
-                if q >= p {
-                    let m = |s: &Sums<3>| s.grad.iter().map(|g| g.m[p][q]).collect::<Vec<_>>();
-                    close(&m(&base), &m(&fma), "correction matrix");
+        for other in others {
+            for k in 0..3 {
+                close(
+                    &acc(&base, &|a| a.a[k]),
+                    &acc(&other, &|a| a.a[k]),
+                    "acceleration",
+                );
+            }
+            close(
+                &acc(&base, &|a| a.drho),
+                &acc(&other, &|a| a.drho),
+                "density rate",
+            );
+            close(
+                &acc(&base, &|a| a.de),
+                &acc(&other, &|a| a.de),
+                "energy rate",
+            );
+            close(
+                &acc(&base, &|a| a.mu_max),
+                &acc(&other, &|a| a.mu_max),
+                "viscous mu",
+            );
+            for p in 0..3 {
+                for q in 0..3 {
+                    let l = |s: &Sums<3>| s.grad.iter().map(|g| g.l[p][q]).collect::<Vec<_>>();
+                    close(&l(&base), &l(&other), "velocity gradient");
+                    if q >= p {
+                        let m = |s: &Sums<3>| s.grad.iter().map(|g| g.m[p][q]).collect::<Vec<_>>();
+                        close(&m(&base), &m(&other), "correction matrix");
+                    }
                 }
             }
-        }
-        for (a, b) in base.acc.iter().zip(&fma.acc) {
-            assert_eq!(a.neighbours, b.neighbours);
+            for (a, b) in base.acc.iter().zip(&other.acc) {
+                assert_eq!(a.neighbours, b.neighbours);
+            }
         }
     }
 
@@ -869,5 +949,36 @@ mod tests {
             assert_eq!(b.m, [[0.0; 3]; 3]);
         }
         assert!(with.grad.iter().any(|g| g.m[0][0] != 0.0));
+        // The 3-D vector pass without the correction: the same L to rounding, M untouched
+        // (its rows there share a vector with L's last row).
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+        {
+            let mut sums = Sums::<3>::default();
+            sums.reset(core.len(), true, false);
+            // SAFETY: AVX2 and FMA checked; the list indexes these particles.
+            unsafe {
+                avx3::rows_pass_256::<false, true>(
+                    &cells,
+                    0..cells.rows.len(),
+                    &core,
+                    &stress,
+                    &params,
+                    &mut sums,
+                )
+            };
+            let scale = without
+                .grad
+                .iter()
+                .fold(0.0, |m: Real, g| m.max(g.l[0][0].abs()));
+            for (a, b) in without.grad.iter().zip(&sums.grad) {
+                for p in 0..3 {
+                    for q in 0..3 {
+                        assert!((a.l[p][q] - b.l[p][q]).abs() <= 1e-11 * scale);
+                    }
+                }
+                assert_eq!(b.m, [[0.0; 3]; 3]);
+            }
+        }
     }
 }
