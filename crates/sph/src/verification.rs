@@ -1203,8 +1203,8 @@ pub fn taylor_bar(dx: Real) -> Result<Vec<Record>, SphError> {
             n,
             wall,
         ),
-        // Two radius measures bracket the 7.0 mm: the footprint area (5.99 mm) and the
-        // outermost particle (7.78 mm; 7.29 without the switch, 5.92 at 0.6 mm spacing). With
+        // Two radius measures bracket the 7.0 mm: the footprint area (5.97-6.04 mm, by build) and the
+        // outermost particle (7.71-7.78 mm; 7.29 without the switch, 5.92 at 0.6 mm spacing). With
         // four particles across the initial radius the rim is not resolved: reported, not
         // checked; the issue checks the length.
         Record {
