@@ -3,7 +3,8 @@
 //!
 //! The grid is dense while it has at most a few cells per particle. A debris cloud that spreads
 //! over a large box would make a dense grid mostly empty (and, in 3-D, too large to allocate),
-//! so then the occupied cells are sorted by key and found by binary search instead.
+//! so then the occupied cells are sorted by key and found by search instead: a binary search
+//! for the first cell of a share, then cursors that only move forward.
 
 use ricochet_units::Real;
 
@@ -30,6 +31,10 @@ struct Part {
     nbr: Vec<u32>,
     near: Vec<(usize, usize)>,
     row: Vec<u32>,
+    /// Sparse grid: per stencil row, the first occupied cell at or past its last lookup's
+    /// start and end (cells are scanned in key order, and so each row's lookups only move
+    /// forward: a step or two each instead of a binary search).
+    cursors: Vec<(usize, usize)>,
 }
 
 /// A row of the forward stencil: the offset on the slower axes (`offset[0]` unused) and the
@@ -85,6 +90,8 @@ impl<const D: usize> Grid<'_, D> {
             }
             r2 < s2
         };
+        out.cursors.clear();
+        out.cursors.resize(self.forward.len(), (usize::MAX, 0));
         for c in cells {
             let (a0, a1) = (self.runs[c] as usize, self.runs[c + 1] as usize);
             let mut cc = [0u64; D];
@@ -94,7 +101,7 @@ impl<const D: usize> Grid<'_, D> {
                 rem /= self.dims[k];
             }
             out.near.clear();
-            for row in self.forward {
+            for (r, row) in self.forward.iter().enumerate() {
                 let mut nc = [0u64; D];
                 let mut ok = true;
                 for k in 1..D {
@@ -115,8 +122,22 @@ impl<const D: usize> Grid<'_, D> {
                 nc[0] = hi as u64;
                 let key_hi = self.linear(&nc);
                 let (b0, b1) = if self.sparse {
-                    let m0 = self.keys.partition_point(|&k| k < key_lo);
-                    let m1 = m0 + self.keys[m0..].partition_point(|&k| k <= key_hi);
+                    // The first occupied cell with key >= key_lo, and the first past key_hi.
+                    // Both keys grow with the scanned cell's key, so the cursors move forward.
+                    let keys = self.keys;
+                    let (mut m0, mut m1) = out.cursors[r];
+                    if m0 == usize::MAX {
+                        m0 = keys.partition_point(|&k| k < key_lo);
+                        m1 = m0;
+                    }
+                    while m0 < keys.len() && keys[m0] < key_lo {
+                        m0 += 1;
+                    }
+                    m1 = m1.max(m0);
+                    while m1 < keys.len() && keys[m1] <= key_hi {
+                        m1 += 1;
+                    }
+                    out.cursors[r] = (m0, m1);
                     (self.runs[m0] as usize, self.runs[m1] as usize)
                 } else {
                     (
@@ -479,5 +500,44 @@ mod tests {
         assert!(one.2.len() > 100_000, "{} pairs", one.2.len());
         assert_eq!(one, build(2));
         assert_eq!(one, build(3));
+    }
+
+    /// The sparse grid's forward cursors at scale: a 30 000-particle cloud with a few
+    /// particles flung 10^4 supports away. Its pairs inside the cloud are the dense build's of
+    /// the cloud alone, and one, two and three threads give the same list.
+    #[test]
+    fn the_sparse_scan_matches_the_dense_one_at_scale() {
+        let cloud = random_points::<3>(30_000, 1.0);
+        let mut x = cloud.clone();
+        x.extend(random_points::<3>(40, 600.0));
+        let build = |threads: usize, x: &[[f64; 3]]| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            pool.install(|| {
+                let mut cl = CellList::<3>::default();
+                cl.build(x, 0.06);
+                cl
+            })
+        };
+        let sparse = build(1, &x);
+        assert!(sparse.sparse);
+        let n = cloud.len() as u32;
+        let mut inside: Vec<(u32, u32)> = sparse
+            .pairs()
+            .filter(|&(i, j)| i < n && j < n)
+            .map(|(i, j)| (i.min(j), i.max(j)))
+            .collect();
+        let dense = build(1, &cloud);
+        assert!(!dense.sparse);
+        let mut want: Vec<(u32, u32)> = dense.pairs().map(|(i, j)| (i.min(j), i.max(j))).collect();
+        inside.sort_unstable();
+        want.sort_unstable();
+        assert!(want.len() > 100_000, "{} pairs", want.len());
+        assert_eq!(inside, want);
+        let key = |cl: &CellList<3>| (cl.rows.clone(), cl.start.clone(), cl.nbr.clone());
+        assert_eq!(key(&sparse), key(&build(2, &x)));
+        assert_eq!(key(&sparse), key(&build(3, &x)));
     }
 }
