@@ -480,21 +480,27 @@ mod tests {
         check::<3>(1e12);
     }
 
+    /// The list of `x` at support 0.06, built on `threads` threads.
+    fn build_on(threads: usize, x: &[[f64; 3]]) -> CellList<3> {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut cl = CellList::<3>::default();
+            cl.build(x, 0.06);
+            cl
+        })
+    }
+
     /// Above `PARALLEL_PARTICLES` the cells are scanned in shares, one per thread: the list
     /// is the serial one, in the same order, for one, two and three threads.
     #[test]
     fn the_split_scan_gives_the_serial_list() {
         let x = random_points::<3>(30_000, 1.0);
         let build = |threads: usize| {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .unwrap();
-            pool.install(|| {
-                let mut cl = CellList::<3>::default();
-                cl.build(&x, 0.06);
-                (cl.rows, cl.start, cl.nbr)
-            })
+            let cl = build_on(threads, &x);
+            (cl.rows, cl.start, cl.nbr)
         };
         let one = build(1);
         assert!(one.2.len() > 100_000, "{} pairs", one.2.len());
@@ -510,17 +516,7 @@ mod tests {
         let cloud = random_points::<3>(30_000, 1.0);
         let mut x = cloud.clone();
         x.extend(random_points::<3>(40, 600.0));
-        let build = |threads: usize, x: &[[f64; 3]]| {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .unwrap();
-            pool.install(|| {
-                let mut cl = CellList::<3>::default();
-                cl.build(x, 0.06);
-                cl
-            })
-        };
+        let build = build_on;
         let sparse = build(1, &x);
         assert!(sparse.sparse);
         let n = cloud.len() as u32;
