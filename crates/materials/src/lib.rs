@@ -105,6 +105,18 @@ impl JohnsonCook {
         let thermal = 1.0 - power(t_star, self.m);
         hard * rate_term * thermal
     }
+
+    /// A lower bound of [`Self::flow_stress`] at temperature `t` (K) over every plastic strain
+    /// and rate, without powers or logarithms: A (1 - T*), valid when A, B and C are
+    /// non-negative and m >= 1 (then T*^m <= T*); `None` otherwise. A stress below it cannot yield, so the
+    /// flow stress need not be evaluated.
+    pub fn flow_stress_floor(&self, t: Real) -> Option<Real> {
+        if !(self.a >= 0.0 && self.b >= 0.0 && self.c >= 0.0 && self.m >= 1.0) {
+            return None;
+        }
+        let t_star = ((t - self.t_room) / (self.t_melt - self.t_room)).clamp(0.0, 1.0);
+        Some(self.a * (1.0 - t_star))
+    }
 }
 
 /// Johnson-Cook damage constants: eps_f = (D1 + D2 exp(D3 sigma*))(1 + D4 ln rate*)(1 + D5 T*).

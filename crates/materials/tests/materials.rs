@@ -170,6 +170,36 @@ fn johnson_cook_samples() {
     assert_relative_eq!(f(1.0), 0.136, epsilon = 5e-4);
 }
 
+/// The flow stress's cheap floor A (1 - T*) lies at or below the flow stress itself, in
+/// floating point, over strains, rates and temperatures from room to past melt, for every
+/// Johnson-Cook set in the library that it applies to (the SPH solver skips the flow stress
+/// below it, so a floor above it would let material that should yield stay elastic).
+#[test]
+fn johnson_cook_floor_is_below_the_flow_stress() {
+    let mut checked = 0;
+    for m in lib().materials() {
+        let law = &m.strength;
+        for k in 0..200 {
+            let t = law.t_room + (law.t_melt - law.t_room) * 1.2 * k as f64 / 199.0;
+            let Some(floor) = law.flow_stress_floor(t) else {
+                continue;
+            };
+            for eps in [0.0, 1e-9, 1e-3, 0.1, 1.0, 5.0] {
+                for rate in [0.0, 0.5, 1.0, 1.0 + 1e-12, 1e3, 1e7] {
+                    let y = law.flow_stress(eps, rate, t);
+                    assert!(
+                        floor <= y,
+                        "{}: floor {floor} > {y} at {eps}, {rate}, {t}",
+                        m.name
+                    );
+                    checked += 1;
+                }
+            }
+        }
+    }
+    assert!(checked > 10_000, "{checked} points");
+}
+
 /// Rewrites one field of the embedded file and returns the load error.
 fn broken(find: &str, replace: &str) -> MaterialError {
     let text = DEFAULT_MATERIALS_JSON.replacen(find, replace, 1);

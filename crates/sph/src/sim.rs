@@ -1204,10 +1204,15 @@ impl<const D: usize> Simulation<D> {
                 let Some(st) = mats[mat[i] as usize].strength else {
                     return;
                 };
+                let eq = crate::strength::von_mises(s);
+                // Below a cheap floor of the yield stress the radial return does nothing: skip
+                // the flow stress's powers and logarithms (the same result).
+                if st.surely_elastic(eq, e[i]) {
+                    return;
+                }
                 let Some(y) = st.yield_stress(*eps_p, rate[i], e[i]) else {
                     return;
                 };
-                let eq = crate::strength::von_mises(s);
                 let dep = radial_return(s, y, st.shear_modulus);
                 if record && dep > 0.0 {
                     *eps_p += dep;

@@ -39,6 +39,21 @@ pub struct Strength {
 }
 
 impl Strength {
+    /// Whether a von Mises stress `eq` (Pa) is surely below the yield stress at specific internal
+    /// energy `e`, from a bound that costs no powers or logarithms (most particles of an impact
+    /// stay elastic). `false` means only "evaluate the yield stress".
+    pub fn surely_elastic(&self, eq: Real, e: Real) -> bool {
+        match self.yield_model {
+            Yield::Elastic => true,
+            Yield::VonMises(y) => eq <= y,
+            Yield::LinearHardening { y0, modulus } => modulus >= 0.0 && eq <= y0,
+            Yield::JohnsonCook { law, specific_heat } => {
+                let t = law.t_room + e.max(0.0) / specific_heat;
+                law.flow_stress_floor(t).is_some_and(|floor| eq <= floor)
+            }
+        }
+    }
+
     /// The yield stress now (Pa), `None` for an elastic material.
     pub fn yield_stress(&self, eps_p: Real, rate: Real, e: Real) -> Option<Real> {
         match self.yield_model {
