@@ -11,7 +11,8 @@
 //! - Each thread takes a contiguous block of rows with an equal share of pairs and writes into
 //!   its own accumulators, which are added afterwards; no atomics, no locks.
 //! - What a run does not use is compiled out (const parameters): a gas never touches a tensor,
-//!   and the artificial stress, the gradient and XSPH cost nothing when off.
+//!   and the artificial stress, the gradient, the correction matrix and XSPH cost nothing when
+//!   off. In 3-D with strength the tensor work runs in vector rows instead (`avx3`).
 //! - The kernel and the viscosity are branch-free (max instead of if), and the support test of
 //!   the skinned list compacts the batch without a branch per pair.
 
@@ -600,8 +601,9 @@ fn rows_pass_avx2<
     rows_pass::<D, S, G, C, A, X, true>(cells, rows, core, stress, params, sums)
 }
 
-/// The pass over `rows` of the list, with S (strength stress), G (gradient), A (artificial
-/// stress) and X (XSPH) compiled in or out.
+/// The pass over `rows` of the list, with S (strength stress), G (velocity gradient), C
+/// (correction matrix), A (artificial stress) and X (XSPH) compiled in or out; F fuses the
+/// multiply-adds (the FMA build).
 #[inline(always)]
 fn rows_pass<
     const D: usize,

@@ -53,6 +53,17 @@ pub struct ArtificialStress {
     pub spacing: Real,
 }
 
+impl ArtificialStress {
+    /// Gray, Monaghan & Swift (2001)'s choice, epsilon 0.3 and n = 4, at spacing `dp` (m).
+    pub fn gray(dp: Real) -> Self {
+        Self {
+            epsilon: 0.3,
+            exponent: 4,
+            spacing: dp,
+        }
+    }
+}
+
 /// The particles, structure of arrays (SI).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Particles<const D: usize> {

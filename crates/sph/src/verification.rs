@@ -599,11 +599,7 @@ fn plate_period(per: usize) -> Result<(Real, usize), SphError> {
         }
     }
     let o = Options {
-        artificial_stress: Some(ArtificialStress {
-            epsilon: 0.3,
-            exponent: 4,
-            spacing: dx,
-        }),
+        artificial_stress: Some(ArtificialStress::gray(dx)),
         ..Options::default()
     };
     let mut s = Simulation::new(p, vec![mat], o)?;
@@ -945,11 +941,7 @@ pub fn rubber_rings(dx: Real) -> Result<Vec<Record>, SphError> {
     }
     let run = |stress: bool, t_end: Real| -> Result<(Simulation<2>, Real), SphError> {
         let o = Options {
-            artificial_stress: stress.then_some(ArtificialStress {
-                epsilon: 0.3,
-                exponent: 4,
-                spacing: dx,
-            }),
+            artificial_stress: stress.then_some(ArtificialStress::gray(dx)),
             ..Options::default()
         };
         let mut s = Simulation::new(p.clone(), vec![mat], o)?;
@@ -1163,11 +1155,7 @@ pub fn taylor_bar(dx: Real) -> Result<Vec<Record>, SphError> {
     // The Balsara switch keeps the viscosity out of the shear of the plastic flow: without it
     // the bar stays 6 % long at any spacing (22.66 mm at 0.8 mm, 22.76 at 0.6), with it 20.93.
     let o = Options {
-        artificial_stress: Some(ArtificialStress {
-            epsilon: 0.3,
-            exponent: 4,
-            spacing: dx,
-        }),
+        artificial_stress: Some(ArtificialStress::gray(dx)),
         balsara: true,
         ..Options::default()
     };
@@ -1330,11 +1318,7 @@ pub fn sphere_on_plate_setup(dx: Real) -> Result<Simulation<3>, SphError> {
         }
     }
     let o = Options {
-        artificial_stress: Some(ArtificialStress {
-            epsilon: 0.3,
-            exponent: 4,
-            spacing: dx,
-        }),
+        artificial_stress: Some(ArtificialStress::gray(dx)),
         ..Options::default()
     };
     Simulation::new(p, vec![mat], o)
@@ -1453,11 +1437,7 @@ pub fn block<const D: usize>(per_side: usize, solid: bool) -> Result<Simulation<
                 damage: None,
             }),
         };
-        o.artificial_stress = Some(ArtificialStress {
-            epsilon: 0.3,
-            exponent: 4,
-            spacing: dx,
-        });
+        o.artificial_stress = Some(ArtificialStress::gray(dx));
     }
     Simulation::new(p, vec![mat], o)
 }

@@ -1,6 +1,9 @@
 //! Output and control: VTU/PVD frames, the CSV history, and checkpoint/restart that matches an
 //! uninterrupted run bit for bit.
 
+mod common;
+
+use common::on_threads;
 use ricochet_sph::output::{
     checkpoint, history_header, history_row, pvd, read_checkpoint, restore, vtu, write_checkpoint,
 };
@@ -27,11 +30,7 @@ fn tube() -> Simulation<1> {
 /// (one thread: the order of sums is then fixed).
 #[test]
 fn restart_matches_the_uninterrupted_run() {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .build()
-        .unwrap();
-    pool.install(|| {
+    on_threads(1, || {
         let mut whole = tube();
         for _ in 0..60 {
             whole.step().unwrap();
@@ -69,11 +68,7 @@ fn restart_matches_the_uninterrupted_run() {
 #[test]
 fn restart_matches_in_3d_with_the_list_kept() {
     for threads in [1, 2] {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        pool.install(|| {
+        on_threads(threads, || {
             let block = || {
                 let mut s = ricochet_sph::verification::block::<3>(14, true).unwrap();
                 s.options.balsara = true;

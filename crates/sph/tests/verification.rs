@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::check;
+use common::{check, on_threads};
 use ricochet_sph::verification;
 use ricochet_sph::{Simulation, SphError};
 
@@ -77,11 +77,7 @@ fn rubber_rings_bounce_with_artificial_stress() {
 #[test]
 fn results_do_not_depend_on_the_thread_count() {
     let run = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        pool.install(|| {
+        on_threads(threads, || {
             let mut s = sod(400);
             s.run_until(0.05).unwrap();
             s
@@ -101,11 +97,7 @@ fn results_do_not_depend_on_the_thread_count() {
 #[test]
 fn the_parallel_pair_pass_matches_one_thread() {
     let run = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        pool.install(|| {
+        on_threads(threads, || {
             let mut s = verification::block::<3>(14, true).unwrap();
             s.options.balsara = true;
             s.options.xsph = Some(0.1);

@@ -1,4 +1,6 @@
-//! What the integration tests share: asserting a verification case's records.
+//! What the integration tests share: asserting a verification case's records, and running on
+//! a given number of threads. (Each test binary uses some of it.)
+#![allow(dead_code)]
 
 use ricochet_sph::verification::Record;
 
@@ -19,4 +21,13 @@ pub fn check(records: Vec<Record>) {
     for r in &records {
         assert!(r.passed, "{r:?}");
     }
+}
+
+/// Runs `f` inside a rayon pool of `threads` threads and returns its result.
+pub fn on_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+        .install(f)
 }
