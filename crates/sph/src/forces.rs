@@ -417,7 +417,8 @@ struct Batch<const D: usize> {
     scale: [Real; BATCH],
     pi: [Real; BATCH],
     mu: [Real; BATCH],
-    /// v_ij . x_ij, from the lean gather (the 3-D vector pass also takes v . grad W from it).
+    /// v_ij . x_ij: filled by the 3-D vector pass's own gather, which also takes v . grad W
+    /// from it (the generic pass computes it in the lane loop).
     vr: [Real; BATCH],
     f: [Real; BATCH],
     w: [Real; BATCH],
@@ -446,33 +447,22 @@ impl<const D: usize> Batch<D> {
 
     /// Gathers the neighbours in `list` that lie inside the support (the list has a skin) and
     /// are not coincident, compacted without a branch per pair.
-    /// `LEAN`: keep only what the lane scalars need (v_ij . x_ij instead of the two vectors),
-    /// for the 3-D vector pass, which takes the vectors from the records itself.
     #[inline(always)]
-    fn gather<const LEAN: bool>(&mut self, pi: &Core<D>, list: &[u32], core: &[Core<D>]) {
+    fn gather(&mut self, pi: &Core<D>, list: &[u32], core: &[Core<D>]) {
         debug_assert!(list.len() <= BATCH);
         let mut n = 0;
         for &j in list {
             // SAFETY: the list holds indices of these particles (checked in `pass`).
             let pj = unsafe { core.get_unchecked(j as usize) };
             let mut r2 = 0.0;
-            let mut vr = 0.0;
             for k in 0..D {
                 let d = pi.x[k] - pj.x[k];
-                let dv = pi.v[k] - pj.v[k];
-                if LEAN {
-                    vr += dv * d;
-                } else {
-                    self.xij[k][n] = d;
-                    self.vij[k][n] = dv;
-                }
+                self.xij[k][n] = d;
+                self.vij[k][n] = pi.v[k] - pj.v[k];
                 r2 += d * d;
             }
             self.j[n] = j;
             self.r2[n] = r2;
-            if LEAN {
-                self.vr[n] = vr;
-            }
             // The neighbour's own values; the pair means are taken in the lane loop.
             self.hj[n] = pj.h;
             self.rhoj[n] = pj.rho;
@@ -487,11 +477,7 @@ impl<const D: usize> Batch<D> {
 
     /// The pair scalars of the batch: branch-free, one lane per pair.
     #[inline(always)]
-    fn scalars<const A: bool, const X: bool, const LEAN: bool>(
-        &mut self,
-        pi: &Core<D>,
-        params: &PassParams,
-    ) {
+    fn scalars<const A: bool, const X: bool>(&mut self, pi: &Core<D>, params: &PassParams) {
         let sigma_d = kernel::sigma(D);
         let (alpha, beta, eta2) = (params.av_alpha, params.av_beta, params.av_eta2);
         for l in 0..self.len {
@@ -503,15 +489,10 @@ impl<const D: usize> Batch<D> {
             let inv_h = 1.0 / hij;
             let rr = r2.sqrt();
             let q = rr * inv_h;
-            let vr = if LEAN {
-                self.vr[l]
-            } else {
-                let mut vr = 0.0;
-                for k in 0..D {
-                    vr += self.vij[k][l] * self.xij[k][l];
-                }
-                vr
-            };
+            let mut vr = 0.0;
+            for k in 0..D {
+                vr += self.vij[k][l] * self.xij[k][l];
+            }
             // One division serves 1/r, the viscosity's 1/(r^2 + eta^2 h^2) and 1/rho_ij:
             // inv = 1 / (r rho_ij den^2), so 1/r = rho_ij den^2 inv and
             // 1/(rho_ij den^2) = r inv.
@@ -632,8 +613,8 @@ fn rows_pass<
         let mut xsph_i = [0.0; D];
         let list = &cells.nbr[cells.start[row] as usize..cells.start[row + 1] as usize];
         for chunk in list.chunks(BATCH) {
-            b.gather::<false>(&pi, chunk, core);
-            b.scalars::<A, X, false>(&pi, params);
+            b.gather(&pi, chunk, core);
+            b.scalars::<A, X>(&pi, params);
             for l in 0..b.len {
                 let j = b.j[l] as usize;
                 // SAFETY (this and the three below): j < n, checked in `pass`.
@@ -822,95 +803,99 @@ mod tests {
             return;
         }
         let (cells, core, stress) = block(10);
-        let params = PassParams {
-            av_alpha: 1.0,
-            av_beta: 2.0,
-            av_eta2: 0.01,
-            as_spacing: 0.1,
-            as_exponent: 4,
-        };
-        let n = core.len();
-        // 0: baseline build, 1: the generic pass in the AVX2/FMA build, 2 and 3: the 3-D vector
-        // pass for AVX2 and for AVX-512VL.
-        let run = |variant: u8| {
-            let mut sums = Sums::<3>::default();
-            sums.reset(n, true, false);
-            let rows = 0..cells.rows.len();
-            // SAFETY: AVX2 and FMA checked above, AVX-512 below; the list indexes these
-            // particles.
-            match variant {
-                0 => rows_pass_base::<3, true, true, true, true, false>(
-                    &cells, rows, &core, &stress, &params, &mut sums,
-                ),
-                1 => unsafe {
-                    rows_pass_avx2::<3, true, true, true, true, false>(
+        // n = 4 (Gray et al.) by squaring in the lanes, n = 3 by the general power.
+        for as_exponent in [4, 3] {
+            let params = PassParams {
+                av_alpha: 1.0,
+                av_beta: 2.0,
+                av_eta2: 0.01,
+                as_spacing: 0.1,
+                as_exponent,
+            };
+            let n = core.len();
+            // 0: baseline build, 1: the generic pass in the AVX2/FMA build, 2 and 3: the 3-D vector
+            // pass for AVX2 and for AVX-512VL.
+            let run = |variant: u8| {
+                let mut sums = Sums::<3>::default();
+                sums.reset(n, true, false);
+                let rows = 0..cells.rows.len();
+                // SAFETY: AVX2 and FMA checked above, AVX-512 below; the list indexes these
+                // particles.
+                match variant {
+                    0 => rows_pass_base::<3, true, true, true, true, false>(
                         &cells, rows, &core, &stress, &params, &mut sums,
-                    )
-                },
-                2 => unsafe {
-                    avx3::rows_pass_256::<true, true>(
-                        &cells, rows, &core, &stress, &params, &mut sums,
-                    )
-                },
-                _ => unsafe {
-                    avx3::rows_pass_512::<true, true>(
-                        &cells, rows, &core, &stress, &params, &mut sums,
-                    )
-                },
+                    ),
+                    1 => unsafe {
+                        rows_pass_avx2::<3, true, true, true, true, false>(
+                            &cells, rows, &core, &stress, &params, &mut sums,
+                        )
+                    },
+                    2 => unsafe {
+                        avx3::rows_pass_256::<true, true>(
+                            &cells, rows, &core, &stress, &params, &mut sums,
+                        )
+                    },
+                    _ => unsafe {
+                        avx3::rows_pass_512::<true, true>(
+                            &cells, rows, &core, &stress, &params, &mut sums,
+                        )
+                    },
+                }
+                sums
+            };
+            let close = |a: &[Real], b: &[Real], what: &str| {
+                let scale = a.iter().fold(0.0, |m: Real, x| m.max(x.abs()));
+                assert!(scale > 0.0, "{what} is all zero");
+                for (x, y) in a.iter().zip(b) {
+                    assert!((x - y).abs() <= 1e-11 * scale, "{what}: {x} against {y}");
+                }
+            };
+            let acc =
+                |s: &Sums<3>, f: &dyn Fn(&Acc<3>) -> Real| s.acc.iter().map(f).collect::<Vec<_>>();
+            let base = run(0);
+            let mut others = vec![run(1), run(2)];
+            if std::arch::is_x86_feature_detected!("avx512f")
+                && std::arch::is_x86_feature_detected!("avx512vl")
+            {
+                others.push(run(3));
             }
-            sums
-        };
-        let close = |a: &[Real], b: &[Real], what: &str| {
-            let scale = a.iter().fold(0.0, |m: Real, x| m.max(x.abs()));
-            assert!(scale > 0.0, "{what} is all zero");
-            for (x, y) in a.iter().zip(b) {
-                assert!((x - y).abs() <= 1e-11 * scale, "{what}: {x} against {y}");
-            }
-        };
-        let acc =
-            |s: &Sums<3>, f: &dyn Fn(&Acc<3>) -> Real| s.acc.iter().map(f).collect::<Vec<_>>();
-        let base = run(0);
-        let mut others = vec![run(1), run(2)];
-        if std::arch::is_x86_feature_detected!("avx512f")
-            && std::arch::is_x86_feature_detected!("avx512vl")
-        {
-            others.push(run(3));
-        }
-        for other in others {
-            for k in 0..3 {
+            for other in others {
+                for k in 0..3 {
+                    close(
+                        &acc(&base, &|a| a.a[k]),
+                        &acc(&other, &|a| a.a[k]),
+                        "acceleration",
+                    );
+                }
                 close(
-                    &acc(&base, &|a| a.a[k]),
-                    &acc(&other, &|a| a.a[k]),
-                    "acceleration",
+                    &acc(&base, &|a| a.drho),
+                    &acc(&other, &|a| a.drho),
+                    "density rate",
                 );
-            }
-            close(
-                &acc(&base, &|a| a.drho),
-                &acc(&other, &|a| a.drho),
-                "density rate",
-            );
-            close(
-                &acc(&base, &|a| a.de),
-                &acc(&other, &|a| a.de),
-                "energy rate",
-            );
-            close(
-                &acc(&base, &|a| a.mu_max),
-                &acc(&other, &|a| a.mu_max),
-                "viscous mu",
-            );
-            for p in 0..3 {
-                for q in 0..3 {
-                    let l = |s: &Sums<3>| s.grad.iter().map(|g| g.l[p][q]).collect::<Vec<_>>();
-                    close(&l(&base), &l(&other), "velocity gradient");
-                    if q >= p {
-                        let m = |s: &Sums<3>| s.grad.iter().map(|g| g.m[p][q]).collect::<Vec<_>>();
-                        close(&m(&base), &m(&other), "correction matrix");
+                close(
+                    &acc(&base, &|a| a.de),
+                    &acc(&other, &|a| a.de),
+                    "energy rate",
+                );
+                close(
+                    &acc(&base, &|a| a.mu_max),
+                    &acc(&other, &|a| a.mu_max),
+                    "viscous mu",
+                );
+                for p in 0..3 {
+                    for q in 0..3 {
+                        let l = |s: &Sums<3>| s.grad.iter().map(|g| g.l[p][q]).collect::<Vec<_>>();
+                        close(&l(&base), &l(&other), "velocity gradient");
+                        if q >= p {
+                            let m =
+                                |s: &Sums<3>| s.grad.iter().map(|g| g.m[p][q]).collect::<Vec<_>>();
+                            close(&m(&base), &m(&other), "correction matrix");
+                        }
                     }
                 }
-            }
-            for (a, b) in base.acc.iter().zip(&other.acc) {
-                assert_eq!(a.neighbours, b.neighbours);
+                for (a, b) in base.acc.iter().zip(&other.acc) {
+                    assert_eq!(a.neighbours, b.neighbours);
+                }
             }
         }
     }

@@ -5,8 +5,9 @@
 //! `[a0, a1, a2, 0]`: the pair stress is three row sums, T g three multiply-adds, and each row of
 //! the velocity gradient and correction matrix one multiply-add, for the row particle in a
 //! register and for the neighbour in memory (the records keep their layout). The kernel and
-//! viscosity scalars come from the same batch as in the generic pass, gathered lean (no
-//! difference vectors: this pass takes them from the records). Built twice: for AVX2 and, where
+//! viscosity scalars come in a batch, as in the generic pass, but gathered four neighbours at a
+//! time in vector lanes (`prepare`; no difference vectors: this pass takes them from the
+//! records). Built twice: for AVX2 and, where
 //! the CPU has it, with AVX-512VL's 32 registers (the row's sums then stay in registers; 1.1x).
 //! Rounding differs from the generic pass in the last bits (a test bounds every build).
 
@@ -16,6 +17,7 @@ use std::ops::Range;
 use ricochet_units::Real;
 
 use super::{Batch, Core, PassParams, StressIn, Sums, BATCH};
+use crate::kernel;
 use crate::neighbours::CellList;
 
 /// Lanes 0-2 of a row (the sign bit of each 64-bit mask lane).
@@ -45,8 +47,82 @@ unsafe fn hsum(v: __m256d) -> Real {
     }
 }
 
-/// The batch's gather and lane scalars, compiled for AVX2 alone: its four-lane loops run
-/// slower in AVX-512's wider lanes (measured).
+/// Lane k of entry m: all ones where bit k of m is set (the kept lanes of a group of four).
+static KEEP: [[i64; 4]; 16] = {
+    let mut t = [[0i64; 4]; 16];
+    let mut m = 0;
+    while m < 16 {
+        let mut k = 0;
+        while k < 4 {
+            if m & (1 << k) != 0 {
+                t[m][k] = -1;
+            }
+            k += 1;
+        }
+        m += 1;
+    }
+    t
+};
+
+/// For each 4-bit mask, the 32-bit lane indices that move the kept 64-bit lanes to the front
+/// (`PACK64`) and the kept 32-bit lanes of the low half to the front (`PACK32`).
+static PACK64: [[i32; 8]; 16] = pack_table(true);
+static PACK32: [[i32; 8]; 16] = pack_table(false);
+
+const fn pack_table(wide: bool) -> [[i32; 8]; 16] {
+    let mut t = [[0i32; 8]; 16];
+    let mut m = 0;
+    while m < 16 {
+        let mut out = 0;
+        let mut k: i32 = 0;
+        while k < 4 {
+            if m & (1 << k) != 0 {
+                if wide {
+                    t[m][2 * out] = 2 * k;
+                    t[m][2 * out + 1] = 2 * k + 1;
+                } else {
+                    t[m][out] = k;
+                }
+                out += 1;
+            }
+            k += 1;
+        }
+        m += 1;
+    }
+    t
+}
+
+/// Doubles in a [`Core`] record (the transposed loads below read it as words).
+const CORE_WORDS: usize = std::mem::size_of::<Core<3>>() / 8;
+const _: () = assert!(CORE_WORDS == 13 && std::mem::align_of::<Core<3>>() == 8);
+
+/// Words `off..off + 4` of four records as four lane vectors (a 4 x 4 transpose made of
+/// half-vector loads and in-lane unpacks).
+#[inline(always)]
+unsafe fn columns(p: [*const f64; 4], off: usize) -> [__m256d; 4] {
+    unsafe {
+        let lo_ac = _mm256_loadu2_m128d(p[2].add(off), p[0].add(off));
+        let lo_bd = _mm256_loadu2_m128d(p[3].add(off), p[1].add(off));
+        let hi_ac = _mm256_loadu2_m128d(p[2].add(off + 2), p[0].add(off + 2));
+        let hi_bd = _mm256_loadu2_m128d(p[3].add(off + 2), p[1].add(off + 2));
+        [
+            _mm256_unpacklo_pd(lo_ac, lo_bd),
+            _mm256_unpackhi_pd(lo_ac, lo_bd),
+            _mm256_unpacklo_pd(hi_ac, hi_bd),
+            _mm256_unpackhi_pd(hi_ac, hi_bd),
+        ]
+    }
+}
+
+/// The batch for the pair loop: the neighbours of `chunk` inside the support, each with its
+/// kernel-gradient factor, viscosity, |mu|, v_ij . x_ij and artificial-stress f^n.
+///
+/// Four listed neighbours at a time: their records read as lane vectors by transposed loads,
+/// the pair scalars computed in the lanes (the same formulas as `Batch::scalars`), and the
+/// lanes inside the support packed to the front of the batch by a table permutation. The
+/// scalars are thus paid also for the listed pairs outside the support (the list's skin), in
+/// exchange for no scalar gather (44 instructions a listed pair) and no reloads.
+/// Compiled for AVX2 alone: with AVX-512VL's 32 registers it runs slower (measured).
 #[target_feature(enable = "avx2,fma")]
 #[inline(never)]
 unsafe fn prepare<const A: bool>(
@@ -56,8 +132,160 @@ unsafe fn prepare<const A: bool>(
     core: &[Core<3>],
     params: &PassParams,
 ) {
-    b.gather::<true>(pi, chunk, core);
-    b.scalars::<A, false, true>(pi, params);
+    unsafe {
+        debug_assert!(chunk.len() <= BATCH && BATCH.is_multiple_of(4));
+        let base = core.as_ptr() as *const f64;
+        let set = |x: Real| _mm256_set1_pd(x);
+        let zero = _mm256_setzero_pd();
+        let (one, half) = (set(1.0), set(0.5));
+        let xi = pi.x.map(set);
+        let vi = pi.v.map(set);
+        let (hi, rhoi, ci, bali) = (set(pi.h), set(pi.rho), set(pi.c), set(pi.bal));
+        let sigma = set(kernel::sigma(3));
+        let (alpha, beta, eta2) = (
+            set(params.av_alpha),
+            set(params.av_beta),
+            set(params.av_eta2),
+        );
+        let dp = set(params.as_spacing);
+        let tiny = set(Real::MIN_POSITIVE);
+        let n_exp = params.as_exponent;
+        let len = chunk.len();
+        let mut n = 0usize;
+        let mut g = 0usize;
+        while g < len {
+            // The last group repeats its last neighbour in the missing lanes, switched off.
+            let k = (len - g).min(4);
+            let idx: [u32; 4] = std::array::from_fn(|l| *chunk.get_unchecked(g + l.min(k - 1)));
+            let p = idx.map(|j| base.add(j as usize * CORE_WORDS));
+            let [x0, x1, x2, v0] = columns(p, 0);
+            let [v1, v2, _, rhoj] = columns(p, 4);
+            let [cj, hj, _, balj] = columns(p, 8);
+            let dx = [
+                _mm256_sub_pd(xi[0], x0),
+                _mm256_sub_pd(xi[1], x1),
+                _mm256_sub_pd(xi[2], x2),
+            ];
+            let dv = [
+                _mm256_sub_pd(vi[0], v0),
+                _mm256_sub_pd(vi[1], v1),
+                _mm256_sub_pd(vi[2], v2),
+            ];
+            let mut r2 = _mm256_mul_pd(dx[0], dx[0]);
+            r2 = _mm256_fmadd_pd(dx[1], dx[1], r2);
+            r2 = _mm256_fmadd_pd(dx[2], dx[2], r2);
+            let mut vr = _mm256_mul_pd(dv[0], dx[0]);
+            vr = _mm256_fmadd_pd(dv[1], dx[1], vr);
+            vr = _mm256_fmadd_pd(dv[2], dx[2], vr);
+            // 2 h_ij = h_i + h_j exactly; inside the support and not coincident.
+            let hs = _mm256_add_pd(hi, hj);
+            let keep = _mm256_and_pd(
+                _mm256_and_pd(
+                    _mm256_cmp_pd::<_CMP_LT_OQ>(r2, _mm256_mul_pd(hs, hs)),
+                    _mm256_cmp_pd::<_CMP_GT_OQ>(r2, zero),
+                ),
+                _mm256_castsi256_pd(_mm256_loadu_si256(
+                    KEEP.get_unchecked((1 << k) - 1).as_ptr() as *const __m256i,
+                )),
+            );
+            let hij = _mm256_mul_pd(half, hs);
+            let rbar = _mm256_mul_pd(half, _mm256_add_pd(rhoi, rhoj));
+            let cbar = _mm256_mul_pd(half, _mm256_add_pd(ci, cj));
+            let bal = _mm256_mul_pd(half, _mm256_add_pd(bali, balj));
+            let inv_h = _mm256_div_pd(one, hij);
+            let rr = _mm256_sqrt_pd(r2);
+            let q = _mm256_mul_pd(rr, inv_h);
+            // As in `Batch::scalars`: one division for 1/r, the viscosity's denominator and
+            // 1/rho_ij.
+            let den = _mm256_fmadd_pd(_mm256_mul_pd(eta2, hij), hij, r2);
+            let rden2 = _mm256_mul_pd(rbar, _mm256_mul_pd(den, den));
+            let inv = _mm256_div_pd(one, _mm256_mul_pd(rr, rden2));
+            let ih2 = _mm256_mul_pd(inv_h, inv_h);
+            let (wq, dfdq) = shapes(q);
+            let scale = _mm256_mul_pd(
+                _mm256_mul_pd(_mm256_mul_pd(sigma, ih2), ih2),
+                _mm256_mul_pd(dfdq, _mm256_mul_pd(rden2, inv)),
+            );
+            let vm = _mm256_min_pd(vr, zero);
+            let hvm = _mm256_mul_pd(hij, vm);
+            let visc = _mm256_fmsub_pd(beta, hvm, _mm256_mul_pd(alpha, _mm256_mul_pd(cbar, den)));
+            let pi_ij = _mm256_mul_pd(
+                _mm256_mul_pd(hvm, visc),
+                _mm256_mul_pd(_mm256_mul_pd(rr, inv), bal),
+            );
+            let mu = _mm256_mul_pd(
+                _mm256_sub_pd(zero, hvm),
+                _mm256_mul_pd(_mm256_mul_pd(rbar, den), _mm256_mul_pd(inv, rr)),
+            );
+            // The kept lanes to the front, stored whole (the batch has room past its end:
+            // n + 4 <= g + 4 <= BATCH).
+            let m = _mm256_movemask_pd(keep) as usize;
+            let perm = _mm256_loadu_si256(PACK64.get_unchecked(m).as_ptr() as *const __m256i);
+            let put = |dst: *mut f64, v: __m256d| {
+                _mm256_storeu_pd(
+                    dst,
+                    _mm256_castps_pd(_mm256_permutevar8x32_ps(_mm256_castpd_ps(v), perm)),
+                )
+            };
+            put(b.scale.as_mut_ptr().add(n), scale);
+            put(b.pi.as_mut_ptr().add(n), pi_ij);
+            put(b.mu.as_mut_ptr().add(n), mu);
+            put(b.vr.as_mut_ptr().add(n), vr);
+            if A {
+                // f = W(r) / W(dp) at the pair's h (the normalisation cancels), to the n.
+                let (wdp, _) = shapes(_mm256_mul_pd(dp, inv_h));
+                let x = _mm256_div_pd(wq, _mm256_max_pd(wdp, tiny));
+                let f = if n_exp == 4 {
+                    let x2 = _mm256_mul_pd(x, x);
+                    _mm256_mul_pd(x2, x2)
+                } else {
+                    let (mut base, mut e, mut acc) = (x, n_exp.max(0) as u32, one);
+                    while e > 0 {
+                        if e & 1 == 1 {
+                            acc = _mm256_mul_pd(acc, base);
+                        }
+                        base = _mm256_mul_pd(base, base);
+                        e >>= 1;
+                    }
+                    acc
+                };
+                put(b.f.as_mut_ptr().add(n), f);
+            }
+            let perm32 = _mm256_loadu_si256(PACK32.get_unchecked(m).as_ptr() as *const __m256i);
+            let js = _mm256_permutevar8x32_epi32(
+                _mm256_castsi128_si256(_mm_loadu_si128(idx.as_ptr() as *const __m128i)),
+                perm32,
+            );
+            _mm_storeu_si128(
+                b.j.as_mut_ptr().add(n) as *mut __m128i,
+                _mm256_castsi256_si128(js),
+            );
+            n += m.count_ones() as usize;
+            g += 4;
+        }
+        b.len = n;
+    }
+}
+
+/// The kernel shape f(q) and df/dq in lanes (the formulas of `kernel::shape` and
+/// `kernel::dshape`).
+#[inline(always)]
+unsafe fn shapes(q: __m256d) -> (__m256d, __m256d) {
+    unsafe {
+        let zero = _mm256_setzero_pd();
+        let t2 = _mm256_max_pd(_mm256_sub_pd(_mm256_set1_pd(2.0), q), zero);
+        let t1 = _mm256_max_pd(_mm256_sub_pd(_mm256_set1_pd(1.0), q), zero);
+        let (t22, t12) = (_mm256_mul_pd(t2, t2), _mm256_mul_pd(t1, t1));
+        let f = _mm256_sub_pd(
+            _mm256_mul_pd(_mm256_mul_pd(_mm256_set1_pd(0.25), t22), t2),
+            _mm256_mul_pd(t12, t1),
+        );
+        let df = _mm256_sub_pd(
+            _mm256_mul_pd(_mm256_set1_pd(3.0), t12),
+            _mm256_mul_pd(_mm256_set1_pd(0.75), t22),
+        );
+        (f, df)
+    }
 }
 
 /// The 3-D strength pass over `rows` (XSPH off; `C`: correction matrix, `A`: artificial stress),
