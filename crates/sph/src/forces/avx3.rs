@@ -138,8 +138,8 @@ unsafe fn prepare<const A: bool>(
         let set = |x: Real| _mm256_set1_pd(x);
         let zero = _mm256_setzero_pd();
         let (one, half) = (set(1.0), set(0.5));
-        let xi = pi.x.map(set);
-        let vi = pi.v.map(set);
+        let xi = [set(pi.x[0]), set(pi.x[1]), set(pi.x[2])];
+        let vi = [set(pi.v[0]), set(pi.v[1]), set(pi.v[2])];
         let (hi, rhoi, ci, bali) = (set(pi.h), set(pi.rho), set(pi.c), set(pi.bal));
         let sigma = set(kernel::sigma(3));
         let (alpha, beta, eta2) = (
@@ -343,8 +343,18 @@ unsafe fn rows_pass<const C: bool, const A: bool>(
             let si = &stress[i];
             let xi = load3(pi.x.as_ptr());
             let vi = load3(pi.v.as_ptr());
-            let ti = [0, 1, 2].map(|a| load3(si.t[a].as_ptr()));
-            let ri = [0, 1, 2].map(|a| load3(si.r[a].as_ptr()));
+            // Spelled out, not `[0, 1, 2].map(..)`: the closure would be compiled without the
+            // target features and its intrinsics called, not inlined.
+            let ti = [
+                load3(si.t[0].as_ptr()),
+                load3(si.t[1].as_ptr()),
+                load3(si.t[2].as_ptr()),
+            ];
+            let ri = [
+                load3(si.r[0].as_ptr()),
+                load3(si.r[1].as_ptr()),
+                load3(si.r[2].as_ptr()),
+            ];
             // The neighbour's [a, drho] gets -m_i T g and +m_i v.g.
             let coef_j = _mm256_set_pd(pi.m, -pi.m, -pi.m, -pi.m);
             let neg_voli = _mm256_set1_pd(-pi.vol);
