@@ -91,35 +91,40 @@ fn results_do_not_depend_on_the_thread_count() {
     }
 }
 
-/// The same in 3-D with every option on (strength, artificial stress, Balsara, XSPH), a case
-/// with enough pairs for the pair pass to split its rows between threads: one thread and three
-/// (an uneven split) agree to round-off after ten steps.
+/// The same in 3-D with strength and artificial stress, a case with enough pairs for the pair
+/// pass to split its rows between threads: one thread and three (an uneven split) agree to
+/// round-off after ten steps. Once with Balsara and XSPH (the generic pass) and once without
+/// XSPH (on x86-64 with AVX2, the 3-D vector pass).
 #[test]
 fn the_parallel_pair_pass_matches_one_thread() {
-    let run = |threads: usize| {
-        on_threads(threads, || {
-            let mut s = verification::block::<3>(14, true).unwrap();
-            s.options.balsara = true;
-            s.options.xsph = Some(0.1);
-            for _ in 0..10 {
-                s.step().unwrap();
-            }
-            s
-        })
-    };
-    let (a, b) = (run(1), run(3));
-    assert_eq!(a.steps, b.steps);
-    let pa = &a.particles;
-    let pb = &b.particles;
-    for i in 0..pa.len() {
-        assert!((pa.rho[i] - pb.rho[i]).abs() <= 1e-12 * pa.rho[i]);
-        for k in 0..3 {
-            assert!((pa.x[i][k] - pb.x[i][k]).abs() <= 1e-12);
-            assert!((pa.v[i][k] - pb.v[i][k]).abs() <= 1e-12 * 0.02);
-            for l in 0..3 {
-                assert!((pa.s[i][k][l] - pb.s[i][k][l]).abs() <= 1e-10 * 0.01);
+    for xsph in [Some(0.1), None] {
+        let run = |threads: usize| {
+            on_threads(threads, || {
+                let mut s = verification::block::<3>(14, true).unwrap();
+                s.options.balsara = xsph.is_some();
+                s.options.xsph = xsph;
+                for _ in 0..10 {
+                    s.step().unwrap();
+                }
+                s
+            })
+        };
+        let (a, b) = (run(1), run(3));
+        assert_eq!(a.steps, b.steps);
+        let pa = &a.particles;
+        let pb = &b.particles;
+        for i in 0..pa.len() {
+            assert!((pa.rho[i] - pb.rho[i]).abs() <= 1e-12 * pa.rho[i]);
+            for k in 0..3 {
+                assert!((pa.x[i][k] - pb.x[i][k]).abs() <= 1e-12);
+                assert!((pa.v[i][k] - pb.v[i][k]).abs() <= 1e-12 * 0.02);
+                for l in 0..3 {
+                    assert!((pa.s[i][k][l] - pb.s[i][k][l]).abs() <= 1e-10 * 0.01);
+                }
             }
         }
+        // Not a trivially quiet block: the deviator has grown.
+        assert!(pa.s.iter().any(|s| s[0][1].abs() > 1e-5), "{xsph:?}");
     }
 }
 
