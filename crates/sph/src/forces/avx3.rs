@@ -101,10 +101,20 @@ const _: () = assert!(CORE_WORDS == 13 && std::mem::align_of::<Core<3>>() == 8);
 #[inline(always)]
 unsafe fn columns(p: [*const f64; 4], off: usize) -> [__m256d; 4] {
     unsafe {
-        let lo_ac = _mm256_loadu2_m128d(p[2].add(off), p[0].add(off));
-        let lo_bd = _mm256_loadu2_m128d(p[3].add(off), p[1].add(off));
-        let hi_ac = _mm256_loadu2_m128d(p[2].add(off + 2), p[0].add(off + 2));
-        let hi_bd = _mm256_loadu2_m128d(p[3].add(off + 2), p[1].add(off + 2));
+        // Two words at q, read as a plain [f64; 2]: `_mm_loadu_pd` and `read_unaligned` copy
+        // through `copy_nonoverlapping`, whose precondition check in debug-assertion builds
+        // (the release profile here) costs more than the load.
+        let two = |q: *const f64| {
+            let w = *(q as *const [f64; 2]);
+            _mm_set_pd(w[1], w[0])
+        };
+        let pair = |lo: *const f64, hi: *const f64| {
+            _mm256_insertf128_pd::<1>(_mm256_castpd128_pd256(two(lo)), two(hi))
+        };
+        let lo_ac = pair(p[0].add(off), p[2].add(off));
+        let lo_bd = pair(p[1].add(off), p[3].add(off));
+        let hi_ac = pair(p[0].add(off + 2), p[2].add(off + 2));
+        let hi_bd = pair(p[1].add(off + 2), p[3].add(off + 2));
         [
             _mm256_unpacklo_pd(lo_ac, lo_bd),
             _mm256_unpackhi_pd(lo_ac, lo_bd),
