@@ -26,6 +26,21 @@ unsafe fn row_mask() -> __m256i {
     unsafe { _mm256_set_epi64x(0, -1, -1, -1) }
 }
 
+/// Four doubles at `p`, unaligned. Not `_mm256_loadu_pd`/`_mm256_storeu_pd`: they copy through
+/// `copy_nonoverlapping`, whose precondition check in debug-assertion builds (the release
+/// profile, which the tests and the CLI use) made the pass 1.5x slower there; a plain array
+/// read or write compiles to the same single instruction in an optimised build.
+#[inline(always)]
+unsafe fn load4(p: *const f64) -> __m256d {
+    unsafe { std::mem::transmute::<[f64; 4], __m256d>(*(p as *const [f64; 4])) }
+}
+
+/// Stores four doubles at `p`, unaligned (see [`load4`]).
+#[inline(always)]
+unsafe fn store4(p: *mut f64, v: __m256d) {
+    unsafe { *(p as *mut [f64; 4]) = std::mem::transmute::<__m256d, [f64; 4]>(v) }
+}
+
 /// Loads three doubles at `p` into lanes 0-2 (lane 3 zero), reading nothing past them.
 #[inline(always)]
 unsafe fn load3(p: *const f64) -> __m256d {
@@ -101,9 +116,7 @@ const _: () = assert!(CORE_WORDS == 13 && std::mem::align_of::<Core<3>>() == 8);
 #[inline(always)]
 unsafe fn columns(p: [*const f64; 4], off: usize) -> [__m256d; 4] {
     unsafe {
-        // Two words at q, read as a plain [f64; 2]: `_mm_loadu_pd` and `read_unaligned` copy
-        // through `copy_nonoverlapping`, whose precondition check in debug-assertion builds
-        // (the release profile here) costs more than the load.
+        // Two words at q, read as a plain [f64; 2] (see [`load4`]).
         let two = |q: *const f64| {
             let w = *(q as *const [f64; 2]);
             _mm_set_pd(w[1], w[0])
@@ -194,9 +207,7 @@ unsafe fn prepare<const A: bool>(
                     _mm256_cmp_pd::<_CMP_LT_OQ>(r2, _mm256_mul_pd(hs, hs)),
                     _mm256_cmp_pd::<_CMP_GT_OQ>(r2, zero),
                 ),
-                _mm256_castsi256_pd(_mm256_loadu_si256(
-                    KEEP.get_unchecked((1 << k) - 1).as_ptr() as *const __m256i,
-                )),
+                std::mem::transmute::<[i64; 4], __m256d>(*KEEP.get_unchecked((1 << k) - 1)),
             );
             let hij = _mm256_mul_pd(half, hs);
             let rbar = _mm256_mul_pd(half, _mm256_add_pd(rhoi, rhoj));
@@ -230,9 +241,9 @@ unsafe fn prepare<const A: bool>(
             // The kept lanes to the front, stored whole (the batch has room past its end:
             // n + 4 <= g + 4 <= BATCH).
             let m = _mm256_movemask_pd(keep) as usize;
-            let perm = _mm256_loadu_si256(PACK64.get_unchecked(m).as_ptr() as *const __m256i);
+            let perm = std::mem::transmute::<[i32; 8], __m256i>(*PACK64.get_unchecked(m));
             let put = |dst: *mut f64, v: __m256d| {
-                _mm256_storeu_pd(
+                store4(
                     dst,
                     _mm256_castps_pd(_mm256_permutevar8x32_ps(_mm256_castpd_ps(v), perm)),
                 )
@@ -261,15 +272,13 @@ unsafe fn prepare<const A: bool>(
                 };
                 put(b.f.as_mut_ptr().add(n), f);
             }
-            let perm32 = _mm256_loadu_si256(PACK32.get_unchecked(m).as_ptr() as *const __m256i);
+            let perm32 = std::mem::transmute::<[i32; 8], __m256i>(*PACK32.get_unchecked(m));
             let js = _mm256_permutevar8x32_epi32(
-                _mm256_castsi128_si256(_mm_loadu_si128(idx.as_ptr() as *const __m128i)),
+                _mm256_castsi128_si256(std::mem::transmute::<[u32; 4], __m128i>(idx)),
                 perm32,
             );
-            _mm_storeu_si128(
-                b.j.as_mut_ptr().add(n) as *mut __m128i,
-                _mm256_castsi256_si128(js),
-            );
+            *(b.j.as_mut_ptr().add(n) as *mut [u32; 4]) =
+                std::mem::transmute::<__m128i, [u32; 4]>(_mm256_castsi256_si128(js));
             n += m.count_ones() as usize;
             g += 4;
         }
@@ -406,7 +415,7 @@ unsafe fn rows_pass<const C: bool, const A: bool>(
                     acc_i = _mm256_fmadd_pd(_mm256_set1_pd(pj.m), av, acc_i);
                     // [a0, a1, a2, drho] are the record's first four words (`repr(C)`).
                     let pa = acc_base.add(j) as *mut f64;
-                    _mm256_storeu_pd(pa, _mm256_fmadd_pd(coef_j, av, _mm256_loadu_pd(pa)));
+                    store4(pa, _mm256_fmadd_pd(coef_j, av, load4(pa)));
                     let aj = &mut *acc_base.add(j);
                     de_i = (-0.5 * pj.m).mul_add(work, de_i);
                     aj.de = (-half_mi).mul_add(work, aj.de);
@@ -427,7 +436,7 @@ unsafe fn rows_pass<const C: bool, const A: bool>(
                     let va = [lane::<0x00>(vij), lane::<0x55>(vij), lane::<0xAA>(vij)];
                     let mut rows_j = [zero; 6];
                     for (a, r) in rows_j.iter_mut().enumerate().take(if C { 5 } else { 3 }) {
-                        *r = _mm256_loadu_pd(pg.add(3 * a));
+                        *r = load4(pg.add(3 * a));
                     }
                     if C {
                         rows_j[5] = load3(pg.add(15));
@@ -443,18 +452,18 @@ unsafe fn rows_pass<const C: bool, const A: bool>(
                             rows_j[3 + a] = _mm256_fmadd_pd(xa[a], gj_vol, rows_j[3 + a]);
                         }
                         for (a, r) in rows_j.iter().enumerate().take(5) {
-                            _mm256_storeu_pd(pg.add(3 * a), *r);
+                            store4(pg.add(3 * a), *r);
                         }
                         _mm256_maskstore_pd(pg.add(15), row_mask(), rows_j[5]);
                     } else {
                         for (a, r) in rows_j.iter().enumerate().take(3) {
-                            _mm256_storeu_pd(pg.add(3 * a), *r);
+                            store4(pg.add(3 * a), *r);
                         }
                     }
                 }
             }
             let pa = acc_base.add(i) as *mut f64;
-            _mm256_storeu_pd(pa, _mm256_add_pd(_mm256_loadu_pd(pa), acc_i));
+            store4(pa, _mm256_add_pd(load4(pa), acc_i));
             let ai = &mut *acc_base.add(i);
             ai.de += de_i;
             ai.mu_max = if mu_i > ai.mu_max { mu_i } else { ai.mu_max };
