@@ -968,4 +968,71 @@ mod tests {
             }
         }
     }
+
+    /// The 3-D vector pass without the artificial stress (its batch then skips f) agrees with
+    /// the baseline build to rounding, as the full pass does in `fast_builds_match_baseline`.
+    #[test]
+    #[cfg(target_arch = "x86_64")]
+    fn vector_pass_without_artificial_stress_matches_baseline() {
+        if !(std::arch::is_x86_feature_detected!("avx2")
+            && std::arch::is_x86_feature_detected!("fma"))
+        {
+            return;
+        }
+        let (cells, core, stress) = block(9);
+        let params = PassParams {
+            av_alpha: 1.0,
+            av_beta: 2.0,
+            av_eta2: 0.01,
+            as_spacing: 0.0,
+            as_exponent: 0,
+        };
+        let fresh = || {
+            let mut sums = Sums::<3>::default();
+            sums.reset(core.len(), true, false);
+            sums
+        };
+        let rows = 0..cells.rows.len();
+        let mut base = fresh();
+        rows_pass_base::<3, true, true, true, false, false>(
+            &cells,
+            rows.clone(),
+            &core,
+            &stress,
+            &params,
+            &mut base,
+        );
+        let mut fast = fresh();
+        // SAFETY: AVX2 and FMA checked; the list indexes these particles.
+        unsafe {
+            avx3::rows_pass_256::<true, false>(&cells, rows, &core, &stress, &params, &mut fast)
+        };
+        let scale = base
+            .acc
+            .iter()
+            .fold(0.0, |m: Real, a| m.max(a.a[0].abs()).max(a.a[1].abs()));
+        assert!(scale > 0.0);
+        let lscale = base
+            .grad
+            .iter()
+            .fold(0.0, |m: Real, g| m.max(g.l[0][0].abs()));
+        for (a, b) in base.acc.iter().zip(&fast.acc) {
+            assert_eq!(a.neighbours, b.neighbours);
+            for k in 0..3 {
+                assert!(
+                    (a.a[k] - b.a[k]).abs() <= 1e-11 * scale,
+                    "{:?} {:?}",
+                    a.a,
+                    b.a
+                );
+            }
+        }
+        for (a, b) in base.grad.iter().zip(&fast.grad) {
+            for p in 0..3 {
+                for q in 0..3 {
+                    assert!((a.l[p][q] - b.l[p][q]).abs() <= 1e-11 * lscale);
+                }
+            }
+        }
+    }
 }
