@@ -790,6 +790,24 @@ mod tests {
         (cells, core, stress)
     }
 
+    /// Whether this CPU runs the fast builds.
+    #[cfg(target_arch = "x86_64")]
+    fn avx2_fma() -> bool {
+        std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+    }
+
+    /// The pass constants of the tests: Monaghan's alpha 1, beta 2, eta^2 0.01, and the
+    /// artificial stress's spacing and exponent.
+    fn params(as_spacing: Real, as_exponent: i32) -> PassParams {
+        PassParams {
+            av_alpha: 1.0,
+            av_beta: 2.0,
+            av_eta2: 0.01,
+            as_spacing,
+            as_exponent,
+        }
+    }
+
     /// The FMA build of the generic pass and the 3-D vector pass agree with the baseline build
     /// to rounding: every sum within 1e-11 of the largest magnitude of its kind (fused
     /// multiply-adds round once instead of twice, and the vector pass adds in another order: a
@@ -797,21 +815,13 @@ mod tests {
     #[test]
     #[cfg(target_arch = "x86_64")]
     fn fast_builds_match_baseline() {
-        if !(std::arch::is_x86_feature_detected!("avx2")
-            && std::arch::is_x86_feature_detected!("fma"))
-        {
+        if !avx2_fma() {
             return;
         }
         let (cells, core, stress) = block(10);
         // n = 4 (Gray et al.) by squaring in the lanes, n = 3 by the general power.
         for as_exponent in [4, 3] {
-            let params = PassParams {
-                av_alpha: 1.0,
-                av_beta: 2.0,
-                av_eta2: 0.01,
-                as_spacing: 0.1,
-                as_exponent,
-            };
+            let params = params(0.1, as_exponent);
             let n = core.len();
             // 0: baseline build, 1: the generic pass in the AVX2/FMA build, 2 and 3: the 3-D vector
             // pass for AVX2 and for AVX-512VL.
@@ -905,13 +915,7 @@ mod tests {
     #[test]
     fn correction_off_skips_only_the_correction_matrix() {
         let (cells, core, stress) = block(8);
-        let params = PassParams {
-            av_alpha: 1.0,
-            av_beta: 2.0,
-            av_eta2: 0.01,
-            as_spacing: 0.125,
-            as_exponent: 4,
-        };
+        let params = params(0.125, 4);
         let run = |correction: bool| {
             let mut sums = Sums::<3>::default();
             sums.reset(core.len(), true, false);
@@ -939,8 +943,7 @@ mod tests {
         // The 3-D vector pass without the correction: the same L to rounding, M untouched
         // (its rows there share a vector with L's last row).
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
-        {
+        if avx2_fma() {
             let mut sums = Sums::<3>::default();
             sums.reset(core.len(), true, false);
             // SAFETY: AVX2 and FMA checked; the list indexes these particles.
@@ -974,19 +977,11 @@ mod tests {
     #[test]
     #[cfg(target_arch = "x86_64")]
     fn vector_pass_without_artificial_stress_matches_baseline() {
-        if !(std::arch::is_x86_feature_detected!("avx2")
-            && std::arch::is_x86_feature_detected!("fma"))
-        {
+        if !avx2_fma() {
             return;
         }
         let (cells, core, stress) = block(9);
-        let params = PassParams {
-            av_alpha: 1.0,
-            av_beta: 2.0,
-            av_eta2: 0.01,
-            as_spacing: 0.0,
-            as_exponent: 0,
-        };
+        let params = params(0.0, 0);
         let fresh = || {
             let mut sums = Sums::<3>::default();
             sums.reset(core.len(), true, false);
