@@ -146,6 +146,10 @@ unsafe fn columns(p: [*const f64; 4], off: usize) -> [__m256d; 4] {
 /// scalars are thus paid also for the listed pairs outside the support (the list's skin), in
 /// exchange for no scalar gather (44 instructions a listed pair) and no reloads.
 /// Compiled for AVX2 alone: with AVX-512VL's 32 registers it runs slower (measured).
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA, `chunk` must hold at most `BATCH` indices, and every index
+/// must be below `core.len()` (as `pass` checks for the whole list).
 #[target_feature(enable = "avx2,fma")]
 #[inline(never)]
 unsafe fn prepare<const A: bool>(
