@@ -27,8 +27,10 @@ use crate::strength::Tensor;
 #[cfg(target_arch = "x86_64")]
 mod avx3;
 
-/// Per-particle inputs every pair reads.
+/// Per-particle inputs every pair reads. `repr(C)`: the 3-D vector pass reads the records as
+/// runs of words (x, v, m, rho | c, h, vol, bal).
 #[derive(Debug, Clone, Copy)]
+#[repr(C)]
 pub(crate) struct Core<const D: usize> {
     pub x: [Real; D],
     pub v: [Real; D],

@@ -109,7 +109,14 @@ const fn pack_table(wide: bool) -> [[i32; 8]; 16] {
 
 /// Doubles in a [`Core`] record (the transposed loads below read it as words).
 const CORE_WORDS: usize = std::mem::size_of::<Core<3>>() / 8;
-const _: () = assert!(CORE_WORDS == 13 && std::mem::align_of::<Core<3>>() == 8);
+const _: () = {
+    use std::mem::offset_of;
+    assert!(CORE_WORDS == 13 && std::mem::align_of::<Core<3>>() == 8);
+    // The words `columns` reads: x, v at 0-5, rho at 7, c, h at 8-9, bal at 11.
+    assert!(offset_of!(Core<3>, x) == 0 && offset_of!(Core<3>, v) == 24);
+    assert!(offset_of!(Core<3>, rho) == 56 && offset_of!(Core<3>, c) == 64);
+    assert!(offset_of!(Core<3>, h) == 72 && offset_of!(Core<3>, bal) == 88);
+};
 
 /// Words `off..off + 4` of four records as four lane vectors (a 4 x 4 transpose made of
 /// half-vector loads and in-lane unpacks).
