@@ -1015,19 +1015,30 @@ impl<const D: usize> Simulation<D> {
     ) -> Result<(), SphError> {
         let mats = &self.materials;
         let mat = &self.particles.material;
+        // Without short circuits (`&`, not `&&`): the test of a block is straight-line code.
         let sound = |i: usize| {
             let (lo, hi) = mats[mat[i] as usize].density_bounds;
-            x[i].iter().chain(&v[i]).all(|c| c.is_finite())
-                && e[i].is_finite()
-                && rho[i].is_finite()
-                && rho[i] >= lo
-                && rho[i] <= hi
+            let mut ok = e[i].is_finite() & rho[i].is_finite() & (rho[i] >= lo) & (rho[i] <= hi);
+            for k in 0..D {
+                ok &= x[i][k].is_finite() & v[i][k].is_finite();
+            }
+            ok
         };
-        // In parallel, the first unsound particle (the lowest index, whatever the threads);
-        // then what is wrong with it.
-        let Some(i) = (0..rho.len()).into_par_iter().position_first(|i| !sound(i)) else {
+        // In parallel by blocks (a rayon item per particle costs more than its test), the
+        // first unsound particle: the lowest index, whatever the threads. Then what is wrong
+        // with it.
+        const BLOCK: usize = 2048;
+        let n = rho.len();
+        let block = |b: usize| b * BLOCK..((b + 1) * BLOCK).min(n);
+        let Some(b) = (0..n.div_ceil(BLOCK))
+            .into_par_iter()
+            .position_first(|b| !block(b).fold(true, |ok, i| ok & sound(i)))
+        else {
             return Ok(());
         };
+        let i = block(b)
+            .find(|&i| !sound(i))
+            .expect("a block that failed has an unsound particle");
         let bad = |q: &'static str, value: Real| SphError::Blowup {
             time: self.time,
             step: self.steps,

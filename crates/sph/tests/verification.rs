@@ -244,6 +244,33 @@ fn bad_options_are_refused_by_name() {
     assert!(e.contains("materials[0].density_bounds"), "{e}");
 }
 
+/// With several unsound particles the run names the lowest-numbered one, on any number of
+/// threads: across the checker's blocks of particles and within one.
+#[test]
+fn the_first_unsound_particle_is_named_whatever_the_threads() {
+    for (bad, want) in [([2500, 100, 2700], 100), ([2300, 2100, 2700], 2100)] {
+        for threads in [1, 3] {
+            let err = on_threads(threads, || {
+                let mut s = sod(2500);
+                for &i in &bad {
+                    s.particles.v[i][0] = f64::INFINITY;
+                }
+                s.step().unwrap_err()
+            });
+            match err {
+                SphError::Blowup {
+                    particle, quantity, ..
+                } => assert_eq!(
+                    (particle, quantity),
+                    (want, "velocity"),
+                    "{threads} threads"
+                ),
+                e => panic!("{e}"),
+            }
+        }
+    }
+}
+
 /// A NaN, a collapsing time step and a density out of bounds each stop the run with the
 /// particle, its body and the quantity named.
 #[test]
