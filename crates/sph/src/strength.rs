@@ -243,6 +243,14 @@ fn positive_part_3(a: &[[Real; 3]; 3]) -> Option<[[Real; 3]; 3]> {
         return Some(if q > 0.0 { *a } else { [[0.0; 3]; 3] });
     }
     let p = (p2 / 6.0).sqrt();
+    // The eigenvalues are q + 2 p cos(.), so within q -+ 2 p: when that interval does not
+    // straddle zero the answer needs no trigonometry.
+    if q + 2.0 * p <= 0.0 {
+        return Some([[0.0; 3]; 3]);
+    }
+    if q - 2.0 * p > 0.0 {
+        return Some(*a);
+    }
     // B = (A - q I) / p; det(B) / 2 = cos(3 phi).
     let b = [
         [d0 / p, a[0][1] / p, a[0][2] / p],
