@@ -821,8 +821,9 @@ mod tests {
             return;
         }
         let (cells, core, stress) = block(10);
-        // n = 4 (Gray et al.) by squaring in the lanes, n = 3 by the general power.
-        for as_exponent in [4, 3] {
+        // The artificial stress with n = 4 (Gray et al.) by squaring in the lanes, with n = 3
+        // by the general power, and off (the vector pass's batch then skips f).
+        for (as_exponent, artificial) in [(4, true), (3, true), (0, false)] {
             let params = params(0.1, as_exponent);
             let n = core.len();
             // 0: baseline build, 1: the generic pass in the AVX2/FMA build, 2 and 3: the 3-D vector
@@ -833,25 +834,34 @@ mod tests {
                 let rows = 0..cells.rows.len();
                 // SAFETY: AVX2 and FMA checked above, AVX-512 below; the list indexes these
                 // particles.
-                match variant {
-                    0 => rows_pass_base::<3, true, true, true, true, false>(
-                        &cells, rows, &core, &stress, &params, &mut sums,
-                    ),
-                    1 => unsafe {
-                        rows_pass_avx2::<3, true, true, true, true, false>(
-                            &cells, rows, &core, &stress, &params, &mut sums,
-                        )
-                    },
-                    2 => unsafe {
-                        avx3::rows_pass_256::<true, true>(
-                            &cells, rows, &core, &stress, &params, &mut sums,
-                        )
-                    },
-                    _ => unsafe {
-                        avx3::rows_pass_512::<true, true>(
-                            &cells, rows, &core, &stress, &params, &mut sums,
-                        )
-                    },
+                macro_rules! go {
+                    ($a:literal) => {
+                        match variant {
+                            0 => rows_pass_base::<3, true, true, true, $a, false>(
+                                &cells, rows, &core, &stress, &params, &mut sums,
+                            ),
+                            1 => unsafe {
+                                rows_pass_avx2::<3, true, true, true, $a, false>(
+                                    &cells, rows, &core, &stress, &params, &mut sums,
+                                )
+                            },
+                            2 => unsafe {
+                                avx3::rows_pass_256::<true, $a>(
+                                    &cells, rows, &core, &stress, &params, &mut sums,
+                                )
+                            },
+                            _ => unsafe {
+                                avx3::rows_pass_512::<true, $a>(
+                                    &cells, rows, &core, &stress, &params, &mut sums,
+                                )
+                            },
+                        }
+                    };
+                }
+                if artificial {
+                    go!(true)
+                } else {
+                    go!(false)
                 }
                 sums
             };
@@ -970,65 +980,6 @@ mod tests {
                     }
                 }
                 assert_eq!(b.m, [[0.0; 3]; 3]);
-            }
-        }
-    }
-
-    /// The 3-D vector pass without the artificial stress (its batch then skips f) agrees with
-    /// the baseline build to rounding, as the full pass does in `fast_builds_match_baseline`.
-    #[test]
-    #[cfg(target_arch = "x86_64")]
-    fn vector_pass_without_artificial_stress_matches_baseline() {
-        if !avx2_fma() {
-            return;
-        }
-        let (cells, core, stress) = block(9);
-        let params = params(0.0, 0);
-        let fresh = || {
-            let mut sums = Sums::<3>::default();
-            sums.reset(core.len(), true, false);
-            sums
-        };
-        let rows = 0..cells.rows.len();
-        let mut base = fresh();
-        rows_pass_base::<3, true, true, true, false, false>(
-            &cells,
-            rows.clone(),
-            &core,
-            &stress,
-            &params,
-            &mut base,
-        );
-        let mut fast = fresh();
-        // SAFETY: AVX2 and FMA checked; the list indexes these particles.
-        unsafe {
-            avx3::rows_pass_256::<true, false>(&cells, rows, &core, &stress, &params, &mut fast)
-        };
-        let scale = base
-            .acc
-            .iter()
-            .fold(0.0, |m: Real, a| m.max(a.a[0].abs()).max(a.a[1].abs()));
-        assert!(scale > 0.0);
-        let lscale = base
-            .grad
-            .iter()
-            .fold(0.0, |m: Real, g| m.max(g.l[0][0].abs()));
-        for (a, b) in base.acc.iter().zip(&fast.acc) {
-            assert_eq!(a.neighbours, b.neighbours);
-            for k in 0..3 {
-                assert!(
-                    (a.a[k] - b.a[k]).abs() <= 1e-11 * scale,
-                    "{:?} {:?}",
-                    a.a,
-                    b.a
-                );
-            }
-        }
-        for (a, b) in base.grad.iter().zip(&fast.grad) {
-            for p in 0..3 {
-                for q in 0..3 {
-                    assert!((a.l[p][q] - b.l[p][q]).abs() <= 1e-11 * lscale);
-                }
             }
         }
     }
