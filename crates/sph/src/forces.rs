@@ -728,15 +728,18 @@ fn rows_pass<
     }
 }
 
-/// Mirrors the upper triangle of every correction matrix into the lower one.
-pub(crate) fn symmetrise<const D: usize>(grad: &mut [Grad<D>]) {
-    for g in grad {
-        for a in 0..D {
-            for b in 0..a {
-                g.m[a][b] = g.m[b][a];
-            }
+/// A correction matrix with its upper triangle mirrored into the lower one (the passes sum
+/// the upper triangle; the lower one is the same sum in exact arithmetic). Applied where the
+/// matrix is read, not as a pass of its own over all particles.
+#[inline]
+pub(crate) fn symmetric<const D: usize>(m: &Tensor<D>) -> Tensor<D> {
+    let mut s = *m;
+    for a in 0..D {
+        for b in 0..a {
+            s[a][b] = m[b][a];
         }
     }
+    s
 }
 
 #[cfg(test)]

@@ -860,7 +860,6 @@ impl<const D: usize> Simulation<D> {
         // The result moves out of the pool; the caller's old buffers go back in its place.
         std::mem::swap(&mut out.sums, &mut buf.pool[0]);
         let t_pairs = clock.elapsed().as_secs_f64();
-        forces::symmetrise(&mut out.sums.grad);
         out.ds.clear();
         out.strain_rate.clear();
         if strength {
@@ -878,7 +877,7 @@ impl<const D: usize> Simulation<D> {
                         let g = &grad[i];
                         // With the linear correction L M^-1, exact for linear velocity fields,
                         // also at free surfaces (sph-reference 7.6); only in the stress rate.
-                        let lc = match (o.corrected_gradient, inverse(&g.m)) {
+                        let lc = match (o.corrected_gradient, inverse(&forces::symmetric(&g.m))) {
                             (true, Some(mi)) => mat_mul(&g.l, &mi),
                             _ => g.l,
                         };
@@ -886,11 +885,21 @@ impl<const D: usize> Simulation<D> {
                     }
                 });
         }
-        for i in 0..n {
-            if self.particles.fixed[i] {
-                out.sums.acc[i].a = [0.0; D];
-            }
-        }
+        // Fixed particles feel no force; the neighbour count is summed in the same pass (exact in
+        // any order: integers well below 2^53).
+        let fixed = &self.particles.fixed;
+        let neighbours: Real = out
+            .sums
+            .acc
+            .par_iter_mut()
+            .zip(fixed.par_iter())
+            .map(|(a, &f)| {
+                if f {
+                    a.a = [0.0; D];
+                }
+                a.neighbours as Real
+            })
+            .sum();
         out.xsph_eps = o.xsph.unwrap_or(0.0);
         if o.balsara {
             let (h, c) = (&self.particles.h, &self.c);
@@ -907,13 +916,7 @@ impl<const D: usize> Simulation<D> {
                 *f = div / (div + curl2.sqrt() + 1e-4 * c[i] / h[i]);
             });
         }
-        self.mean_neighbours = out
-            .sums
-            .acc
-            .iter()
-            .map(|a| a.neighbours as Real)
-            .sum::<Real>()
-            / n as Real;
+        self.mean_neighbours = neighbours / n as Real;
         let t_end = clock.elapsed().as_secs_f64();
         let t = &mut self.timings;
         t.search += t_search;
