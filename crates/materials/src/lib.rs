@@ -85,6 +85,12 @@ pub struct JohnsonCook {
 }
 
 impl JohnsonCook {
+    /// The homologous temperature T* = (T - T_room) / (T_melt - T_room) at `t` (K), clamped
+    /// to [0, 1].
+    pub fn homologous(&self, t: Real) -> Real {
+        ((t - self.t_room) / (self.t_melt - self.t_room)).clamp(0.0, 1.0)
+    }
+
     /// Flow stress (Pa) at plastic strain `eps_p`, plastic strain rate `rate` (1/s) and temperature `t` (K).
     ///
     /// The rate term is floored at the reference rate (no softening below it) and the thermal
@@ -101,7 +107,7 @@ impl JohnsonCook {
         } else {
             1.0
         };
-        let t_star = ((t - self.t_room) / (self.t_melt - self.t_room)).clamp(0.0, 1.0);
+        let t_star = self.homologous(t);
         let thermal = 1.0 - power(t_star, self.m);
         hard * rate_term * thermal
     }
@@ -114,7 +120,7 @@ impl JohnsonCook {
         if !(self.a >= 0.0 && self.b >= 0.0 && self.c >= 0.0 && self.m >= 1.0) {
             return None;
         }
-        let t_star = ((t - self.t_room) / (self.t_melt - self.t_room)).clamp(0.0, 1.0);
+        let t_star = self.homologous(t);
         Some(self.a * (1.0 - t_star))
     }
 }

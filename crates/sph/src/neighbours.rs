@@ -516,8 +516,7 @@ mod tests {
         let cloud = random_points::<3>(30_000, 1.0);
         let mut x = cloud.clone();
         x.extend(random_points::<3>(40, 600.0));
-        let build = build_on;
-        let sparse = build(1, &x);
+        let sparse = build_on(1, &x);
         assert!(sparse.sparse);
         let n = cloud.len() as u32;
         let mut inside: Vec<(u32, u32)> = sparse
@@ -525,7 +524,7 @@ mod tests {
             .filter(|&(i, j)| i < n && j < n)
             .map(|(i, j)| (i.min(j), i.max(j)))
             .collect();
-        let dense = build(1, &cloud);
+        let dense = build_on(1, &cloud);
         assert!(!dense.sparse);
         let mut want: Vec<(u32, u32)> = dense.pairs().map(|(i, j)| (i.min(j), i.max(j))).collect();
         inside.sort_unstable();
@@ -533,7 +532,7 @@ mod tests {
         assert!(want.len() > 100_000, "{} pairs", want.len());
         assert_eq!(inside, want);
         let key = |cl: &CellList<3>| (cl.rows.clone(), cl.start.clone(), cl.nbr.clone());
-        assert_eq!(key(&sparse), key(&build(2, &x)));
-        assert_eq!(key(&sparse), key(&build(3, &x)));
+        assert_eq!(key(&sparse), key(&build_on(2, &x)));
+        assert_eq!(key(&sparse), key(&build_on(3, &x)));
     }
 }

@@ -48,7 +48,7 @@ impl Strength {
             Yield::VonMises(y) => eq <= y,
             Yield::LinearHardening { y0, modulus } => modulus >= 0.0 && eq <= y0,
             Yield::JohnsonCook { law, specific_heat } => {
-                let t = law.t_room + e.max(0.0) / specific_heat;
+                let t = temperature(&law, specific_heat, e);
                 law.flow_stress_floor(t).is_some_and(|floor| eq <= floor)
             }
         }
@@ -61,7 +61,7 @@ impl Strength {
             Yield::VonMises(y) => Some(y),
             Yield::LinearHardening { y0, modulus } => Some(y0 + modulus * eps_p),
             Yield::JohnsonCook { law, specific_heat } => {
-                let t = law.t_room + e.max(0.0) / specific_heat;
+                let t = temperature(&law, specific_heat, e);
                 Some(law.flow_stress(eps_p, rate, t))
             }
         }
@@ -79,12 +79,18 @@ impl Strength {
         let mut ef = d.failure_strain_reference(sigma_star);
         if let Yield::JohnsonCook { law, specific_heat } = self.yield_model {
             let rate_star = (rate / law.ref_strain_rate).max(1.0);
-            let t = law.t_room + e.max(0.0) / specific_heat;
-            let t_star = ((t - law.t_room) / (law.t_melt - law.t_room)).clamp(0.0, 1.0);
+            let t_star = law.homologous(temperature(&law, specific_heat, e));
             ef *= (1.0 + d.d4 * rate_star.ln()) * (1.0 + d.d5 * t_star);
         }
         Some(ef.max(1e-6))
     }
+}
+
+/// The temperature (K) at specific internal energy `e` (J/kg): T_room + e / c_v, with no
+/// cooling below room temperature.
+#[inline]
+fn temperature(law: &JohnsonCook, specific_heat: Real, e: Real) -> Real {
+    law.t_room + e.max(0.0) / specific_heat
 }
 
 /// The out-of-plane diagonal entry of the deviator (each missing direction), from tr S = 0.
