@@ -4,6 +4,18 @@
 use ricochet_workspace_tests::root;
 use std::collections::BTreeSet;
 
+/// Every `.rs` file below `dir`.
+fn walk(dir: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
+    for e in std::fs::read_dir(dir).unwrap().flatten() {
+        let p = e.path();
+        if p.is_dir() {
+            walk(&p, out);
+        } else if p.extension().is_some_and(|x| x == "rs") {
+            out.push(p);
+        }
+    }
+}
+
 /// Crate directories named in the code map: lines of the form "### `crates/NAME`" (or xtask, tests).
 fn code_map() -> BTreeSet<String> {
     let doc = std::fs::read_to_string(root().join("docs/ARCHITECTURE.md")).unwrap();
@@ -63,6 +75,8 @@ fn dependency_invariants_hold() {
         "raytrace",
         "ballistic",
         "sph",
+        "io",
+        "pipeline",
     ] {
         let d = deps(&format!("crates/{lib}"));
         assert!(!d.contains("anyhow"), "library crate `{lib}` uses anyhow");
@@ -85,6 +99,22 @@ fn dependency_invariants_hold() {
             && !deps("crates/ballistic").contains("ricochet-plot"),
         "ballistic depends on units only"
     );
+    // The binary is thin: among the workspace crates it calls the pipeline (and units for
+    // its number type), nothing else.
+    let cli: Vec<String> = deps("crates/cli")
+        .lines()
+        .filter_map(|l| l.trim().split(['.', ' ', '=']).next().map(str::to_string))
+        .filter(|d| d.starts_with("ricochet-"))
+        .collect();
+    assert_eq!(
+        cli,
+        ["ricochet-pipeline", "ricochet-units"],
+        "the CLI's workspace dependencies"
+    );
+    assert!(
+        !deps("crates/sph").contains("ricochet-lattice"),
+        "geometry stays out of the solver"
+    );
     let ws = std::fs::read_to_string(root().join("Cargo.toml")).unwrap();
     let plotters = ws.lines().find(|l| l.starts_with("plotters")).unwrap();
     assert!(
@@ -106,16 +136,6 @@ fn dependency_invariants_hold() {
 /// upgrade (five breaking minors in 2026) touches one file.
 #[test]
 fn parry_lives_in_one_module() {
-    fn walk(dir: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
-        for e in std::fs::read_dir(dir).unwrap().flatten() {
-            let p = e.path();
-            if p.is_dir() {
-                walk(&p, out);
-            } else if p.extension().is_some_and(|x| x == "rs") {
-                out.push(p);
-            }
-        }
-    }
     let mut files = Vec::new();
     for d in ["crates", "xtask", "tests"] {
         walk(&root().join(d), &mut files);
@@ -139,4 +159,29 @@ fn parry_lives_in_one_module() {
             );
         }
     }
+}
+
+/// Every output goes through the one atomic writer: no other library's code (tests aside)
+/// creates a file itself.
+#[test]
+fn files_are_written_only_by_ricochet_io() {
+    let mut files = Vec::new();
+    for e in std::fs::read_dir(root().join("crates")).unwrap().flatten() {
+        if e.file_name() != "io" {
+            walk(&e.path().join("src"), &mut files);
+        }
+    }
+    let writers: Vec<_> = files
+        .iter()
+        .filter(|f| {
+            let text = std::fs::read_to_string(f).unwrap();
+            let code = text.split("#[cfg(test)]").next().unwrap_or("");
+            code.contains("fs::write(") || code.contains("File::create(")
+        })
+        .map(|f| f.strip_prefix(root()).unwrap().display().to_string())
+        .collect();
+    assert!(
+        writers.is_empty(),
+        "files written outside ricochet-io: {writers:?}"
+    );
 }

@@ -81,6 +81,23 @@ fn cells(line: &str) -> Vec<&str> {
 }
 
 impl Database {
+    /// The shots of a configuration: bumper thickness, spacing and wall thickness within 5 %,
+    /// wall yield within 10 %, obliquity within 0.5 deg of `angle_deg`. The tolerances absorb
+    /// the database's rounding of inches and ksi to SI; they are not a similarity law.
+    pub fn matching(&self, s: &crate::WhippleShield, angle_deg: Real) -> Vec<&Shot> {
+        let near = |a: Real, b: Real, tol: Real| (a - b).abs() <= tol * b;
+        self.shots
+            .iter()
+            .filter(|x| {
+                near(x.bumper_thickness, s.bumper_thickness, 0.05)
+                    && near(x.spacing, s.spacing, 0.05)
+                    && near(x.wall_thickness, s.wall_thickness, 0.05)
+                    && near(x.wall_yield, s.wall_yield, 0.10)
+                    && (x.angle.to_degrees() - angle_deg).abs() <= 0.5
+            })
+            .collect()
+    }
+
     /// Parses the Whipple CSV: a header row, a units row, then one shot per line.
     pub fn parse(text: &str) -> Result<Self, BleError> {
         let text = text.trim_start_matches('\u{feff}');

@@ -28,7 +28,7 @@ pub use database::{Database, MaterialRow, MaterialTable, Outcome, Rejected, Shot
 pub use native::{KhRule, Regime, WallFailure, OBLIQUITY_CLAMP_DEG};
 pub use score::{score, Band, Confusion, Score};
 
-use ricochet_units::{Real, M_PER_MM};
+use ricochet_units::{RangeError, Real, M_PER_MM};
 
 /// The Whipple test database shipped in `data/pyblossum/` (pyBLOSSUM, MIT licence; see its
 /// LICENSE.md and SOURCE.md there).
@@ -40,22 +40,15 @@ pub const MATERIAL_TABLE_CSV: &str = include_str!("../../../data/pyblossum/mater
 /// Errors for inputs the equations cannot take, and for unreadable data.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum BleError {
-    #[error("`{field}` = {value} is outside the allowed range {allowed}")]
-    Invalid {
-        field: String,
-        value: String,
-        allowed: String,
-    },
+    /// A value outside its range (field, value, allowed range).
+    #[error(transparent)]
+    Invalid(#[from] RangeError),
     #[error("{0}")]
     Data(String),
 }
 
 pub(crate) fn invalid(field: &str, value: impl ToString, allowed: &str) -> BleError {
-    BleError::Invalid {
-        field: field.to_string(),
-        value: value.to_string(),
-        allowed: allowed.to_string(),
-    }
+    RangeError::new(field, value, allowed).into()
 }
 
 fn positive(field: &str, v: Real, unit: &str) -> Result<(), BleError> {

@@ -310,7 +310,8 @@ fn trace_json_has_the_relied_on_fields_and_the_papers_angles() {
     let angles = v["main_path"]["impact_angles_deg"].as_array().unwrap();
     assert_eq!(plates[0], "bumper");
     assert_eq!(plates.len(), angles.len());
-    // Zheng et al. Fig. 6a: 20, 50, 51, 65 deg and about 45 deg deflection (3 deg, the issue's).
+    // Zheng et al. Fig. 6a: 20, 50, 51, 65 deg and about 45 deg deflection (3 deg: the paper's theory-vs-test
+    // spread at the first inclined plate, 23 vs 20 deg).
     for (a, want) in angles[1..5].iter().zip([20.0, 50.0, 51.0, 65.0]) {
         assert!((a.as_f64().unwrap() - want).abs() < 3.0, "{angles:?}");
     }

@@ -29,18 +29,15 @@ pub use path::{trace, Path, PathEnd, PathStep, RearWall};
 pub use request::{DesignRequest, EnvelopeRange, OptimiseRequest};
 
 use ricochet_schonberg::{CoefficientSet, DebrisSplit, TrajectoryError};
-use ricochet_units::Real;
+use ricochet_units::{RangeError, Real};
 
 /// Errors of the design crate.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum DesignError {
     /// A field of a chain or request is invalid.
-    #[error("`{field}` = {value} is outside the allowed range {allowed}")]
-    Invalid {
-        field: String,
-        value: String,
-        allowed: String,
-    },
+    /// A value outside its range (field, value, allowed range).
+    #[error(transparent)]
+    Invalid(#[from] RangeError),
     /// The file could not be parsed.
     #[error("{0}")]
     Parse(String),
@@ -61,11 +58,7 @@ pub(crate) fn invalid(
     value: impl ToString,
     allowed: &str,
 ) -> DesignError {
-    DesignError::Invalid {
-        field: field.into(),
-        value: value.to_string(),
-        allowed: allowed.to_string(),
-    }
+    RangeError::new(field, value, allowed).into()
 }
 
 /// `v` when it is finite and positive, else an error naming `field` with the range in `unit`.

@@ -13,7 +13,7 @@ mod solid;
 pub use solid::{Panel, Shape3, Solid3};
 
 use ricochet_materials::{MaterialError, MaterialLibrary};
-use ricochet_units::{mm, to_mm, Real, Vec2};
+use ricochet_units::{mm, to_mm, RangeError, Real, Vec2};
 use serde::{Deserialize, Serialize};
 
 /// The paper's lattice (Zheng et al. 2025), `data/lattices/zheng2025.json`.
@@ -31,12 +31,9 @@ pub enum LatticeError {
     #[error("lattice JSON: {0}")]
     Parse(String),
     /// A top-level field is out of range.
-    #[error("`{field}` = {value} is outside the allowed range {allowed}")]
-    Invalid {
-        field: String,
-        value: String,
-        allowed: String,
-    },
+    /// A value outside its range (field, value, allowed range).
+    #[error(transparent)]
+    Invalid(#[from] RangeError),
     /// A plate is unusable on its own.
     #[error("plate `{plate}`: {problem}")]
     Plate { plate: String, problem: String },
@@ -61,11 +58,7 @@ pub(crate) fn invalid(
     value: impl ToString,
     allowed: &str,
 ) -> LatticeError {
-    LatticeError::Invalid {
-        field: field.into(),
-        value: value.to_string(),
-        allowed: allowed.to_string(),
-    }
+    RangeError::new(field, value, allowed).into()
 }
 
 pub(crate) fn plate_err(plate: &str, problem: impl Into<String>) -> LatticeError {

@@ -100,6 +100,37 @@ impl Panel {
     }
 }
 
+impl Solid3 {
+    /// Whether `p` lies in the plate's material (faces included): inside the slab's box, or
+    /// inside the revolved section rectangle at p's radius. The query that fills plates with
+    /// SPH particles.
+    pub fn contains(&self, p: Vec3) -> bool {
+        const EPS: Real = 1e-12;
+        match &self.shape {
+            Shape3::Slab { centre, axes, half } => {
+                let d = p - centre;
+                (0..3).all(|k| d.dot(&axes[k]).abs() <= half[k] + EPS)
+            }
+            Shape3::Revolved { normal_rz, .. } => {
+                let (a, b) = self.ends;
+                let len = (b - a).norm();
+                let u = (b - a) / len;
+                let q = Vec2::new(p.x.hypot(p.y), p.z) - a;
+                let along = q.dot(&u);
+                (-EPS..=len + EPS).contains(&along)
+                    && q.dot(normal_rz).abs() <= self.thickness / 2.0 + EPS
+            }
+        }
+    }
+}
+
+impl Panel {
+    /// The first solid whose material holds `p`, if any.
+    pub fn solid_at(&self, p: Vec3) -> Option<usize> {
+        self.solids.iter().position(|s| s.contains(p))
+    }
+}
+
 impl Plate {
     /// The four corners of the plate's section rectangle (x, z), shifted by `dx`.
     pub fn section_corners(&self, dx: Real) -> [Vec2; 4] {
@@ -111,6 +142,15 @@ impl Plate {
             self.to - n + s,
             self.from - n + s,
         ]
+    }
+
+    /// Whether the section point `q` (x, z) lies in the plate's section rectangle shifted by
+    /// `dx` along x (faces included): the 2-D form of [`Solid3::contains`].
+    pub fn section_contains(&self, q: Vec2, dx: Real) -> bool {
+        let d = q - (self.from + Vec2::new(dx, 0.0));
+        let along = d.dot(&self.direction());
+        (-1e-12..=self.length() + 1e-12).contains(&along)
+            && d.dot(&self.normal()).abs() <= self.thickness / 2.0 + 1e-12
     }
 }
 

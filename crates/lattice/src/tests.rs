@@ -1,6 +1,7 @@
 //! Loading and validation of lattice files.
 
 use super::*;
+use ricochet_units::Vec3;
 
 fn lib() -> MaterialLibrary {
     MaterialLibrary::embedded().unwrap()
@@ -177,4 +178,39 @@ fn structural_and_solid_errors_name_the_field() {
     assert!(e.contains("unknown field"), "{e}");
     let e = err(&with_plates("", r#"{ "extrude_mm": 10 }"#).replace("40.0", "0"));
     assert!(e.contains("cell_width_mm"), "{e}");
+}
+
+/// The point-in-solid query that fills plates with particles: a point on the bumper's mid-plane
+/// is inside, one half a thickness plus a hair off it is not, and the 2-D, extruded and revolved
+/// forms agree on the section plane.
+#[test]
+fn point_in_solid_follows_the_plate_faces() {
+    let l = load(&with_plates("", r#"{ "extrude_mm": 40 }"#)).unwrap();
+    let panel = l.panel();
+    let bumper = l.plate_index("bumper").unwrap();
+    let at = |x: f64, z: f64| panel.solid_at(Vec3::new(mm(x), 0.0, mm(z)));
+    assert_eq!(at(3.0, 0.0), Some(bumper));
+    assert_eq!(at(3.0, 0.499), Some(bumper));
+    assert_eq!(at(3.0, 0.501), None);
+    assert_eq!(at(3.0, 15.0), None, "the void between the plates");
+    assert!(at(0.0, 30.99).is_some() && at(0.0, 31.01).is_none());
+    let p = &l.plates[bumper];
+    assert!(p.section_contains(Vec2::new(mm(19.9), mm(0.4)), 0.0));
+    assert!(!p.section_contains(Vec2::new(mm(20.1), mm(0.0)), 0.0));
+    assert!(p.section_contains(Vec2::new(mm(50.0), mm(0.0)), mm(40.0)));
+    let r = load(&with_plates("", r#"{ "revolve": true }"#)).unwrap();
+    let panel = r.panel();
+    let inside = |x: f64, y: f64, z: f64| panel.solid_at(Vec3::new(mm(x), mm(y), mm(z)));
+    assert!(
+        inside(10.0, 10.0, 0.3).is_some(),
+        "off the section plane, within radius 20"
+    );
+    assert!(
+        inside(15.0, 15.0, 0.3).is_none(),
+        "radius 21.2 lies beyond the disc"
+    );
+    assert!(
+        inside(0.0, 0.0, 30.0).is_some(),
+        "on the axis of the rear wall"
+    );
 }

@@ -13,7 +13,7 @@ mod trace;
 
 pub use model::{Child, DebrisModel, ImpactContext, Outcome, PlugModel};
 pub use scene::{CastBuffer, Crossing, PlateProps, Scene};
-pub use sweep::{sweep, SweepCell, SweepMap, SweepSpec};
+pub use sweep::{sweep, sweep_range, SweepCell, SweepMap, SweepSpec};
 pub use trace::{
     incidence_direction, trace, trace_with, EnergyBudget, EquationSpeed, MainPath, Pruned,
     RearWallScore, Segment, SegmentEnd, SegmentKind, Trace, TraceOptions,
@@ -21,17 +21,15 @@ pub use trace::{
 
 use ricochet_materials::MaterialError;
 use ricochet_schonberg::TrajectoryError;
+use ricochet_units::RangeError;
 
 /// Errors of the ray tracer.
 #[derive(Debug, PartialEq, thiserror::Error)]
 pub enum RaytraceError {
     /// An input is outside its range.
-    #[error("`{field}` = {value} is outside the allowed range {allowed}")]
-    Invalid {
-        field: String,
-        value: String,
-        allowed: String,
-    },
+    /// A value outside its range (field, value, allowed range).
+    #[error(transparent)]
+    Invalid(#[from] RangeError),
     /// A plate's material is unknown.
     #[error("plate `{plate}`: {source}")]
     Material {
@@ -60,9 +58,5 @@ pub enum RaytraceError {
 }
 
 pub(crate) fn invalid(field: &str, value: impl ToString, allowed: &str) -> RaytraceError {
-    RaytraceError::Invalid {
-        field: field.to_string(),
-        value: value.to_string(),
-        allowed: allowed.to_string(),
-    }
+    RangeError::new(field, value, allowed).into()
 }

@@ -77,6 +77,22 @@ pub fn sweep(
     opts: &TraceOptions<'_>,
     spec: &SweepSpec,
 ) -> Result<SweepMap, RaytraceError> {
+    let n = spec.angles.len() * spec.offsets_x.len() * spec.offsets_y.len();
+    let cells = sweep_range(scene, opts, spec, 0..n)?;
+    Ok(SweepMap {
+        spec: spec.clone(),
+        cells,
+    })
+}
+
+/// The cells of grid points `range` (flat indices, angle-major, then x, then y), in parallel:
+/// a slice of a sweep that another process may run. The cells equal those of [`sweep`].
+pub fn sweep_range(
+    scene: &Scene,
+    opts: &TraceOptions<'_>,
+    spec: &SweepSpec,
+    range: std::ops::Range<usize>,
+) -> Result<Vec<SweepCell>, RaytraceError> {
     for (field, v) in [
         ("angles", spec.angles.len()),
         ("offsets", spec.offsets_x.len()),
@@ -90,7 +106,14 @@ pub fn sweep(
     o.record_segments = false;
     let (nx, ny) = (spec.offsets_x.len(), spec.offsets_y.len());
     let n = spec.angles.len() * nx * ny;
-    let cells = (0..n)
+    if range.end > n || range.start > range.end {
+        return Err(crate::invalid(
+            "range",
+            format!("{range:?}"),
+            &format!("within 0..{n}"),
+        ));
+    }
+    range
         .into_par_iter()
         .map_init(CastBuffer::default, |buf, k| {
             let (a, rest) = (k / (nx * ny), k % (nx * ny));
@@ -107,9 +130,5 @@ pub fn sweep(
                 not_followed: t.budget.not_followed,
             })
         })
-        .collect::<Result<Vec<_>, RaytraceError>>()?;
-    Ok(SweepMap {
-        spec: spec.clone(),
-        cells,
-    })
+        .collect()
 }

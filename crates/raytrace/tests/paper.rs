@@ -60,7 +60,8 @@ fn main_path(sc: &Scene, t: &Trace) -> Vec<(String, Real)> {
 
 /// Zheng et al. section 2 / Fig. 6a: at normal incidence the debris meets the inclined plates at
 /// 20, 50 and 51 deg and the side plate at 65 deg, ending about 45 deg off the incidence
-/// direction. Tolerance 3 deg: the issue's, and the paper's own theory-vs-test spread (23 vs 20).
+/// direction. Tolerance 3 deg: the paper's own spread between its theory and its test at the
+/// first inclined plate (23 vs 20 deg, section 3), since the ray tracer follows that theory.
 #[test]
 fn normal_incidence_follows_figure_6a() {
     for sc in [scene(), revolved()] {

@@ -16,7 +16,7 @@ mod split;
 pub use coefficients::{coefficient_set, coefficient_sets, CoefficientSet, DataRange, PowerLaw};
 pub use split::{DebrisSplit, PiecewiseSplit, Split};
 
-use ricochet_units::{to_deg, to_km_s, Real};
+use ricochet_units::{to_deg, to_km_s, RangeError, Real};
 use std::f64::consts::FRAC_PI_2;
 
 /// Below this incidence (deg) ricochet is negligible (Zheng et al., section 2).
@@ -28,12 +28,8 @@ pub const TRANSMISSION_CUTOFF_DEG: Real = 75.0;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum TrajectoryError {
     /// An input is NaN, infinite or outside its domain.
-    #[error("`{field}` = {value} is outside the allowed range {allowed}")]
-    InvalidInput {
-        field: &'static str,
-        value: Real,
-        allowed: &'static str,
-    },
+    #[error(transparent)]
+    InvalidInput(#[from] RangeError),
     /// No coefficient set of that name.
     #[error("unknown coefficient set `{name}`; known sets: {known}")]
     UnknownCoefficients { name: String, known: String },
@@ -63,15 +59,8 @@ fn check(
     ok: bool,
     allowed: &'static str,
 ) -> Result<(), TrajectoryError> {
-    if ok && value.is_finite() {
-        Ok(())
-    } else {
-        Err(TrajectoryError::InvalidInput {
-            field,
-            value,
-            allowed,
-        })
-    }
+    ricochet_units::check_range(field, value, ok, allowed)?;
+    Ok(())
 }
 
 impl Impact {

@@ -3,18 +3,18 @@
 //! `cargo bench -p ricochet-sph`
 //!
 //! Cases: an ideal gas in 1, 2 and 3 D (hydrodynamics only), and in 2 and 3 D a cold
-//! elastic-plastic solid with artificial stress, the target case. After criterion's
+//! elastic-plastic solid with artificial stress, the 2 M particle-RHS/s target case of docs/perf/. After criterion's
 //! timings, a throughput report per case: particles, mean neighbours, M particle-RHS/s per
 //! core, list builds per step and where the time goes (search, packing the pair inputs, the
 //! pair pass, the per-particle gradient and stress-rate work, the update); then run time against
 //! error for Sod from 200 to 1600 particles per unit length.
 
 use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criterion, Throughput};
-use ricochet_sph::{verification, Simulation};
+use ricochet_sph::{fixtures, verification, Simulation};
 use std::hint::black_box;
 
 fn block<const D: usize>(per_side: usize, solid: bool) -> Simulation<D> {
-    verification::block::<D>(per_side, solid).unwrap()
+    fixtures::block::<D>(per_side, solid).unwrap()
 }
 
 fn one_thread() -> rayon::ThreadPool {

@@ -202,7 +202,7 @@ pub fn symmetric_impact(rho0: Real, c0: Real, s: Real, v: Real) -> (Real, Real, 
 mod tests {
     use super::*;
 
-    /// Sod (gamma 1.4, t = 0.2), sph-reference section 2 table: p* = 0.30313, u* = 0.92745,
+    /// Sod (gamma 1.4, t = 0.2), exact Riemann solution (Toro 2009): p* = 0.30313, u* = 0.92745,
     /// rho*L = 0.42632, rho*R = 0.26557, shock speed 1.75216 (5 figures).
     #[test]
     fn sod_star_state() {
@@ -227,7 +227,7 @@ mod tests {
         let (rho, p, us) = noh_planar(5.0 / 3.0, 1.0, 1.0);
         assert!((rho - 4.0).abs() < 1e-14 && (us - 1.0 / 3.0).abs() < 1e-14);
         assert!((p - 4.0 / 3.0).abs() < 1e-14);
-        // sph-reference table row 4: Al6061 set P = 79.6 GPa, U_s 9.50 km/s; PySPH set (2785,
+        // Published Al 6061 plate-impact set: P = 79.6 GPa, U_s 9.50 km/s; PySPH set (2785,
         // 5328, 1.338) rho/rho0 = 1.486.
         let (up, us, p, _) = symmetric_impact(2703.0, 5350.0, 1.34, 6200.0);
         assert!((up - 3100.0).abs() < 1e-9 && (us - 9504.0).abs() < 1e-9);

@@ -12,7 +12,7 @@
 //!   its own accumulators, which are added afterwards; no atomics, no locks.
 //! - What a run does not use is compiled out (const parameters): a gas never touches a tensor,
 //!   and the artificial stress, the gradient, the correction matrix and XSPH cost nothing when
-//!   off. In 3-D with strength the tensor work runs in vector rows instead (`avx3`).
+//!   off. In 3-D with strength the tensor work runs in vector rows instead (`rows3d_simd`, a 3-D row-vector pass for AVX2 and AVX-512VL).
 //! - The kernel and the viscosity are branch-free (max instead of if), and the support test of
 //!   the skinned list compacts the batch without a branch per pair.
 
@@ -25,7 +25,7 @@ use crate::neighbours::CellList;
 use crate::strength::Tensor;
 
 #[cfg(target_arch = "x86_64")]
-mod avx3;
+mod rows3d_simd;
 
 /// Per-particle inputs every pair reads. `repr(C)`: the 3-D vector pass reads the records as
 /// runs of words (x, v, m, rho | c, h, vol, bal).
@@ -317,9 +317,13 @@ fn dispatch<const D: usize>(
             macro_rules! go3 {
                 ($c:literal, $a:literal) => {
                     if wider {
-                        avx3::rows_pass_512::<$c, $a>(cells, rows, core, stress, params, sums)
+                        rows3d_simd::rows_pass_512::<$c, $a>(
+                            cells, rows, core, stress, params, sums,
+                        )
                     } else {
-                        avx3::rows_pass_256::<$c, $a>(cells, rows, core, stress, params, sums)
+                        rows3d_simd::rows_pass_256::<$c, $a>(
+                            cells, rows, core, stress, params, sums,
+                        )
                     }
                 };
             }
@@ -728,20 +732,6 @@ fn rows_pass<
     }
 }
 
-/// A correction matrix with its upper triangle mirrored into the lower one (the passes sum
-/// the upper triangle; the lower one is the same sum in exact arithmetic). Applied where the
-/// matrix is read, not as a pass of its own over all particles.
-#[inline]
-pub(crate) fn symmetric<const D: usize>(m: &Tensor<D>) -> Tensor<D> {
-    let mut s = *m;
-    for a in 0..D {
-        for b in 0..a {
-            s[a][b] = m[b][a];
-        }
-    }
-    s
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -849,12 +839,12 @@ mod tests {
                                 )
                             },
                             2 => unsafe {
-                                avx3::rows_pass_256::<true, $a>(
+                                rows3d_simd::rows_pass_256::<true, $a>(
                                     &cells, rows, &core, &stress, &params, &mut sums,
                                 )
                             },
                             _ => unsafe {
-                                avx3::rows_pass_512::<true, $a>(
+                                rows3d_simd::rows_pass_512::<true, $a>(
                                     &cells, rows, &core, &stress, &params, &mut sums,
                                 )
                             },
@@ -963,7 +953,7 @@ mod tests {
             sums.reset(core.len(), true, false);
             // SAFETY: AVX2 and FMA checked; the list indexes these particles.
             unsafe {
-                avx3::rows_pass_256::<false, true>(
+                rows3d_simd::rows_pass_256::<false, true>(
                     &cells,
                     0..cells.rows.len(),
                     &core,

@@ -13,31 +13,33 @@
 
 pub mod analytic;
 mod eos;
+#[doc(hidden)]
+pub mod fixtures;
 mod forces;
 pub mod kernel;
+mod math;
 mod neighbours;
 pub mod output;
 pub mod run;
+pub mod setup;
 mod sim;
 pub mod strength;
 pub mod verification;
 
 pub use eos::Eos;
 pub use neighbours::CellList;
+pub use setup::{BodyFill, BodyId, MaterialId, MaterialModel, ParticleInit};
 pub use sim::{ArtificialStress, Options, Particles, Simulation, SphMaterial, Timings, Totals};
 pub use strength::{Strength, Yield};
 
-use ricochet_units::Real;
+use ricochet_units::{RangeError, Real};
 
 /// Why a run could not start or had to stop.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SphError {
-    #[error("`{field}` = {value} is outside the allowed range {allowed}")]
-    Input {
-        field: String,
-        value: String,
-        allowed: String,
-    },
+    /// A value outside its range (field, value, allowed range).
+    #[error(transparent)]
+    Input(#[from] RangeError),
     #[error("t = {time:e} s, step {step}: particle {particle} (body {body}) has non-finite {quantity} ({value})")]
     Blowup {
         time: Real,
@@ -71,9 +73,5 @@ pub enum SphError {
 }
 
 pub(crate) fn input(field: &str, value: impl ToString, allowed: &str) -> SphError {
-    SphError::Input {
-        field: field.to_string(),
-        value: value.to_string(),
-        allowed: allowed.to_string(),
-    }
+    RangeError::new(field, value, allowed).into()
 }

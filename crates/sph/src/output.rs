@@ -3,11 +3,12 @@
 //! to a temporary name and renamed, so an interrupted run never leaves a torn file.
 
 use std::fmt::Write as _;
-use std::io::{Read, Write};
+use std::io::Read;
 use std::path::Path;
 
 use ricochet_units::Real;
 
+use crate::setup::{BodyId, MaterialId, ParticleInit};
 use crate::sim::{Particles, Simulation};
 use crate::SphError;
 
@@ -18,13 +19,12 @@ fn io(path: &Path, e: std::io::Error) -> SphError {
     }
 }
 
-/// Writes `bytes` to `path` through a temporary file and a rename.
+/// Writes `bytes` to `path` through the one atomic writer (ricochet-io).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), SphError> {
-    let tmp = path.with_extension("tmp");
-    let mut f = std::fs::File::create(&tmp).map_err(|e| io(&tmp, e))?;
-    f.write_all(bytes).map_err(|e| io(&tmp, e))?;
-    f.sync_all().map_err(|e| io(&tmp, e))?;
-    std::fs::rename(&tmp, path).map_err(|e| io(path, e))
+    ricochet_io::write_atomic(path, bytes).map_err(|e| SphError::Io {
+        path: e.path.display().to_string(),
+        message: e.message,
+    })
 }
 
 /// One frame as VTK XML unstructured grid (ASCII): the particles as vertices with velocity,
@@ -278,7 +278,16 @@ pub fn restore<const D: usize>(sim: &mut Simulation<D>, bytes: &[u8]) -> Result<
         let (body, material) = (r.u16()?, r.u16()?);
         let fixed = r.take(1)?[0] != 0;
         let id = u32::from_le_bytes(r.take(4)?.try_into().unwrap_or([0; 4]));
-        p.push(x, v, mass, rho, e, h, body, material);
+        p.add(ParticleInit {
+            x,
+            v,
+            mass,
+            rho,
+            e,
+            h,
+            body: BodyId(body),
+            material: MaterialId(material),
+        });
         let last = p.len() - 1;
         p.id[last] = id;
         p.s[last] = s;

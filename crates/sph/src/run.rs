@@ -10,7 +10,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use ricochet_units::Real;
-use serde_json::json;
+use serde::Serialize;
 
 use crate::output::{history_header, history_row, pvd, vtu, write_atomic, write_checkpoint};
 use crate::sim::Simulation;
@@ -86,39 +86,83 @@ impl Summary {
             / self.energy_initial.abs().max(Real::MIN_POSITIVE)
     }
 
-    /// The summary as JSON, units in the field names.
+    /// The summary as JSON, units in the field names ([`SummaryFile`]).
     pub fn to_json(&self) -> String {
-        let energy_unit = ["J/m2", "J/m", "J"][self.dimension.clamp(1, 3) - 1];
-        let v = json!({
-            "dimension": self.dimension,
-            "energy_unit": energy_unit,
-            "particles": self.particles,
-            "steps": self.steps,
-            "time_us": self.time * 1e6,
-            "dt_min_s": self.dt_range.0,
-            "dt_max_s": self.dt_range.1,
-            "wall_time_s": self.wall_time_s,
-            "energy_initial_j": self.energy_initial,
-            "energy_final_j": self.energy_final,
-            "kinetic_final_j": self.kinetic_final,
-            "internal_final_j": self.internal_final,
-            "energy_error_relative": self.energy_error(),
-            "stopped": self.stop.name(),
-            "error": match &self.stop { StopReason::Failed(m) => Some(m.clone()), _ => None },
-            "frames": self.frames,
-            "checkpoint": self.checkpoint.as_ref().map(|p| p.display().to_string()),
-            "rhs_evaluations": self.evaluations,
-            "neighbour_list_builds": self.list_builds,
-            "mean_neighbours": self.mean_neighbours,
-            "time_in_s": {
-                "search": self.timings.search,
-                "pack": self.timings.pack,
-                "pairs": self.timings.pairs,
-                "gradients": self.timings.gradients,
-                "update": self.timings.update,
+        serde_json::to_string_pretty(&SummaryFile::from(self)).unwrap_or_default()
+    }
+}
+
+/// Where the wall time went (s).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TimingsFile {
+    pub search: Real,
+    pub pack: Real,
+    pub pairs: Real,
+    pub gradients: Real,
+    pub update: Real,
+}
+
+/// `summary.json`: the run's record with the unit in every field name.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SummaryFile {
+    pub dimension: usize,
+    /// J/m2 in 1-D, J/m in 2-D, J in 3-D.
+    pub energy_unit: &'static str,
+    pub particles: usize,
+    pub steps: u64,
+    pub time_us: Real,
+    pub dt_min_s: Real,
+    pub dt_max_s: Real,
+    pub wall_time_s: Real,
+    pub energy_initial_j: Real,
+    pub energy_final_j: Real,
+    pub kinetic_final_j: Real,
+    pub internal_final_j: Real,
+    pub energy_error_relative: Real,
+    pub stopped: &'static str,
+    pub error: Option<String>,
+    pub frames: usize,
+    pub checkpoint: Option<String>,
+    pub rhs_evaluations: u64,
+    pub neighbour_list_builds: u64,
+    pub mean_neighbours: Real,
+    pub time_in_s: TimingsFile,
+}
+
+impl From<&Summary> for SummaryFile {
+    fn from(s: &Summary) -> Self {
+        Self {
+            dimension: s.dimension,
+            energy_unit: ["J/m2", "J/m", "J"][s.dimension.clamp(1, 3) - 1],
+            particles: s.particles,
+            steps: s.steps,
+            time_us: s.time * 1e6,
+            dt_min_s: s.dt_range.0,
+            dt_max_s: s.dt_range.1,
+            wall_time_s: s.wall_time_s,
+            energy_initial_j: s.energy_initial,
+            energy_final_j: s.energy_final,
+            kinetic_final_j: s.kinetic_final,
+            internal_final_j: s.internal_final,
+            energy_error_relative: s.energy_error(),
+            stopped: s.stop.name(),
+            error: match &s.stop {
+                StopReason::Failed(m) => Some(m.clone()),
+                _ => None,
             },
-        });
-        serde_json::to_string_pretty(&v).unwrap_or_default()
+            frames: s.frames,
+            checkpoint: s.checkpoint.as_ref().map(|p| p.display().to_string()),
+            rhs_evaluations: s.evaluations,
+            neighbour_list_builds: s.list_builds,
+            mean_neighbours: s.mean_neighbours,
+            time_in_s: TimingsFile {
+                search: s.timings.search,
+                pack: s.timings.pack,
+                pairs: s.timings.pairs,
+                gradients: s.timings.gradients,
+                update: s.timings.update,
+            },
+        }
     }
 }
 

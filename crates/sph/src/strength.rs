@@ -9,8 +9,7 @@
 use ricochet_materials::{JohnsonCook, JohnsonCookDamage};
 use ricochet_units::Real;
 
-/// A D x D tensor.
-pub type Tensor<const D: usize> = [[Real; D]; D];
+pub use crate::math::Tensor;
 
 /// How a material yields.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -4,7 +4,7 @@
 //! grows its grid and pair list with headroom when the cloud's box or pair count grows; a
 //! steady run stays inside it.)
 
-use ricochet_sph::{verification, Simulation};
+use ricochet_sph::{fixtures, Simulation};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
@@ -41,7 +41,7 @@ static GLOBAL: Counting = Counting;
 /// gas with Balsara and XSPH, held in a box of fixed particles: a free gas expands, and its
 /// growing box legitimately grows the search grid).
 fn block(n: usize, solid: bool) -> Simulation<3> {
-    let mut s = verification::block::<3>(n, solid).unwrap();
+    let mut s = fixtures::block::<3>(n, solid).unwrap();
     s.options.balsara = true;
     s.options.xsph = Some(0.1);
     if !solid {

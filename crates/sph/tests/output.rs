@@ -7,7 +7,9 @@ use common::on_threads;
 use ricochet_sph::output::{
     checkpoint, history_header, history_row, pvd, read_checkpoint, restore, vtu, write_checkpoint,
 };
-use ricochet_sph::{Eos, Options, Particles, Simulation, SphMaterial};
+use ricochet_sph::{
+    BodyId, Eos, MaterialId, Options, ParticleInit, Particles, Simulation, SphMaterial,
+};
 
 fn tube() -> Simulation<1> {
     let n = 200;
@@ -20,7 +22,16 @@ fn tube() -> Simulation<1> {
         } else {
             (1.0, 0.25, 1)
         };
-        p.push([x], [0.0], dx * rho, rho, e, 2.0 * dx, body, 0);
+        p.add(ParticleInit {
+            x: [x],
+            v: [0.0],
+            mass: dx * rho,
+            rho,
+            e,
+            h: 2.0 * dx,
+            body: BodyId(body),
+            material: MaterialId(0),
+        });
     }
     let gas = SphMaterial::fluid("gas", Eos::IdealGas { gamma: 1.4 }, (1e-6, 1e6));
     Simulation::new(p, vec![gas], Options::default()).unwrap()
@@ -70,7 +81,7 @@ fn restart_matches_in_3d_with_the_list_kept() {
     for threads in [1, 2] {
         on_threads(threads, || {
             let block = || {
-                let mut s = ricochet_sph::verification::block::<3>(14, true).unwrap();
+                let mut s = ricochet_sph::fixtures::block::<3>(14, true).unwrap();
                 s.options.balsara = true;
                 s
             };

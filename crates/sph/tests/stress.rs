@@ -6,11 +6,14 @@ mod common;
 
 use common::check;
 use ricochet_sph::verification;
-use ricochet_sph::{Eos, Options, Particles, Simulation, SphMaterial};
+use ricochet_sph::{
+    BodyId, Eos, MaterialId, Options, ParticleInit, Particles, Simulation, SphMaterial,
+};
 
 /// The symmetric Al 6061-T6 plate impact from 1 to 30 km/s (closing speed): the plateau
 /// pressure stays within 3 % of the Hugoniot's rho0 U_s u_p and the shock speed within 2 % of
-/// c0 + s u_p (the tolerances of the 6.2 km/s case) from 8 GPa to 1.06 TPa, with
+/// c0 + s u_p (the tolerances of the 6.2 km/s verification case: 3 % is the spread of the
+/// published plateau pressures, 80-82 GPa, sph-reference anchors; 2 % that of U_s) from 8 GPa to 1.06 TPa, with
 /// momentum to round-off and energy to 1e-3; at 30 km/s the metal is compressed 2.4 times.
 /// (At 0.5 km/s the weak, smeared shock measures 2.0 % fast: left out, not loosened.)
 #[test]
@@ -50,7 +53,16 @@ fn thin_target_at_mach_fifty() {
         } else {
             (1.0, 0.0, 1)
         };
-        p.push([x], [v], rho * dx, rho, 1.0, 2.0 * dx, body, 0);
+        p.add(ParticleInit {
+            x: [x],
+            v: [v],
+            mass: rho * dx,
+            rho,
+            e: 1.0,
+            h: 2.0 * dx,
+            body: BodyId(body),
+            material: MaterialId(0),
+        });
     }
     let gas = SphMaterial::fluid("gas", Eos::IdealGas { gamma: 5.0 / 3.0 }, (1e-6, 1e6));
     let mut s = Simulation::new(p, vec![gas], Options::default()).unwrap();
@@ -84,7 +96,16 @@ fn twenty_thousand_steps() {
     for i in 0..n {
         let x = (i as f64 + 0.5) * dx;
         let v = 10.0 * (std::f64::consts::PI * x / 1e-2).sin();
-        p.push([x], [v], rho0 * dx, rho0, 0.0, 2.0 * dx, 0, 0);
+        p.add(ParticleInit {
+            x: [x],
+            v: [v],
+            mass: rho0 * dx,
+            rho: rho0,
+            e: 0.0,
+            h: 2.0 * dx,
+            body: BodyId(0),
+            material: MaterialId(0),
+        });
     }
     let eos = Eos::MieGruneisen {
         rho0,
@@ -115,19 +136,19 @@ fn free_particles_keep_a_bounded_step() {
     let mut p = Particles::<1>::default();
     for i in 0..10 {
         // 10 particles 10 h apart, moving apart at up to 1 m/s.
-        p.push(
-            [i as f64],
-            [0.1 * i as f64 - 0.45],
-            1.0,
-            1.0,
-            1.0,
-            0.1,
-            0,
-            0,
-        );
+        p.add(ParticleInit {
+            x: [i as f64],
+            v: [0.1 * i as f64 - 0.45],
+            mass: 1.0,
+            rho: 1.0,
+            e: 1.0,
+            h: 0.1,
+            body: BodyId(0),
+            material: MaterialId(0),
+        });
     }
     let gas = SphMaterial::fluid("gas", Eos::IdealGas { gamma: 1.4 }, (1e-6, 1e6));
-    let mut s = Simulation::new(p.clone(), vec![gas], Options::default()).unwrap();
+    let mut s = Simulation::new(p.clone(), vec![gas.clone()], Options::default()).unwrap();
     let dt = s.step().unwrap();
     // The fastest particle relative to the centre of mass moves at 0.45 m/s: dt = 0.25 h / 0.45.
     assert!((dt - 0.25 * 0.1 / 0.45).abs() < 1e-12, "{dt}");

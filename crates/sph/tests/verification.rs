@@ -1,17 +1,17 @@
-//! Verification problems (sph-reference section 2), each with its number, tolerance and source,
+//! Verification problems (the standard SPH verification set: Sod, Noh, Sedov, plate impact, rings, Taylor bar), each with its number, tolerance and source,
 //! in an optimised build. Conservation is checked in every one.
 
 mod common;
 
 use common::{check, on_threads};
 use ricochet_sph::verification;
-use ricochet_sph::{Simulation, SphError};
+use ricochet_sph::{fixtures, BodyId, MaterialId, ParticleInit, Simulation, SphError};
 
 fn sod(n: usize) -> Simulation<1> {
     verification::sod_setup(n).unwrap()
 }
 
-/// Sod (gamma 1.4, t = 0.2), sph-reference table row 1: p* = 0.30313, u* = 0.92745 (2 %),
+/// Sod (gamma 1.4, t = 0.2), exact Riemann solution (Toro 2009): p* = 0.30313, u* = 0.92745 (2 %),
 /// shock at 0.8504 (0.01); momentum to round-off, energy 1e-3.
 #[test]
 fn sod_shock_tube() {
@@ -24,14 +24,16 @@ fn sod_converges_at_first_order() {
     check(verification::sod_convergence().unwrap());
 }
 
-/// Planar Noh (gamma 5/3, t = 0.6), row 2: post-shock density 4 (5 %), shock at 0.2 (0.01).
+/// Planar Noh (gamma 5/3, t = 0.6), exact (Noh 1987): post-shock density 4 (5 %), shock at 0.2 (0.01).
 #[test]
 fn noh_planar_implosion() {
     check(verification::noh().unwrap());
 }
 
-/// Symmetric Al 6061-T6 impact at 6.2 km/s, row 4, on the material file's Steinberg set:
-/// P = 80.27 GPa (3 %), U_s = 9.58 km/s (2 %), the tolerances.
+/// Symmetric Al 6061-T6 impact at 6.2 km/s (Hugoniot impedance match) on the material file's Steinberg set:
+/// P = 80.27 GPa (3 %: the published plateau pressures spread over 80-82 GPa, sph-reference
+/// anchors), U_s = 9.58 km/s (2 %: against the reference's 9.48 km/s the material file's
+/// Steinberg set differs by 1 %).
 #[test]
 fn symmetric_aluminium_plate_impact() {
     check(verification::plate_impact().unwrap());
@@ -100,7 +102,7 @@ fn the_parallel_pair_pass_matches_one_thread() {
     for xsph in [Some(0.1), None] {
         let run = |threads: usize| {
             on_threads(threads, || {
-                let mut s = verification::block::<3>(14, true).unwrap();
+                let mut s = fixtures::block::<3>(14, true).unwrap();
                 s.options.balsara = xsph.is_some();
                 s.options.xsph = xsph;
                 for _ in 0..10 {
@@ -135,7 +137,7 @@ fn the_parallel_pair_pass_matches_one_thread() {
 #[test]
 fn a_flying_block_is_the_block_at_rest() {
     let run = |flight: f64| {
-        let mut s = verification::block::<3>(12, true).unwrap();
+        let mut s = fixtures::block::<3>(12, true).unwrap();
         s.options.balsara = true;
         for v in &mut s.particles.v {
             v[0] += flight;
@@ -352,7 +354,16 @@ fn balsara_switch_spares_shear_and_keeps_shocks() {
         for i in 0..n {
             for j in 0..n {
                 let (x, y) = ((i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx - 0.5);
-                p.push([x, y], [y, 0.0], dx * dx, 1.0, 1.0, 1.3 * dx, 0, 0);
+                p.add(ParticleInit {
+                    x: [x, y],
+                    v: [y, 0.0],
+                    mass: dx * dx,
+                    rho: 1.0,
+                    e: 1.0,
+                    h: 1.3 * dx,
+                    body: BodyId(0),
+                    material: MaterialId(0),
+                });
             }
         }
         let gas = SphMaterial::fluid("gas", Eos::IdealGas { gamma: 1.4 }, (1e-3, 1e3));
@@ -400,16 +411,16 @@ fn morton_reordering_changes_nothing_but_the_order() {
         for j in 0..n {
             for i in 0..n {
                 let (x, y) = ((i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx);
-                p.push(
-                    [x, y],
-                    [0.1 * (6.0 * y).sin(), 0.05 * (4.0 * x).cos()],
-                    dx * dx,
-                    1.0,
-                    1.0,
-                    1.3 * dx,
-                    0,
-                    0,
-                );
+                p.add(ParticleInit {
+                    x: [x, y],
+                    v: [0.1 * (6.0 * y).sin(), 0.05 * (4.0 * x).cos()],
+                    mass: dx * dx,
+                    rho: 1.0,
+                    e: 1.0,
+                    h: 1.3 * dx,
+                    body: BodyId(0),
+                    material: MaterialId(0),
+                });
             }
         }
         let gas = SphMaterial::fluid("gas", Eos::IdealGas { gamma: 1.4 }, (1e-3, 1e3));

@@ -104,6 +104,47 @@ pub fn to_ksi(v: Real) -> Real {
     v / PA_PER_KSI
 }
 
+/// A value outside its allowed range: the one validation error of Ricochet. Every crate's
+/// `Invalid` variant wraps it, so every refusal reads the same way, naming the field (in the
+/// user's terms), the value and the range.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RangeError {
+    pub field: String,
+    pub value: String,
+    pub allowed: String,
+}
+
+impl RangeError {
+    pub fn new(field: impl Into<String>, value: impl ToString, allowed: impl Into<String>) -> Self {
+        Self {
+            field: field.into(),
+            value: value.to_string(),
+            allowed: allowed.into(),
+        }
+    }
+}
+
+impl std::fmt::Display for RangeError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "`{}` = {} is outside the allowed range {}",
+            self.field, self.value, self.allowed
+        )
+    }
+}
+
+impl std::error::Error for RangeError {}
+
+/// `Ok(v)` when `ok` holds and `v` is finite (a NaN never passes), else the [`RangeError`].
+pub fn check_range(field: &str, v: Real, ok: bool, allowed: &str) -> Result<Real, RangeError> {
+    if ok && v.is_finite() {
+        Ok(v)
+    } else {
+        Err(RangeError::new(field, v, allowed))
+    }
+}
+
 /// Unit vector in the section plane at `angle` (rad) from the +z (depth) axis, rotating toward +x.
 #[inline]
 pub fn dir2(angle: Real) -> Vec2 {

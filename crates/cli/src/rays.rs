@@ -1,0 +1,198 @@
+//! `trace` and `sweep`: arguments and printing.
+
+use std::path::PathBuf;
+
+use anyhow::Result;
+use ricochet_pipeline::inputs::{lattice_file, values};
+use ricochet_pipeline::trace::{run_sweep, run_trace, Physics, SweepStudy, TraceStudy};
+use ricochet_units::Real;
+
+#[derive(clap::Args)]
+pub struct PhysicsArgs {
+    /// Impact velocity in km/s.
+    #[arg(
+        long,
+        value_name = "KM_S",
+        default_value_t = 6.23,
+        allow_negative_numbers = true
+    )]
+    velocity: Real,
+    /// Projectile diameter in mm.
+    #[arg(
+        long,
+        value_name = "MM",
+        default_value_t = 5.0,
+        allow_negative_numbers = true
+    )]
+    diameter: Real,
+    /// Projectile material key (its density sets the plug loss); the paper's 6061 by default.
+    #[arg(long, default_value = "al6061-paper")]
+    projectile_material: String,
+    /// Which sound speed of the plate material is C: bulk, longitudinal, shear, bar or hugoniot-c0.
+    #[arg(long, default_value = "bulk")]
+    sound_speed_definition: String,
+    /// Trajectory coefficient set (`printed`, `a0.471`).
+    #[arg(long, default_value = "printed")]
+    coefficients: String,
+    /// Rays below this kinetic-energy fraction of the projectile's are not followed (dimensionless).
+    #[arg(long, value_name = "FRACTION", default_value_t = 1e-4)]
+    min_energy: Real,
+    /// Rays of a higher generation than this are not followed.
+    #[arg(long, value_name = "N", default_value_t = 16)]
+    max_depth: u32,
+    /// Plug footprint diameter over projectile diameter (dimensionless; 0 switches the loss off).
+    #[arg(long, value_name = "RATIO", default_value_t = 1.0)]
+    footprint_ratio: Real,
+    /// Feed each ray's own slowed speed to the trajectory equations (default: the projectile's, as the paper).
+    #[arg(long)]
+    local_speed: bool,
+}
+
+#[derive(clap::Args)]
+pub struct TraceArgs {
+    /// Lattice JSON (docs/lattice-format.md); `zheng2025` selects the embedded paper lattice.
+    lattice: String,
+    /// Incidence angle from the front-face normal in degrees, (-89, 89); positive toward +x.
+    #[arg(long, value_name = "DEG", allow_negative_numbers = true)]
+    angle: Real,
+    /// Azimuth of the incidence plane about the depth axis in degrees (0 = the x-z section).
+    #[arg(
+        long,
+        value_name = "DEG",
+        default_value_t = 0.0,
+        allow_negative_numbers = true
+    )]
+    azimuth: Real,
+    /// Impact point x offset from the cell axis on the front face, in mm.
+    #[arg(
+        long,
+        value_name = "MM",
+        default_value_t = 0.0,
+        allow_negative_numbers = true
+    )]
+    offset: Real,
+    /// Impact point y offset (along the extrusion) in mm.
+    #[arg(
+        long,
+        value_name = "MM",
+        default_value_t = 0.0,
+        allow_negative_numbers = true
+    )]
+    offset_y: Real,
+    #[command(flatten)]
+    physics: PhysicsArgs,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    json: bool,
+    /// Write the section diagram (the paper's Fig. 6) as SVG.
+    #[arg(long, value_name = "FILE")]
+    svg: Option<PathBuf>,
+    /// Write the section diagram as PNG.
+    #[arg(long, value_name = "FILE")]
+    png: Option<PathBuf>,
+}
+
+#[derive(clap::Args)]
+pub struct SweepArgs {
+    /// Lattice JSON; `zheng2025` selects the embedded paper lattice.
+    lattice: String,
+    /// Incidence angles in degrees: FROM:TO:STEP or a comma list.
+    #[arg(
+        long,
+        value_name = "DEG",
+        default_value = "0:75:1",
+        allow_hyphen_values = true
+    )]
+    angles: String,
+    /// Impact x offsets in mm: FROM:TO:STEP or a comma list.
+    #[arg(
+        long,
+        value_name = "MM",
+        default_value = "-30:30:0.5",
+        allow_hyphen_values = true
+    )]
+    offsets: String,
+    /// Impact y offsets in mm (3D panels): FROM:TO:STEP or a comma list.
+    #[arg(
+        long,
+        value_name = "MM",
+        default_value = "0",
+        allow_hyphen_values = true
+    )]
+    offsets_y: String,
+    /// Azimuth of the incidence plane in degrees.
+    #[arg(
+        long,
+        value_name = "DEG",
+        default_value_t = 0.0,
+        allow_negative_numbers = true
+    )]
+    azimuth: Real,
+    #[command(flatten)]
+    physics: PhysicsArgs,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    json: bool,
+    /// Write the map of rear-wall normal energy as PNG.
+    #[arg(long, value_name = "FILE")]
+    png: Option<PathBuf>,
+    /// Write the map as SVG.
+    #[arg(long, value_name = "FILE")]
+    svg: Option<PathBuf>,
+}
+
+impl PhysicsArgs {
+    fn physics(&self) -> Physics {
+        Physics {
+            velocity_km_s: self.velocity,
+            diameter_mm: self.diameter,
+            projectile_material: self.projectile_material.clone(),
+            sound_speed_definition: self.sound_speed_definition.clone(),
+            coefficients: self.coefficients.clone(),
+            min_energy_fraction: self.min_energy,
+            max_depth: self.max_depth,
+            footprint_ratio: self.footprint_ratio,
+            local_speed: self.local_speed,
+        }
+    }
+}
+
+pub fn trace(a: &TraceArgs) -> Result<()> {
+    let o = run_trace(&TraceStudy {
+        lattice_name: a.lattice.clone(),
+        lattice: lattice_file(&a.lattice)?,
+        angle_deg: a.angle,
+        azimuth_deg: a.azimuth,
+        offset_mm: a.offset,
+        offset_y_mm: a.offset_y,
+        physics: a.physics.physics(),
+        svg: a.svg.clone(),
+        png: a.png.clone(),
+    })?;
+    if a.json {
+        println!("{}", crate::json(&o.report)?);
+    } else {
+        print!("{}", o.text);
+    }
+    Ok(())
+}
+
+pub fn sweep(a: &SweepArgs) -> Result<()> {
+    let lattice = lattice_file(&a.lattice)?;
+    let study = SweepStudy {
+        lattice_name: a.lattice.clone(),
+        lattice,
+        angles_deg: values("angles", &a.angles, "deg")?,
+        offsets_mm: values("offsets", &a.offsets, "mm")?,
+        offsets_y_mm: values("offsets-y", &a.offsets_y, "mm")?,
+        azimuth_deg: a.azimuth,
+        physics: a.physics.physics(),
+    };
+    let o = run_sweep(&study, a.png.as_ref(), a.svg.as_ref())?;
+    if a.json {
+        println!("{}", serde_json::to_string(&o.report)?);
+    } else {
+        print!("{}", o.text);
+    }
+    Ok(())
+}

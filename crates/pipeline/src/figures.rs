@@ -1,0 +1,258 @@
+//! Every figure assembled from results: what is drawn, with which labels, ranges and colours.
+//! The `plot` crate only draws; the studies call these and write through [`write_line_chart`],
+//! [`write_diagram`] and [`write_heatmap`], atomically (ricochet-io).
+
+use std::path::Path;
+
+use ricochet_design::{envelope, Chain, Envelope, Model, Optimised};
+use ricochet_lattice::{Lattice, Role};
+use ricochet_plot::{palette, Dash, Diagram, HeatMap, LineChart, Polygon, Series, Stroke};
+use ricochet_raytrace::{Scene, SegmentKind, Trace};
+use ricochet_schonberg::{trajectory_angles, CoefficientSet, Impact};
+use ricochet_units::{deg, to_deg, to_km_s, to_mm, Real};
+
+use crate::error::{message, Result};
+
+/// Refuses a path whose extension is not `what` (png or svg), naming the flag.
+pub fn check_extension(flag: &str, path: &Path, what: &str) -> Result<()> {
+    if path.extension().and_then(|e| e.to_str()) != Some(what) {
+        return Err(message(format!(
+            "{flag} = {} must end in .{what}",
+            path.display()
+        )));
+    }
+    Ok(())
+}
+
+fn supported(path: &Path) -> Result<()> {
+    match path.extension().and_then(|e| e.to_str()) {
+        Some("png" | "svg") => Ok(()),
+        _ => Err(ricochet_plot::PlotError::Extension {
+            path: path.display().to_string(),
+        }
+        .into()),
+    }
+}
+
+/// The drawing error's own message, without the (temporary) path it was drawn to.
+fn draw_message(e: ricochet_plot::PlotError) -> String {
+    match e {
+        ricochet_plot::PlotError::Draw { message, .. } => message,
+        other => other.to_string(),
+    }
+}
+
+/// Draws a line chart (900 x 600) to `out` atomically.
+pub fn write_line_chart(chart: &LineChart, out: &Path) -> Result<()> {
+    supported(out)?;
+    Ok(ricochet_io::write_atomic_with(out, |tmp| {
+        ricochet_plot::line_chart(chart, tmp, (900, 600)).map_err(draw_message)
+    })?)
+}
+
+/// Draws a section diagram at equal scales (the plot area, about 830 px wide, keeps the
+/// section's aspect) to `out` atomically.
+pub fn write_diagram(d: &Diagram, out: &Path) -> Result<()> {
+    supported(out)?;
+    let aspect = (d.y_range.1 - d.y_range.0) / (d.x_range.1 - d.x_range.0);
+    let height = (830.0 * aspect + 110.0).clamp(300.0, 2400.0) as u32;
+    Ok(ricochet_io::write_atomic_with(out, |tmp| {
+        ricochet_plot::diagram(d, tmp, (900, height)).map_err(draw_message)
+    })?)
+}
+
+/// Draws a heat map (900 x 700) to `out` atomically.
+pub fn write_heatmap(h: &HeatMap, out: &Path) -> Result<()> {
+    supported(out)?;
+    Ok(ricochet_io::write_atomic_with(out, |tmp| {
+        ricochet_plot::heatmap(h, tmp, (900, 700)).map_err(draw_message)
+    })?)
+}
+
+/// The paper's Fig. 4: transmitted and ricochet angles against incidence for several t/d.
+pub fn angle_chart(
+    set: &CoefficientSet,
+    velocity: Real,
+    c: Real,
+    def: &str,
+    t_over_d: &[Real],
+) -> Result<LineChart> {
+    let mut series = Vec::new();
+    for (k, &td) in t_over_d.iter().enumerate() {
+        let mut tr = Vec::new();
+        let mut ri = Vec::new();
+        for i in 0..=890 {
+            let th = i as Real * 0.1;
+            let imp = Impact::new(deg(th), velocity, c, td * 1e-3, 1e-3)?;
+            let a = trajectory_angles(&imp, set);
+            if a.regime.has_transmission() {
+                tr.push((th, to_deg(a.transmitted)));
+            }
+            if a.regime.has_ricochet() {
+                ri.push((th, to_deg(a.ricochet)));
+            }
+        }
+        series.push(Series {
+            label: format!("transmitted, t/d = {td}"),
+            points: tr,
+            color: palette(k),
+            dash: Dash::Solid,
+        });
+        series.push(Series {
+            label: format!("ricochet, t/d = {td}"),
+            points: ri,
+            color: palette(k),
+            dash: Dash::Dashed,
+        });
+    }
+    series.push(Series {
+        label: "gamma1 = theta (clamp)".into(),
+        points: vec![(0.0, 0.0), (75.0, 75.0)],
+        color: (0, 0, 0),
+        dash: Dash::Dashed,
+    });
+    Ok(LineChart {
+        title: format!(
+            "Debris-cloud angles, V = {:.2} km/s, C = {:.2} km/s ({def}), `{}`",
+            to_km_s(velocity),
+            to_km_s(c),
+            set.name
+        ),
+        x_label: "incidence angle (deg from plate normal)".into(),
+        y_label: "transmitted (from normal) / ricochet (from surface) angle (deg)".into(),
+        x_range: (0.0, 90.0),
+        y_range: (0.0, 90.0),
+        series,
+        ..LineChart::default()
+    })
+}
+
+pub fn envelope_chart(
+    chain: &Chain,
+    env: &Envelope,
+    opt: Option<&Optimised>,
+    model: Model<'_>,
+    angles: &[Real],
+) -> Result<LineChart> {
+    let pts = |e: &Envelope| {
+        e.rows
+            .iter()
+            .map(|r| (to_deg(r.incidence), r.worst()))
+            .collect::<Vec<_>>()
+    };
+    let mut series = vec![
+        Series {
+            label: format!("{}: worst of both sides", chain.name),
+            points: pts(env),
+            color: palette(0),
+            dash: Dash::Solid,
+        },
+        Series {
+            label: "main path, +x side".into(),
+            points: env
+                .rows
+                .iter()
+                .map(|r| (to_deg(r.incidence), r.plus.rear_wall.main))
+                .collect(),
+            color: palette(2),
+            dash: Dash::Dashed,
+        },
+        Series {
+            label: "main path, -x side".into(),
+            points: env
+                .rows
+                .iter()
+                .map(|r| (to_deg(r.incidence), r.minus.rear_wall.main))
+                .collect(),
+            color: palette(4),
+            dash: Dash::Dashed,
+        },
+    ];
+    if let Some(o) = opt {
+        let e2 = envelope(&o.chain, model, angles)?;
+        series.push(Series {
+            label: "optimised chain: worst of both sides".into(),
+            points: pts(&e2),
+            color: palette(1),
+            dash: Dash::Solid,
+        });
+    }
+    Ok(LineChart {
+        title: "Kinetic energy normal to the rear wall (fraction of incident)".into(),
+        x_label: "incidence angle (deg)".into(),
+        y_label: "normal energy fraction".into(),
+        x_range: (
+            0.0,
+            90.0_f64.min(to_deg(*angles.last().unwrap_or(&0.0)) + 1.0),
+        ),
+        y_range: (0.0, 1.05),
+        series,
+        ..LineChart::default()
+    })
+}
+
+/// The paper's Fig. 6: the section with its plates, transmitted rays red, ricochet green.
+pub fn section_diagram(l: &Lattice, sc: &Scene, t: &Trace, title: &str) -> Diagram {
+    let half = to_mm(l.cell_width) / 2.0;
+    // Show the centre cell, widened to where the rays went, within the panel.
+    let ((px0, px1), _) = sc.panel.extent;
+    let (mut x0, mut x1) = (-half, half);
+    for g in &t.segments {
+        for p in [g.start, g.end] {
+            x0 = x0.min(to_mm(p.x));
+            x1 = x1.max(to_mm(p.x));
+        }
+    }
+    let (x0, x1) = (x0.max(to_mm(px0)), x1.min(to_mm(px1)));
+    let z0 = to_mm(sc.panel.front_z - 0.25 * (sc.panel.back_z - sc.panel.front_z));
+    let z1 = to_mm(sc.panel.back_z) + 2.0;
+    let mut polygons = Vec::new();
+    for c in l.cells_x() {
+        let dx = c as Real * l.cell_width;
+        for p in &l.plates {
+            let pts: Vec<(f64, f64)> = p
+                .section_corners(dx)
+                .iter()
+                .map(|q| (to_mm(q.x), to_mm(q.y)))
+                .collect();
+            if pts.iter().all(|q| q.0 < x0 - 1.0) || pts.iter().all(|q| q.0 > x1 + 1.0) {
+                continue;
+            }
+            let fill = match p.role {
+                Role::Bumper | Role::RearWall => (90, 90, 90),
+                Role::Side => (70, 110, 170),
+                Role::Inclined => (140, 140, 140),
+            };
+            polygons.push(Polygon { points: pts, fill });
+        }
+    }
+    let strokes = t
+        .segments
+        .iter()
+        .map(|g| Stroke {
+            from: (to_mm(g.start.x), to_mm(g.start.z)),
+            to: (to_mm(g.end.x), to_mm(g.end.z)),
+            color: match g.kind {
+                SegmentKind::Incident => (0, 0, 0),
+                SegmentKind::Transmitted => (215, 25, 28),
+                SegmentKind::Ricochet => (26, 150, 65),
+            },
+            width: 1 + (3.0 * g.energy.sqrt()).round() as u32,
+            arrow: true,
+        })
+        .collect();
+    Diagram {
+        title: title.to_string(),
+        x_label: "x across the cell (mm)".into(),
+        y_label: "depth z (mm)".into(),
+        x_range: (x0 - 2.0, x1 + 2.0),
+        y_range: (z0, z1),
+        polygons,
+        strokes,
+        legend: vec![
+            ("incident".into(), (0, 0, 0)),
+            ("transmitted".into(), (215, 25, 28)),
+            ("ricochet".into(), (26, 150, 65)),
+        ],
+    }
+}

@@ -1,0 +1,142 @@
+//! Resolving what a user names into the libraries' inputs: materials and sound speeds,
+//! coefficient sets, lattice files (or the embedded paper lattice), value lists.
+
+use std::path::Path;
+
+use ricochet_lattice::{Lattice, LatticeFile, ZHENG2025_JSON};
+use ricochet_materials::{MaterialLibrary, SoundSpeed};
+use ricochet_units::{km_s, Real};
+
+use crate::error::{message, Context, Result};
+
+/// The name that selects the embedded paper lattice when no such file exists.
+pub const BUILTIN_LATTICE: &str = "zheng2025";
+
+/// The one parser of a sound-speed definition; `field` is how the user wrote it (a flag or a
+/// JSON field), so the error names it.
+pub fn sound_speed_definition(field: &str, text: &str) -> Result<SoundSpeed> {
+    SoundSpeed::parse(text).ok_or_else(|| {
+        message(format!(
+            "{field} = `{text}` is not one of {}",
+            SoundSpeed::ALL.map(|d| d.name()).join(", ")
+        ))
+    })
+}
+
+/// The sound speed C (m/s) and the name of its definition: the explicit value (km/s) when
+/// given, else the material's speed of that definition.
+pub fn sound_speed(
+    lib: &MaterialLibrary,
+    material: &str,
+    explicit_km_s: Option<Real>,
+    definition_field: &str,
+    definition: &str,
+) -> Result<(Real, String)> {
+    if let Some(c) = explicit_km_s {
+        if !(c.is_finite() && c > 0.0) {
+            return Err(message(format!(
+                "--sound-speed = {c} km/s is outside the allowed range (0, inf) km/s"
+            )));
+        }
+        return Ok((km_s(c), "explicit".into()));
+    }
+    let def = sound_speed_definition(definition_field, definition)?;
+    let m = lib.get(material)?;
+    Ok((m.sound_speed(def), def.name().into()))
+}
+
+/// `Ok` when `v` is finite and positive, else an error naming the flag (with its dashes) and
+/// the range in `unit`.
+pub fn positive(flag: &str, v: Real, unit: &str) -> Result<()> {
+    if !(v.is_finite() && v > 0.0) {
+        return Err(message(format!(
+            "{flag} = {v} {unit} is outside the allowed range (0, inf) {unit}"
+        )));
+    }
+    Ok(())
+}
+
+/// The lattice file a name stands for: a path, or `zheng2025` for the embedded paper lattice
+/// (when no file of that name exists).
+pub fn lattice_file(name: &str) -> Result<LatticeFile> {
+    let p = Path::new(name);
+    let text = if !p.exists() && name == BUILTIN_LATTICE {
+        ZHENG2025_JSON.to_string()
+    } else {
+        std::fs::read_to_string(p)
+            .map_err(|e| message(e.to_string()))
+            .context(format!("reading lattice {name}"))?
+    };
+    serde_json::from_str(&text)
+        .map_err(|e| ricochet_lattice::LatticeError::Parse(e.to_string()))
+        .context(format!("lattice {name}"))
+}
+
+/// A validated lattice from its file, materials checked against `lib`; `name` for messages.
+pub fn lattice(file: &LatticeFile, lib: &MaterialLibrary, name: &str) -> Result<Lattice> {
+    Lattice::from_file(file, lib).context(format!("lattice {name}"))
+}
+
+/// Parses FROM:TO:STEP (inclusive, to round-off) or a comma list of numbers in `unit`, for the
+/// flag `--{flag}`. The count is computed in floating point and bounded before anything is
+/// built, so no step is too small to refuse.
+pub fn values(flag: &str, text: &str, unit: &str) -> Result<Vec<Real>> {
+    const MAX: Real = 100_000.0;
+    let bad = || {
+        message(format!(
+            "--{flag} = `{text}` is not FROM:TO:STEP or a comma list of numbers in {unit}"
+        ))
+    };
+    let parts: Vec<&str> = text.split(':').collect();
+    let v = if parts.len() == 3 {
+        let n: Vec<Real> = parts
+            .iter()
+            .map(|p| p.trim().parse::<Real>())
+            .collect::<std::result::Result<_, _>>()
+            .map_err(|_| bad())?;
+        let (a, b, step) = (n[0], n[1], n[2]);
+        if !(a.is_finite() && b.is_finite() && step.is_finite() && step > 0.0 && b >= a) {
+            return Err(message(format!(
+                "--{flag} = `{text}`: need FROM <= TO and STEP > 0 ({unit})"
+            )));
+        }
+        let count = ((b - a) / step + 1e-9).floor() + 1.0;
+        if count.is_nan() || count > MAX {
+            return Err(message(format!(
+                "--{flag} = `{text}` gives {count:.3e} values; at most 100000"
+            )));
+        }
+        (0..count as usize).map(|i| a + step * i as Real).collect()
+    } else if parts.len() == 1 {
+        text.split(',')
+            .map(|p| p.trim().parse::<Real>())
+            .collect::<std::result::Result<Vec<_>, _>>()
+            .map_err(|_| bad())?
+    } else {
+        return Err(bad());
+    };
+    if v.is_empty() || v.iter().any(|x| !x.is_finite()) {
+        return Err(bad());
+    }
+    Ok(v)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn value_lists_are_counted_before_they_are_built() {
+        assert_eq!(values("a", "0:1:0.5", "deg").unwrap(), [0.0, 0.5, 1.0]);
+        assert_eq!(values("a", "1, 2", "deg").unwrap(), [1.0, 2.0]);
+        for bad in ["0:75:1e-300", "0:1e300:1", "-30:30:1e-300"] {
+            let e = values("angles", bad, "deg").unwrap_err().to_string();
+            assert!(
+                e.contains("--angles") && e.contains("at most 100000"),
+                "{e}"
+            );
+        }
+        assert!(values("a", "0:75:0", "deg").is_err());
+        assert!(values("a", "x", "deg").is_err());
+    }
+}

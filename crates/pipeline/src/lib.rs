@@ -1,0 +1,25 @@
+//! The application layer of Ricochet (the role of rust-analyzer's `ide` crate): every command's
+//! work, as typed studies in and typed reports out.
+//!
+//! - A study is a serde description (`*Study`, `*Input`) that carries everything it needs,
+//!   lattice files included, so another process can rebuild it and run a slice of it
+//!   ([`trace::SweepStudy::run_range`]).
+//! - A report is a `Serialize` struct with the unit in each field name; its `text()` is the
+//!   human form. The CLI and the xtask only parse arguments, call one function here and print.
+//! - Figures are assembled from results in [`figures`] and written atomically (ricochet-io).
+//! - Serialization happens here and in the file formats of the libraries (lattice, chain and
+//!   request files, the SPH summary), nowhere else.
+
+pub mod angles;
+pub mod ballistic;
+pub mod design;
+mod error;
+pub mod figures;
+pub mod inputs;
+pub mod materials;
+pub mod plate_fill;
+pub mod sph_impact;
+pub mod trace;
+pub mod verify;
+
+pub use error::{message, Context, PipelineError, Result};

@@ -1,0 +1,32 @@
+//! Studies travel: a sweep description survives JSON, and slices run from the description
+//! alone (as another process would run them) give exactly the cells of the whole sweep.
+
+use ricochet_pipeline::inputs::lattice_file;
+use ricochet_pipeline::trace::{run_sweep, Physics, SweepStudy};
+
+#[test]
+fn a_sweep_runs_in_slices_from_its_json_description() {
+    let study = SweepStudy {
+        lattice_name: "zheng2025".into(),
+        lattice: lattice_file("zheng2025").unwrap(),
+        angles_deg: vec![0.0, 20.0, 40.0, 60.0],
+        offsets_mm: vec![-10.0, 0.0, 7.5],
+        offsets_y_mm: vec![0.0],
+        azimuth_deg: 0.0,
+        physics: Physics::default(),
+    };
+    let text = serde_json::to_string(&study).unwrap();
+    let worker: SweepStudy = serde_json::from_str(&text).unwrap();
+    assert_eq!(worker, study);
+    let whole = run_sweep(&study, None, None).unwrap().report;
+    let mut cells = worker.run_range(0..5).unwrap();
+    cells.extend(worker.run_range(5..worker.len()).unwrap());
+    assert_eq!(cells.len(), whole.cells.len());
+    for (c, w) in cells.iter().zip(&whole.cells) {
+        // Bit for bit: each trace is independent of where and with whom it runs.
+        assert_eq!(c.normal_energy, w.normal_energy_fraction);
+        assert_eq!(c.segments, w.segments);
+        assert_eq!(c.reached, w.reached);
+    }
+    assert!(worker.run_range(0..worker.len() + 1).is_err());
+}

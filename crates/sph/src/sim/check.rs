@@ -1,0 +1,74 @@
+//! The soundness check run around every stage of a step: NaN, inf and density bounds, naming
+//! the first bad particle whatever the thread count.
+
+use rayon::prelude::*;
+use ricochet_units::Real;
+
+use super::Simulation;
+use crate::SphError;
+
+impl<const D: usize> Simulation<D> {
+    /// Checks every particle for non-finite values and density bounds.
+    pub(super) fn check(
+        &self,
+        rho: &[Real],
+        e: &[Real],
+        x: &[[Real; D]],
+        v: &[[Real; D]],
+    ) -> Result<(), SphError> {
+        let mats = &self.materials;
+        let mat = &self.particles.material;
+        // Without short circuits (`&`, not `&&`): the test of a block is straight-line code.
+        let sound = |i: usize| {
+            let (lo, hi) = mats[mat[i] as usize].density_bounds;
+            let mut ok = e[i].is_finite() & rho[i].is_finite() & (rho[i] >= lo) & (rho[i] <= hi);
+            for k in 0..D {
+                ok &= x[i][k].is_finite() & v[i][k].is_finite();
+            }
+            ok
+        };
+        // In parallel by blocks (a rayon item per particle costs more than its test), the
+        // first unsound particle: the lowest index, whatever the threads. Then what is wrong
+        // with it.
+        const BLOCK: usize = 2048;
+        let n = rho.len();
+        let block = |b: usize| b * BLOCK..((b + 1) * BLOCK).min(n);
+        let Some(b) = (0..n.div_ceil(BLOCK))
+            .into_par_iter()
+            .position_first(|b| !block(b).fold(true, |ok, i| ok & sound(i)))
+        else {
+            return Ok(());
+        };
+        let i = block(b)
+            .find(|&i| !sound(i))
+            .expect("a block that failed has an unsound particle");
+        let bad = |q: &'static str, value: Real| SphError::Blowup {
+            time: self.time,
+            step: self.steps,
+            particle: self.particles.id[i] as usize,
+            body: self.particles.body[i],
+            quantity: q,
+            value,
+        };
+        if let Some(&c) = x[i].iter().find(|c| !c.is_finite()) {
+            return Err(bad("position", c));
+        }
+        if let Some(&c) = v[i].iter().find(|c| !c.is_finite()) {
+            return Err(bad("velocity", c));
+        }
+        if !e[i].is_finite() {
+            return Err(bad("specific internal energy", e[i]));
+        }
+        if !rho[i].is_finite() {
+            return Err(bad("density", rho[i]));
+        }
+        Err(SphError::DensityOutOfBounds {
+            time: self.time,
+            step: self.steps,
+            particle: self.particles.id[i] as usize,
+            body: self.particles.body[i],
+            density: rho[i],
+            bounds: mats[mat[i] as usize].density_bounds,
+        })
+    }
+}

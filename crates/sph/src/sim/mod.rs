@@ -1,0 +1,253 @@
+//! Particles (structure of arrays), the right-hand side and the predictor-corrector step.
+//!
+//! Equations (per pair, with grad_i W_ij = dW/dr (x_i - x_j) / r):
+//! - continuity: drho_i/dt = sum_j m_j (v_i - v_j) . grad_i W_ij
+//! - momentum:   dv_i/dt = -sum_j m_j (p_i/rho_i^2 + p_j/rho_j^2 + Pi_ij) grad_i W_ij
+//! - energy:     de_i/dt = 1/2 sum_j m_j (p_i/rho_i^2 + p_j/rho_j^2 + Pi_ij) (v_i - v_j) . grad_i W_ij
+//!
+//! The pair force is antisymmetric, so linear momentum is conserved to round-off, and the energy
+//! rate is the work of the same pair force, so total energy changes only by the integrator's
+//! error. Pi_ij is the Monaghan-Gingold artificial viscosity.
+
+//!
+//! One file per job: `particles.rs` (the arrays), `material.rs`, `options.rs`, `rates.rs` (the
+//! right-hand side), `step.rs` (the integrator), `check.rs`, `plasticity.rs`, `reorder.rs`.
+
+mod check;
+mod material;
+mod options;
+mod particles;
+mod plasticity;
+mod rates;
+mod reorder;
+mod step;
+
+use rayon::prelude::*;
+use ricochet_units::Real;
+
+pub use material::{ArtificialStress, SphMaterial};
+pub use options::Options;
+pub use particles::Particles;
+
+use crate::math::dot;
+use crate::neighbours::CellList;
+use crate::SphError;
+use rates::PassBuffers;
+use step::StepBuffers;
+
+/// Wall time spent in each part of the step since the run began (s), for the throughput
+/// report: where the time goes.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Timings {
+    /// Building the cell list and the half neighbour list.
+    pub search: Real,
+    /// Packing the per-particle pair inputs (stress / rho^2, artificial stress).
+    pub pack: Real,
+    /// The pair pass: forces, density and energy rates, velocity gradient.
+    pub pairs: Real,
+    /// Per particle after the pass: corrected gradient, Jaumann rate, Balsara factors.
+    pub gradients: Real,
+    /// Equation of state, integration, radial return and damage, checks, time step.
+    pub update: Real,
+}
+
+impl Timings {
+    pub fn total(&self) -> Real {
+        self.search + self.pack + self.pairs + self.gradients + self.update
+    }
+}
+
+/// Conserved totals of the particles.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Totals<const D: usize> {
+    pub mass: Real,
+    pub momentum: [Real; D],
+    pub kinetic: Real,
+    pub internal: Real,
+}
+
+impl<const D: usize> Totals<D> {
+    pub fn energy(&self) -> Real {
+        self.kinetic + self.internal
+    }
+}
+
+/// A run: particles, materials, options, clock.
+#[derive(Debug, Clone)]
+pub struct Simulation<const D: usize> {
+    pub particles: Particles<D>,
+    pub materials: Vec<SphMaterial>,
+    pub options: Options,
+    pub time: Real,
+    pub steps: u64,
+    /// Smallest and largest time step taken.
+    pub dt_range: (Real, Real),
+    /// Pressure and sound speed after the last RHS.
+    pub p: Vec<Real>,
+    pub c: Vec<Real>,
+    cells: CellList<D>,
+    /// The support the pair list was built with (m), including its skin.
+    cells_support: Real,
+    /// Positions at the last build of the list (the skin is measured from them).
+    x_at_build: Vec<[Real; D]>,
+    /// Lists built and right-hand sides evaluated since the run began.
+    pub list_builds: u64,
+    pub evaluations: u64,
+    /// Balsara factors from the last evaluation (1 before the first).
+    balsara: Vec<Real>,
+    /// Mean neighbour count at the last RHS.
+    pub mean_neighbours: Real,
+    /// Where the wall time went since the run began.
+    pub timings: Timings,
+    step_buf: StepBuffers<D>,
+    pass_buf: PassBuffers<D>,
+}
+
+impl<const D: usize> Simulation<D> {
+    /// A run; checks that every particle's material exists and its state is finite and positive.
+    pub fn new(
+        particles: Particles<D>,
+        materials: Vec<SphMaterial>,
+        options: Options,
+    ) -> Result<Self, SphError> {
+        let n = particles.len();
+        if n == 0 {
+            return Err(crate::input("particles", 0, "at least one particle"));
+        }
+        options.validate()?;
+        for (k, m) in materials.iter().enumerate() {
+            let (lo, hi) = m.density_bounds;
+            if !(lo >= 0.0 && lo < hi) {
+                return Err(crate::input(
+                    &format!("materials[{k}].density_bounds"),
+                    format!("({lo}, {hi})"),
+                    "0 <= min < max (kg/m3)",
+                ));
+            }
+        }
+        for i in 0..n {
+            let m = particles.material[i] as usize;
+            if m >= materials.len() {
+                return Err(crate::input(
+                    &format!("particles[{i}].material"),
+                    m,
+                    &format!("[0, {})", materials.len()),
+                ));
+            }
+            for (what, v) in [
+                ("mass", particles.mass[i]),
+                ("rho", particles.rho[i]),
+                ("h", particles.h[i]),
+            ] {
+                if !(v.is_finite() && v > 0.0) {
+                    return Err(crate::input(
+                        &format!("particles[{i}].{what}"),
+                        v,
+                        "(0, inf)",
+                    ));
+                }
+            }
+            let finite = particles.x[i]
+                .iter()
+                .chain(&particles.v[i])
+                .all(|c| c.is_finite())
+                && particles.e[i].is_finite();
+            if !finite {
+                return Err(crate::input(
+                    &format!("particles[{i}]"),
+                    "non-finite position, velocity or energy",
+                    "finite values",
+                ));
+            }
+        }
+        Ok(Self {
+            particles,
+            materials,
+            options,
+            time: 0.0,
+            steps: 0,
+            dt_range: (Real::INFINITY, 0.0),
+            p: vec![0.0; n],
+            c: vec![0.0; n],
+            cells: CellList::default(),
+            cells_support: 0.0,
+            x_at_build: Vec::new(),
+            list_builds: 0,
+            evaluations: 0,
+            balsara: vec![1.0; n],
+            mean_neighbours: 0.0,
+            timings: Timings::default(),
+            step_buf: StepBuffers::default(),
+            pass_buf: PassBuffers::default(),
+        })
+    }
+
+    /// What a checkpoint needs beyond the particles for the continued run to match the
+    /// uninterrupted one to the bit: the support and positions the neighbour list was built
+    /// with (the list's order follows them) and the lagged Balsara factors.
+    pub(crate) fn resume_state(&self) -> (Real, &[[Real; D]], &[Real]) {
+        (self.cells_support, &self.x_at_build, &self.balsara)
+    }
+
+    /// Restores [`Self::resume_state`]: rebuilds the neighbour list from the same positions and
+    /// support.
+    pub(crate) fn set_resume_state(
+        &mut self,
+        support: Real,
+        x_at_build: Vec<[Real; D]>,
+        balsara: Vec<Real>,
+    ) {
+        self.balsara = balsara;
+        if !x_at_build.is_empty() && support > 0.0 {
+            self.cells.build(&x_at_build, support);
+            self.cells_support = support;
+        } else {
+            self.cells_support = 0.0;
+        }
+        self.x_at_build = x_at_build;
+    }
+
+    /// Conserved totals now.
+    pub fn totals(&self) -> Totals<D> {
+        let p = &self.particles;
+        let mut t = Totals {
+            mass: 0.0,
+            momentum: [0.0; D],
+            kinetic: 0.0,
+            internal: 0.0,
+        };
+        for i in 0..p.len() {
+            t.mass += p.mass[i];
+            for k in 0..D {
+                t.momentum[k] += p.mass[i] * p.v[i][k];
+            }
+            t.kinetic += 0.5 * p.mass[i] * dot(&p.v[i], &p.v[i]);
+            t.internal += p.mass[i] * p.e[i];
+        }
+        t
+    }
+
+    pub(super) fn update_eos(&mut self, rho: &[Real], e: &[Real]) {
+        let mats = &self.materials;
+        let mat = &self.particles.material;
+        self.p
+            .par_iter_mut()
+            .zip(self.c.par_iter_mut())
+            .enumerate()
+            .for_each(|(i, (p, c))| {
+                let m = &mats[mat[i] as usize];
+                let (pp, cc) = m.eos.pressure_sound(rho[i], e[i]);
+                *p = pp;
+                // Solids signal at the longitudinal speed: c^2 + 4G / (3 rho).
+                *c = match m.strength {
+                    Some(st) => (cc * cc + 4.0 * st.shear_modulus / (3.0 * rho[i])).sqrt(),
+                    None => cc,
+                };
+            });
+    }
+
+    /// Whether any material of the run has strength.
+    pub(super) fn has_strength(&self) -> bool {
+        self.materials.iter().any(|m| m.strength.is_some())
+    }
+}

@@ -1,0 +1,263 @@
+//! The right-hand side: the neighbour list with its Verlet skin, the packed pair inputs, the
+//! pair pass, and the per-particle stages after it (corrected gradient, Jaumann rate, Balsara).
+
+use rayon::prelude::*;
+use ricochet_units::Real;
+
+use super::Simulation;
+use crate::forces::{self, Core, Features, PassParams, StressIn, Sums};
+use crate::kernel;
+use crate::math::{dot, inverse, mat_mul, sub, symmetric, Tensor};
+use crate::strength::{artificial_stress, jaumann_rate};
+
+/// Time derivatives and the per-particle signal data of one RHS evaluation.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Rates<const D: usize> {
+    /// The pair pass's sums: acceleration, density and energy rates, viscous signal,
+    /// neighbour counts, velocity gradient and XSPH correction.
+    pub(crate) sums: Sums<D>,
+    /// Deviatoric stress rate and equivalent strain rate (strength materials; else empty).
+    pub(crate) ds: Vec<Tensor<D>>,
+    pub(crate) strain_rate: Vec<Real>,
+    pub(crate) xsph_eps: Real,
+}
+
+/// Buffers of the pair pass: the packed per-particle records and one set of sums per thread.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct PassBuffers<const D: usize> {
+    core: Vec<Core<D>>,
+    stress: Vec<StressIn<D>>,
+    pool: Vec<Sums<D>>,
+}
+
+/// Verlet skin of the pair list, as a fraction of the support.
+const SKIN: Real = 0.1;
+
+impl<const D: usize> Simulation<D> {
+    /// The rates at state (x, v, rho, S) into `out`; pressure and sound speed must be current.
+    ///
+    /// One pass over the pairs accumulates the forces, the density and energy rates and, for
+    /// strength materials, the velocity gradient and its correction matrix: the stress that
+    /// the forces need depends only on the current S and p, not on this evaluation's gradient.
+    pub(super) fn rates(
+        &mut self,
+        x: &[[Real; D]],
+        v: &[[Real; D]],
+        rho: &[Real],
+        s: &[Tensor<D>],
+        out: &mut Rates<D>,
+    ) {
+        let n = x.len();
+        let clock = std::time::Instant::now();
+        if let Some(eta) = self.options.adaptive_h {
+            let p = &mut self.particles;
+            for i in 0..n {
+                p.h[i] = eta * (p.mass[i] / rho[i]).powf(1.0 / D as Real);
+            }
+        }
+        let h_max = self.particles.h.iter().copied().fold(0.0, Real::max);
+        // A Verlet skin: the list is built 10 % wider than the support and kept, over
+        // evaluations and steps, while it still holds every interacting pair: while no two
+        // particles have closed in by more than the skin since the build. The pair loop checks
+        // the true support.
+        let need = kernel::SUPPORT * h_max;
+        // How far the particles moved relative to one another: every pair's separation has
+        // changed by at most twice the largest distance of a displacement from the centre c of
+        // the displacements' box (|d_i - d_j| <= |d_i - c| + |d_j - c|). Measured from c, not
+        // from zero, so a debris cloud flying off as a whole does not force rebuilds.
+        let moved = if self.x_at_build.len() == n {
+            let build = &self.x_at_build;
+            let (lo, hi) = build
+                .par_iter()
+                .zip(x.par_iter())
+                .map(|(a, b)| {
+                    let d = sub(b, a);
+                    (d, d)
+                })
+                .reduce(
+                    || ([Real::INFINITY; D], [Real::NEG_INFINITY; D]),
+                    |(l1, h1), (l2, h2)| {
+                        let (mut l, mut h) = (l1, h1);
+                        for k in 0..D {
+                            l[k] = l[k].min(l2[k]);
+                            h[k] = h[k].max(h2[k]);
+                        }
+                        (l, h)
+                    },
+                );
+            let mut c = [0.0; D];
+            for k in 0..D {
+                c[k] = 0.5 * (lo[k] + hi[k]);
+            }
+            build
+                .par_iter()
+                .zip(x.par_iter())
+                .map(|(a, b)| {
+                    let d = sub(&sub(b, a), &c);
+                    dot(&d, &d)
+                })
+                .reduce(|| 0.0, Real::max)
+                .sqrt()
+        } else {
+            Real::INFINITY
+        };
+        // Not `>=` alone: a NaN displacement must rebuild (and then fail the checks).
+        let reuse = self.cells_support >= need + 2.0 * moved;
+        if !reuse {
+            self.cells_support = need * (1.0 + SKIN);
+            self.cells.build(x, self.cells_support);
+            self.x_at_build.clear();
+            self.x_at_build.extend_from_slice(x);
+            self.list_builds += 1;
+        }
+        self.evaluations += 1;
+        let t_search = clock.elapsed().as_secs_f64();
+        let strength = self.has_strength();
+        let o = self.options;
+        let features = Features {
+            strength,
+            // The velocity gradient serves the stress rate and the Balsara switch.
+            gradient: strength || o.balsara,
+            correction: strength && o.corrected_gradient,
+            artificial_stress: strength && o.artificial_stress.is_some(),
+            xsph: o.xsph.is_some(),
+        };
+        if self.balsara.len() != n {
+            self.balsara = vec![1.0; n];
+        }
+        // Per particle, before the pair loop: the packed record, and for strength sigma/rho^2
+        // with damage and the artificial stress R (from the undivided stress).
+        let (m, h, p, c, bal) = (
+            &self.particles.mass,
+            &self.particles.h,
+            &self.p,
+            &self.c,
+            &self.balsara,
+        );
+        let buf = &mut self.pass_buf;
+        buf.core.resize(n, Core::default());
+        buf.core.par_iter_mut().enumerate().for_each(|(i, r)| {
+            *r = Core {
+                x: x[i],
+                v: v[i],
+                m: m[i],
+                rho: rho[i],
+                c: c[i],
+                h: h[i],
+                vol: m[i] / rho[i],
+                bal: if o.balsara { bal[i] } else { 1.0 },
+                pr: p[i] / (rho[i] * rho[i]),
+            }
+        });
+        if strength {
+            let dmg = &self.particles.damage;
+            buf.stress.resize(n, StressIn::default());
+            buf.stress.par_iter_mut().enumerate().for_each(|(i, r)| {
+                let d = dmg[i].clamp(0.0, 1.0);
+                let pe = if p[i] < 0.0 { (1.0 - d) * p[i] } else { p[i] };
+                let mut t = [[0.0; D]; D];
+                for a in 0..D {
+                    for b in 0..D {
+                        t[a][b] = (1.0 - d) * s[i][a][b];
+                    }
+                    t[a][a] -= pe;
+                }
+                r.r = match o.artificial_stress {
+                    Some(a) => artificial_stress(&t, rho[i], a.epsilon),
+                    None => [[0.0; D]; D],
+                };
+                let r2 = rho[i] * rho[i];
+                for row in t.iter_mut() {
+                    for c in row.iter_mut() {
+                        *c /= r2;
+                    }
+                }
+                r.t = t;
+            });
+        } else {
+            buf.stress.clear();
+        }
+        let t_pack = clock.elapsed().as_secs_f64();
+        let params = PassParams {
+            av_alpha: o.av_alpha,
+            av_beta: o.av_beta,
+            av_eta2: o.av_eta2,
+            as_spacing: o.artificial_stress.map_or(0.0, |a| a.spacing),
+            as_exponent: o.artificial_stress.map_or(0, |a| a.exponent),
+        };
+        forces::pass(
+            &self.cells,
+            &buf.core,
+            &buf.stress,
+            &params,
+            features,
+            &mut buf.pool,
+        );
+        // The result moves out of the pool; the caller's old buffers go back in its place.
+        std::mem::swap(&mut out.sums, &mut buf.pool[0]);
+        let t_pairs = clock.elapsed().as_secs_f64();
+        out.ds.clear();
+        out.strain_rate.clear();
+        if strength {
+            let mats = &self.materials;
+            let mat = &self.particles.material;
+            let grad = &out.sums.grad;
+            out.ds.resize(n, [[0.0; D]; D]);
+            out.strain_rate.resize(n, 0.0);
+            out.ds
+                .par_iter_mut()
+                .zip(out.strain_rate.par_iter_mut())
+                .enumerate()
+                .for_each(|(i, (ds, rate))| {
+                    if let Some(st) = mats[mat[i] as usize].strength {
+                        let g = &grad[i];
+                        // With the linear correction L M^-1, exact for linear velocity fields,
+                        // also at free surfaces (Randles & Libersky 1996); only in the stress rate.
+                        let lc = match (o.corrected_gradient, inverse(&symmetric(&g.m))) {
+                            (true, Some(mi)) => mat_mul(&g.l, &mi),
+                            _ => g.l,
+                        };
+                        (*ds, *rate) = jaumann_rate(&s[i], &lc, st.shear_modulus);
+                    }
+                });
+        }
+        // Fixed particles feel no force; the neighbour count is summed in the same pass (exact in
+        // any order: integers well below 2^53).
+        let fixed = &self.particles.fixed;
+        let neighbours: Real = out
+            .sums
+            .acc
+            .par_iter_mut()
+            .zip(fixed.par_iter())
+            .map(|(a, &f)| {
+                if f {
+                    a.a = [0.0; D];
+                }
+                a.neighbours as Real
+            })
+            .sum();
+        out.xsph_eps = o.xsph.unwrap_or(0.0);
+        if o.balsara {
+            let (h, c) = (&self.particles.h, &self.c);
+            let grad = &out.sums.grad;
+            self.balsara.iter_mut().enumerate().for_each(|(i, f)| {
+                let l = &grad[i].l;
+                let div: Real = (0..D).map(|k| l[k][k]).sum::<Real>().abs();
+                let mut curl2 = 0.0;
+                for a in 0..D {
+                    for b in a + 1..D {
+                        curl2 += (l[a][b] - l[b][a]).powi(2);
+                    }
+                }
+                *f = div / (div + curl2.sqrt() + 1e-4 * c[i] / h[i]);
+            });
+        }
+        self.mean_neighbours = neighbours / n as Real;
+        let t_end = clock.elapsed().as_secs_f64();
+        let t = &mut self.timings;
+        t.search += t_search;
+        t.pack += t_pack - t_search;
+        t.pairs += t_pairs - t_pack;
+        t.gradients += t_end - t_pairs;
+    }
+}

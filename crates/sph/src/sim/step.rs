@@ -1,0 +1,280 @@
+//! The predictor-corrector (Heun) step: time-step selection, predictor, corrector, plasticity
+//! and the soundness checks around them.
+
+use rayon::prelude::*;
+use ricochet_units::Real;
+
+use super::rates::Rates;
+use super::Simulation;
+use crate::math::{dot, sub, Tensor};
+use crate::SphError;
+
+/// Buffers a step reuses, so that a warm run allocates nothing per step.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct StepBuffers<const D: usize> {
+    x0: Vec<[Real; D]>,
+    v0: Vec<[Real; D]>,
+    rho0: Vec<Real>,
+    e0: Vec<Real>,
+    s0: Vec<Tensor<D>>,
+    x1: Vec<[Real; D]>,
+    v1: Vec<[Real; D]>,
+    rho1: Vec<Real>,
+    e1: Vec<Real>,
+    s1: Vec<Tensor<D>>,
+    rate: Vec<Real>,
+    r0: Rates<D>,
+    r1: Rates<D>,
+}
+
+/// The velocity a particle moves with: its own, plus the XSPH correction when on.
+#[inline]
+fn drift<const D: usize>(r: &Rates<D>, v: &[[Real; D]], i: usize, k: usize) -> Real {
+    v[i][k] + r.xsph_eps * r.sums.xsph.get(i).map_or(0.0, |x| x[k])
+}
+
+impl<const D: usize> Simulation<D> {
+    /// The stable time step for the current rates: CFL on the signal speed (sound speed plus
+    /// the AV term) and the acceleration limit, over particles that have neighbours.
+    pub(super) fn time_step(&self, r: &Rates<D>) -> (Real, usize) {
+        let o = self.options;
+        let (h, c, v, m) = (
+            &self.particles.h,
+            &self.c,
+            &self.particles.v,
+            &self.particles.mass,
+        );
+        // Free particles (no neighbours: debris in flight) feel no force, but must not cross a
+        // plate in one step: they move at most a CFL fraction of h per step relative to the
+        // centre of mass (a frame-independent speed).
+        let (mv, mass) = (0..v.len())
+            .into_par_iter()
+            .map(|i| {
+                let mut p = [0.0; D];
+                for k in 0..D {
+                    p[k] = m[i] * v[i][k];
+                }
+                (p, m[i])
+            })
+            .reduce(
+                || ([0.0; D], 0.0),
+                |(a, ma), (b, mb)| {
+                    let mut p = a;
+                    for k in 0..D {
+                        p[k] += b[k];
+                    }
+                    (p, ma + mb)
+                },
+            );
+        let mut v_cm = [0.0; D];
+        for k in 0..D {
+            v_cm[k] = mv[k] / mass;
+        }
+        let limit = |i: usize| -> Real {
+            let acc = &r.sums.acc[i];
+            if acc.neighbours == 0 {
+                let rel = dot(&sub(&v[i], &v_cm), &sub(&v[i], &v_cm)).sqrt();
+                return if rel > 0.0 {
+                    o.cfl * h[i] / rel
+                } else {
+                    Real::INFINITY
+                };
+            }
+            let signal = c[i] + 1.2 * (o.av_alpha * c[i] + o.av_beta * acc.mu_max);
+            let mut dt = if signal > 0.0 {
+                o.cfl * h[i] / signal
+            } else {
+                Real::INFINITY
+            };
+            let a = dot(&acc.a, &acc.a).sqrt();
+            if a > 0.0 {
+                dt = dt.min(o.accel_factor * (h[i] / a).sqrt());
+            }
+            dt
+        };
+        // The smallest, ties to the lower index, so the answer does not depend on the threads;
+        // a NaN limit wins (it must stop the run, not be skipped).
+        let pick = |a: (Real, usize), b: (Real, usize)| {
+            let a_first = if a.0.is_nan() || b.0.is_nan() {
+                a.0.is_nan() && (!b.0.is_nan() || a.1 < b.1)
+            } else {
+                a.0 < b.0 || (a.0 == b.0 && a.1 < b.1)
+            };
+            if a_first {
+                a
+            } else {
+                b
+            }
+        };
+        let best = (0..self.particles.len())
+            .into_par_iter()
+            .map(|i| (limit(i), i))
+            .reduce(|| (Real::INFINITY, usize::MAX), pick);
+        if best.0.is_nan() || best.0 < o.dt_max {
+            best
+        } else {
+            (o.dt_max, usize::MAX)
+        }
+    }
+
+    /// One predictor-corrector (Heun) step; returns the time step taken.
+    pub fn step(&mut self) -> Result<Real, SphError> {
+        if let Some(k) = self.options.reorder_every {
+            if k > 0 && self.steps.is_multiple_of(k) {
+                self.reorder_morton();
+            }
+        }
+        // The buffers move out for the step (no copy) and back in, also on an error.
+        let mut buf = std::mem::take(&mut self.step_buf);
+        let clock = std::time::Instant::now();
+        let before = self.timings;
+        // Inside the pool for the whole step: a parallel loop started from outside it is
+        // handed to the pool and waited for, a round trip per loop that small runs feel.
+        let r = rayon::scope(|_| self.step_with(&mut buf));
+        let inner = self.timings.total() - before.total();
+        self.timings.update += clock.elapsed().as_secs_f64() - inner;
+        self.step_buf = buf;
+        r
+    }
+
+    pub(super) fn step_with(&mut self, b: &mut StepBuffers<D>) -> Result<Real, SphError> {
+        // The state as handed in (a caller may have changed it) must be sound first, so a bad
+        // value is reported at its particle, before the forces spread it to the neighbours.
+        {
+            let p = &self.particles;
+            self.check(&p.rho, &p.e, &p.x, &p.v)?;
+        }
+        b.x0.clone_from(&self.particles.x);
+        b.v0.clone_from(&self.particles.v);
+        b.rho0.clone_from(&self.particles.rho);
+        b.e0.clone_from(&self.particles.e);
+        b.s0.clone_from(&self.particles.s);
+        self.update_eos(&b.rho0, &b.e0);
+        self.rates(&b.x0, &b.v0, &b.rho0, &b.s0, &mut b.r0);
+        let (dt, who) = self.time_step(&b.r0);
+        if dt == Real::INFINITY {
+            return Err(SphError::UnboundedTimeStep {
+                time: self.time,
+                step: self.steps,
+            });
+        }
+        if !(dt.is_finite() && dt >= self.options.dt_min) {
+            let i = if who == usize::MAX { 0 } else { who };
+            return Err(SphError::TimeStepCollapse {
+                time: self.time,
+                step: self.steps,
+                dt,
+                particle: self.particles.id[i] as usize,
+                body: self.particles.body[i],
+            });
+        }
+        let n = b.x0.len();
+        // Predictor: state 1 = state 0 + dt rates 0, written in one pass.
+        b.x1.resize(n, [0.0; D]);
+        b.v1.resize(n, [0.0; D]);
+        b.rho1.resize(n, 0.0);
+        b.e1.resize(n, 0.0);
+        let r0 = &b.r0;
+        let strength = !r0.ds.is_empty();
+        let (x0, v0, rho0, e0) = (&b.x0, &b.v0, &b.rho0, &b.e0);
+        b.x1.par_iter_mut()
+            .zip(b.v1.par_iter_mut())
+            .zip(b.rho1.par_iter_mut())
+            .zip(b.e1.par_iter_mut())
+            .enumerate()
+            .for_each(|(i, (((x1, v1), rho1), e1))| {
+                let acc = &r0.sums.acc[i];
+                for k in 0..D {
+                    x1[k] = x0[i][k] + dt * drift(r0, v0, i, k);
+                    v1[k] = v0[i][k] + dt * acc.a[k];
+                }
+                *rho1 = rho0[i] + dt * acc.drho;
+                *e1 = e0[i] + dt * acc.de;
+            });
+        if strength {
+            b.s1.resize(n, [[0.0; D]; D]);
+            b.s1.par_iter_mut().enumerate().for_each(|(i, s1)| {
+                for a in 0..D {
+                    for c in 0..D {
+                        s1[a][c] = b.s0[i][a][c] + dt * r0.ds[i][a][c];
+                    }
+                }
+            });
+            // The predicted deviator is returned to the yield surface too (no strain recorded).
+            self.plasticity(&mut b.s1, &b.e1, &r0.strain_rate, false);
+        } else {
+            b.s1.clone_from(&b.s0);
+        }
+        self.check(&b.rho1, &b.e1, &b.x1, &b.v1)?;
+        self.update_eos(&b.rho1, &b.e1);
+        self.rates(&b.x1, &b.v1, &b.rho1, &b.s1, &mut b.r1);
+        // Corrector: the trapezoidal average of the two rates.
+        let (r0, r1) = (&b.r0, &b.r1);
+        let p = &mut self.particles;
+        let (x0, v0, v1, rho0, e0, s0) = (&b.x0, &b.v0, &b.v1, &b.rho0, &b.e0, &b.s0);
+        p.x.par_iter_mut()
+            .zip(p.v.par_iter_mut())
+            .zip(p.rho.par_iter_mut())
+            .zip(p.e.par_iter_mut())
+            .enumerate()
+            .for_each(|(i, (((x, v), rho), e))| {
+                let (a0, a1) = (&r0.sums.acc[i], &r1.sums.acc[i]);
+                for k in 0..D {
+                    x[k] = x0[i][k] + 0.5 * dt * (drift(r0, v0, i, k) + drift(r1, v1, i, k));
+                    v[k] = v0[i][k] + 0.5 * dt * (a0.a[k] + a1.a[k]);
+                }
+                *rho = rho0[i] + 0.5 * dt * (a0.drho + a1.drho);
+                *e = e0[i] + 0.5 * dt * (a0.de + a1.de);
+            });
+        if strength {
+            p.s.par_iter_mut().enumerate().for_each(|(i, s)| {
+                for a in 0..D {
+                    for c in 0..D {
+                        s[a][c] = s0[i][a][c] + 0.5 * dt * (r0.ds[i][a][c] + r1.ds[i][a][c]);
+                    }
+                }
+            });
+        }
+        if strength {
+            let mut s = std::mem::take(&mut self.particles.s);
+            let e = std::mem::take(&mut self.particles.e);
+            b.rate.clear();
+            b.rate
+                .extend((0..n).map(|i| 0.5 * (r0.strain_rate[i] + r1.strain_rate[i])));
+            self.plasticity(&mut s, &e, &b.rate, true);
+            (self.particles.s, self.particles.e) = (s, e);
+        }
+        self.time += dt;
+        self.steps += 1;
+        self.dt_range = (self.dt_range.0.min(dt), self.dt_range.1.max(dt));
+        {
+            let p = &self.particles;
+            self.check(&p.rho, &p.e, &p.x, &p.v)?;
+        }
+        // Moved out and back rather than copied: update_eos borrows self mutably.
+        let (rho, e) = (
+            std::mem::take(&mut self.particles.rho),
+            std::mem::take(&mut self.particles.e),
+        );
+        self.update_eos(&rho, &e);
+        (self.particles.rho, self.particles.e) = (rho, e);
+        Ok(dt)
+    }
+
+    /// One step, shortened if needed so that it does not pass `t_end`; returns the step taken.
+    pub fn step_toward(&mut self, t_end: Real) -> Result<Real, SphError> {
+        let saved = self.options.dt_max;
+        self.options.dt_max = saved.min(t_end - self.time);
+        let r = self.step();
+        self.options.dt_max = saved;
+        r
+    }
+
+    /// Steps until `t_end` (the last step is shortened to land on it).
+    pub fn run_until(&mut self, t_end: Real) -> Result<(), SphError> {
+        while self.time < t_end * (1.0 - 1e-12) {
+            self.step_toward(t_end)?;
+        }
+        Ok(())
+    }
+}
