@@ -114,6 +114,15 @@ impl Database {
                 .ok_or(BleError::Data("database has no units row".into()))?
                 .1,
         );
+        for (i, h) in header.iter().enumerate() {
+            if let Some(j) = header[..i].iter().position(|g| g == h) {
+                return Err(BleError::Data(format!(
+                    "database header names column `{h}` twice (columns {} and {})",
+                    j + 1,
+                    i + 1
+                )));
+            }
+        }
         let mut col = BTreeMap::new();
         for (name, unit) in COLUMNS {
             let i = header
@@ -139,6 +148,14 @@ impl Database {
             let c = cells(line);
             let get = |name: &str| c.get(col[name]).copied().unwrap_or("");
             let id = get("shotID").to_string();
+            if c.len() != header.len() {
+                rejected.push(Rejected {
+                    line: line_no,
+                    id,
+                    reason: format!("{} cells; the header has {}", c.len(), header.len()),
+                });
+                continue;
+            }
             match parse_shot(&c, &col, class_col, line_no) {
                 Ok(s) => shots.push(s),
                 Err(reason) => rejected.push(Rejected {

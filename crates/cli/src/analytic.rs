@@ -71,6 +71,9 @@ pub struct AnglePlotArgs {
     t_over_d: Vec<Real>,
     #[command(flatten)]
     material: MaterialArgs,
+    /// Refuse plots of more curves than this (two per t/d).
+    #[arg(long, value_name = "N", default_value_t = ricochet_pipeline::figures::MAX_CURVES)]
+    max_curves: usize,
 }
 
 #[derive(clap::Args)]
@@ -109,9 +112,9 @@ pub fn angles(a: &AnglesArgs) -> Result<()> {
         material: a.material.choice(),
     })?;
     if a.json {
-        println!("{}", json(&r)?);
+        crate::emit_line(&json(&r)?)?;
     } else {
-        print!("{}", r.text());
+        crate::emit(&r.text())?;
     }
     Ok(())
 }
@@ -122,19 +125,20 @@ pub fn angle_plot(a: &AnglePlotArgs) -> Result<()> {
             velocity_km_s: a.velocity,
             t_over_d: a.t_over_d.clone(),
             material: a.material.choice(),
+            max_curves: a.max_curves,
         },
         &a.out,
     )?;
-    println!("wrote {}", a.out.display());
+    crate::emit_line(&format!("wrote {}", a.out.display()))?;
     Ok(())
 }
 
 pub fn materials(a: &MaterialsArgs) -> Result<()> {
     match &a.name {
-        None if a.json => println!("{}", json(&materials::list()?)?),
-        None => print!("{}", materials::list_text(&materials::list()?)),
-        Some(name) if a.json => println!("{}", json(&materials::show(name)?)?),
-        Some(name) => print!("{}", materials::show_text(&materials::show(name)?)),
+        None if a.json => crate::emit_line(&json(&materials::list()?)?)?,
+        None => crate::emit(&materials::list_text(&materials::list()?))?,
+        Some(name) if a.json => crate::emit_line(&json(&materials::show(name)?)?)?,
+        Some(name) => crate::emit(&materials::show_text(&materials::show(name)?))?,
     }
     Ok(())
 }
@@ -148,9 +152,9 @@ pub fn design(a: &DesignArgs) -> Result<()> {
     };
     let o = design::run(&study)?;
     if a.json {
-        println!("{}", json(&o.report)?);
+        crate::emit_line(&json(&o.report)?)?;
     } else {
-        print!("{}", o.text());
+        crate::emit(&o.text())?;
     }
     Ok(())
 }

@@ -110,6 +110,9 @@ pub struct WhippleArgs {
     /// Write the ballistic-limit plot as SVG.
     #[arg(long, value_name = "FILE")]
     svg: Option<PathBuf>,
+    /// Refuse plots of more curves (angles) than this.
+    #[arg(long, value_name = "N", default_value_t = ricochet_pipeline::figures::MAX_CURVES)]
+    max_curves: usize,
 }
 
 pub fn ble(a: &BleArgs) -> Result<()> {
@@ -121,9 +124,9 @@ pub fn ble(a: &BleArgs) -> Result<()> {
                 kh_rule: s.kh_rule.clone(),
             })?;
             if s.json {
-                println!("{}", crate::json(&r)?);
+                crate::emit_line(&crate::json(&r)?)?;
             } else {
-                print!("{}", r.text());
+                crate::emit(&r.text())?;
             }
         }
     }
@@ -151,11 +154,12 @@ pub fn whipple(a: &WhippleArgs) -> Result<()> {
         csv: a.csv.clone(),
         png: a.png.clone(),
         svg: a.svg.clone(),
+        max_curves: a.max_curves,
     })?;
     if a.json {
-        println!("{}", crate::json(&o.report)?);
+        crate::emit_line(&crate::json(&o.report)?)?;
     } else {
-        print!("{}", o.text);
+        crate::emit(&o.text)?;
     }
     for p in &o.files {
         eprintln!("wrote {}", p.display());

@@ -18,6 +18,9 @@ use clap::{Parser, Subcommand};
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// Refuse input files (lattices, requests, databases) larger than this, in MiB.
+    #[arg(long, global = true, value_name = "MIB", default_value_t = 64)]
+    max_input_mb: u64,
 }
 
 #[derive(Subcommand)]
@@ -44,6 +47,23 @@ enum Command {
     SphImpact(sph::SphImpactArgs),
 }
 
+/// Writes to standard output. A closed pipe (`ricochet ... | head`) ends the program quietly
+/// with status 0, as ripgrep does; any other failure (a full disk) is an error (status 2).
+pub(crate) fn emit(text: &str) -> anyhow::Result<()> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => std::process::exit(0),
+        Err(e) => anyhow::bail!("writing to standard output: {e}"),
+    }
+}
+
+/// [`emit`] with a newline.
+pub(crate) fn emit_line(text: &str) -> anyhow::Result<()> {
+    emit(&format!("{text}\n"))
+}
+
 /// Pretty JSON of a report.
 pub(crate) fn json(v: &impl serde::Serialize) -> anyhow::Result<String> {
     Ok(serde_json::to_string_pretty(v)?)
@@ -51,6 +71,7 @@ pub(crate) fn json(v: &impl serde::Serialize) -> anyhow::Result<String> {
 
 fn main() {
     let cli = Cli::parse();
+    ricochet_pipeline::inputs::set_max_input_bytes(cli.max_input_mb.saturating_mul(1 << 20));
     let r = match &cli.command {
         Command::Angles(a) => analytic::angles(a),
         Command::Design(a) => analytic::design(a),

@@ -4,7 +4,9 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use ricochet_pipeline::inputs::{lattice_file, values};
-use ricochet_pipeline::trace::{run_sweep, run_trace, Physics, SweepStudy, TraceStudy};
+use ricochet_pipeline::trace::{
+    run_sweep, run_trace, Physics, SweepStudy, TraceLimits, TraceStudy,
+};
 use ricochet_units::Real;
 
 #[derive(clap::Args)]
@@ -46,6 +48,9 @@ pub struct PhysicsArgs {
     /// Feed each ray's own slowed speed to the trajectory equations (default: the projectile's, as the paper).
     #[arg(long)]
     local_speed: bool,
+    /// Refuse lattice files with more plates than this.
+    #[arg(long, value_name = "N", default_value_t = TraceLimits::default().max_plates)]
+    max_plates: usize,
 }
 
 #[derive(clap::Args)]
@@ -139,6 +144,9 @@ pub struct SweepArgs {
     /// Write the map as SVG.
     #[arg(long, value_name = "FILE")]
     svg: Option<PathBuf>,
+    /// Refuse sweeps of more traces than this (angles x offsets x y offsets).
+    #[arg(long, value_name = "N", default_value_t = TraceLimits::default().max_traces)]
+    max_traces: usize,
 }
 
 impl PhysicsArgs {
@@ -168,11 +176,15 @@ pub fn trace(a: &TraceArgs) -> Result<()> {
         physics: a.physics.physics(),
         svg: a.svg.clone(),
         png: a.png.clone(),
+        limits: TraceLimits {
+            max_plates: a.physics.max_plates,
+            ..TraceLimits::default()
+        },
     })?;
     if a.json {
-        println!("{}", crate::json(&o.report)?);
+        crate::emit_line(&crate::json(&o.report)?)?;
     } else {
-        print!("{}", o.text);
+        crate::emit(&o.text)?;
     }
     Ok(())
 }
@@ -187,12 +199,16 @@ pub fn sweep(a: &SweepArgs) -> Result<()> {
         offsets_y_mm: values("offsets-y", &a.offsets_y, "mm")?,
         azimuth_deg: a.azimuth,
         physics: a.physics.physics(),
+        limits: TraceLimits {
+            max_plates: a.physics.max_plates,
+            max_traces: a.max_traces,
+        },
     };
     let o = run_sweep(&study, a.png.as_ref(), a.svg.as_ref())?;
     if a.json {
-        println!("{}", serde_json::to_string(&o.report)?);
+        crate::emit_line(&serde_json::to_string(&o.report)?)?;
     } else {
-        print!("{}", o.text);
+        crate::emit(&o.text)?;
     }
     Ok(())
 }

@@ -6,7 +6,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
 use anyhow::{bail, Result};
-use ricochet_pipeline::sph_impact::{run_impact, ImpactStudy, StopReason};
+use ricochet_pipeline::sph_impact::{run_impact, ImpactStudy, RunLimits, StopReason};
 use ricochet_pipeline::verify;
 use ricochet_units::Real;
 
@@ -53,9 +53,18 @@ pub struct SphImpactArgs {
     /// Output folder (frames/, frames.pvd, history.csv, checkpoint.bin, summary.json).
     #[arg(long, value_name = "DIR", default_value = "out/sph-impact")]
     out_dir: PathBuf,
-    /// No progress bar.
+    /// No progress bar and no estimate.
     #[arg(long)]
     quiet: bool,
+    /// Refuse runs of more particles than this.
+    #[arg(long, value_name = "N", default_value_t = RunLimits::default().max_particles)]
+    max_particles: u64,
+    /// Refuse runs estimated at more time steps than this.
+    #[arg(long, value_name = "N", default_value_t = RunLimits::default().max_steps)]
+    max_steps: u64,
+    /// Refuse runs that would write more VTU frames than this.
+    #[arg(long, value_name = "N", default_value_t = RunLimits::default().max_frames)]
+    max_frames: u64,
 }
 
 #[derive(clap::Args)]
@@ -75,15 +84,19 @@ pub struct VerifyArgs {
 
 pub fn verify(a: &VerifyArgs) -> Result<()> {
     if !a.json {
-        println!("{}", verify::header());
+        crate::emit_line(&verify::header())?;
     }
+    let mut written = Ok(());
     let failed = verify::run(a.quick, &a.cases, &mut |line| {
-        if a.json {
-            println!("{}", serde_json::to_string(line).unwrap_or_default());
-        } else {
-            println!("{}", line.text());
+        if written.is_ok() {
+            written = crate::emit_line(&if a.json {
+                serde_json::to_string(line).unwrap_or_default()
+            } else {
+                line.text()
+            });
         }
     })?;
+    written?;
     if failed > 0 {
         bail!("{failed} verification record(s) failed");
     }
@@ -104,11 +117,29 @@ pub fn impact(a: &SphImpactArgs) -> Result<()> {
         spall_mpa: a.spall_mpa,
         restart: a.restart.clone(),
         out_dir: a.out_dir.clone(),
+        limits: RunLimits {
+            max_particles: a.max_particles,
+            max_steps: a.max_steps,
+            max_frames: a.max_frames,
+        },
     };
+    let estimate = study.estimate()?;
+    if estimate.seconds > 10.0 && !a.quiet {
+        eprintln!(
+            "estimate: {:.0} particles, about {:.2e} steps, {:.0} frames, {:.0} MB, about {:.0} s",
+            estimate.particles,
+            estimate.steps,
+            estimate.frames,
+            estimate.memory_bytes / 1e6,
+            estimate.seconds
+        );
+    }
     let stop = Arc::new(AtomicBool::new(false));
     {
         let stop = stop.clone();
-        // A second Ctrl-C is not caught again: the handler only sets the flag.
+        // SIGINT and SIGTERM (ctrlc's `termination` feature) both stop after the current step
+        // with a checkpoint and the summary. A second signal is not caught again: the handler
+        // only sets the flag.
         let _ = ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed));
     }
     let show = !a.quiet && std::io::stderr().is_terminal();
@@ -129,7 +160,7 @@ pub fn impact(a: &SphImpactArgs) -> Result<()> {
     };
     let summary = run_impact(&study, Some(&stop), Some(&mut progress))?;
     bar.finish_and_clear();
-    println!("{}", summary.to_json());
+    crate::emit_line(&summary.to_json())?;
     match summary.stop {
         StopReason::Completed => Ok(()),
         StopReason::Interrupted => {
@@ -138,7 +169,8 @@ pub fn impact(a: &SphImpactArgs) -> Result<()> {
                 summary.time * 1e6,
                 a.out_dir.join("checkpoint.bin").display()
             );
-            Ok(())
+            // 128 + SIGINT, the shell's convention, so a script can tell it from a finished run.
+            std::process::exit(130)
         }
         StopReason::Failed(m) => bail!("the run stopped: {m}"),
     }

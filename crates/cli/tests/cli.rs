@@ -1,19 +1,8 @@
 //! End-to-end runs of the `ricochet` binary: the JSON fields other tools rely on, and clear
 //! errors for bad input.
 
-use std::process::Command;
-
-fn ricochet(args: &[&str]) -> (i32, String, String) {
-    let o = Command::new(env!("CARGO_BIN_EXE_ricochet"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        o.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&o.stdout).into_owned(),
-        String::from_utf8_lossy(&o.stderr).into_owned(),
-    )
-}
+mod common;
+use common::ricochet;
 
 #[test]
 fn angles_json_has_the_relied_on_fields() {
@@ -358,14 +347,17 @@ fn sweep_maps_angles_by_offsets() {
 #[test]
 fn trace_and_sweep_reject_bad_input_naming_the_field() {
     for (args, needle) in [
-        (vec!["trace", "zheng2025", "--angle", "95"], "incidence_deg"),
+        (
+            vec!["trace", "zheng2025", "--angle", "95"],
+            "--angle = 95 deg",
+        ),
         (
             vec!["trace", "zheng2025", "--angle", "0", "--offset", "500"],
-            "offset_mm",
+            "--offset = 500 mm",
         ),
         (
             vec!["trace", "zheng2025", "--angle", "0", "--velocity", "-1"],
-            "velocity_km_s",
+            "--velocity = -1 km/s",
         ),
         (
             vec!["trace", "zheng2025", "--angle", "0", "--svg", "x.png"],

@@ -157,6 +157,27 @@ impl DesignRequest {
         }
         let mut plates = Vec::new();
         for (i, p) in self.plates.iter().enumerate() {
+            if p.name.trim().is_empty() || p.name.chars().any(char::is_control) {
+                return Err(invalid(
+                    format!("plates[{i}].name"),
+                    format!("{:?}", p.name),
+                    "a non-empty name without control characters",
+                ));
+            }
+            if let Some(j) = self.plates[..i].iter().position(|q| q.name == p.name) {
+                return Err(invalid(
+                    format!("plates[{i}].name"),
+                    format!("{:?}", p.name),
+                    &format!("a name no other plate has (plates[{j}] has it)"),
+                ));
+            }
+            if p.name == self.bumper.name {
+                return Err(invalid(
+                    format!("plates[{i}].name"),
+                    format!("{:?}", p.name),
+                    "a name other than the bumper's",
+                ));
+            }
             let a = p.impact_angle_deg;
             if !(a.is_finite() && (0.0..90.0).contains(&a)) {
                 return Err(invalid(

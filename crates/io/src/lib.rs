@@ -70,6 +70,9 @@ pub fn write_atomic_with(
     }
     ensure_parent(path)?;
     let tmp = temporary(path);
+    // Made here first, so an unwritable folder is reported as the system says it, not in a
+    // writer's own wording (plotters' is a Rust debug dump).
+    std::fs::File::create(&tmp).map_err(|e| IoError::new(path, e))?;
     let result = write(&tmp)
         .and_then(|()| {
             std::fs::File::open(&tmp)

@@ -231,6 +231,22 @@ impl Lattice {
         if f.name.trim().is_empty() {
             return Err(invalid("name", "\"\"", "a non-empty name"));
         }
+        // Names go into SVG titles, CSV and terminal text: no control characters.
+        let printable = |field: &str, n: &str| {
+            if n.chars().any(char::is_control) {
+                Err(invalid(
+                    field,
+                    format!("{n:?}"),
+                    "text without control characters",
+                ))
+            } else {
+                Ok(())
+            }
+        };
+        printable("name", &f.name)?;
+        for (i, p) in f.plates.iter().enumerate() {
+            printable(&format!("plates[{i}].name"), &p.name)?;
+        }
         let cell_width = mm(check::positive("cell_width_mm", f.cell_width_mm, 1e4)?);
         let depth = mm(check::positive("depth_mm", f.depth_mm, 1e4)?);
         let solid = match (f.solid.extrude_mm, f.solid.revolve.unwrap_or(false)) {

@@ -59,7 +59,7 @@ pub fn resolve(lib: &MaterialLibrary, m: &MaterialChoice) -> Result<(Real, Strin
         lib,
         &m.material,
         m.sound_speed_km_s,
-        "--sound-speed-definition",
+        ("--sound-speed", "--sound-speed-definition"),
         &m.sound_speed_definition,
     )
 }
@@ -135,6 +135,8 @@ pub struct AnglePlotInput {
     pub velocity_km_s: Real,
     pub t_over_d: Vec<Real>,
     pub material: MaterialChoice,
+    /// The most curves the plot takes (two per t/d).
+    pub max_curves: usize,
 }
 
 /// Draws the angle relations figure to `out` (.png or .svg).
@@ -149,6 +151,7 @@ pub fn angle_plot(a: &AnglePlotInput, out: &Path) -> Result<()> {
             a.t_over_d
         )));
     }
+    figures::check_curves("--t-over-d", 2 * a.t_over_d.len(), a.max_curves)?;
     let chart = figures::angle_chart(set, km_s(a.velocity_km_s), c, &def, &a.t_over_d)?;
     figures::write_line_chart(&chart, out)
 }

@@ -41,9 +41,7 @@ pub fn load_database(file: &str) -> Result<Database> {
     let text = if file == "whipple" && !std::path::Path::new(file).exists() {
         WHIPPLE_DATABASE_CSV.to_string()
     } else {
-        std::fs::read_to_string(file)
-            .map_err(|e| message(e.to_string()))
-            .context(format!("reading {file}"))?
+        crate::inputs::read_text(std::path::Path::new(file), "database")?
     };
     Database::parse(&text).context(format!("database {file}"))
 }
@@ -52,8 +50,10 @@ pub fn load_database(file: &str) -> Result<Database> {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ConfusionReport {
     pub shots: u32,
-    pub accuracy: Real,
-    pub failures_predicted: Real,
+    /// `null` when no shot was scored (an empty score is not a score of zero).
+    pub accuracy: Option<Real>,
+    /// `null` when no scored shot failed.
+    pub failures_predicted: Option<Real>,
     pub true_positive: u32,
     pub true_negative: u32,
     pub false_positive: u32,
@@ -64,8 +64,9 @@ impl From<&Confusion> for ConfusionReport {
     fn from(c: &Confusion) -> Self {
         Self {
             shots: c.shots(),
-            accuracy: c.accuracy(),
-            failures_predicted: c.failures_predicted(),
+            accuracy: (c.shots() > 0).then(|| c.accuracy()),
+            failures_predicted: (c.true_positive + c.false_negative > 0)
+                .then(|| c.failures_predicted()),
             true_positive: c.true_positive,
             true_negative: c.true_negative,
             false_positive: c.false_positive,
@@ -160,6 +161,11 @@ pub fn run_score(a: &ScoreStudy) -> Result<ScoreReport> {
     })
 }
 
+/// A ratio to three decimals, or `-` when there is none.
+fn ratio(r: Option<Real>) -> String {
+    r.map_or_else(|| "-".into(), |v| format!("{v:.3}"))
+}
+
 impl ScoreReport {
     /// The text form.
     pub fn text(&self) -> String {
@@ -169,9 +175,9 @@ impl ScoreReport {
             self.equation, self.database, c.shots
         );
         s += &format!(
-            "accuracy {:.3}  failures predicted {:.3}  TP {}  TN {}  FP {}  FN {}\n",
-            c.accuracy,
-            c.failures_predicted,
+            "accuracy {}  failures predicted {}  TP {}  TN {}  FP {}  FN {}\n",
+            ratio(c.accuracy),
+            ratio(c.failures_predicted),
             c.true_positive,
             c.true_negative,
             c.false_positive,
@@ -180,11 +186,11 @@ impl ScoreReport {
         for b in &self.by_band {
             let c = &b.confusion;
             s += &format!(
-                "  {:<9} {:<9} {:4} shots  accuracy {:.3}  TP {:3} TN {:3} FP {:3} FN {:3}\n",
+                "  {:<9} {:<9} {:4} shots  accuracy {}  TP {:3} TN {:3} FP {:3} FN {:3}\n",
                 b.kind,
                 b.band,
                 c.shots,
-                c.accuracy,
+                ratio(c.accuracy),
                 c.true_positive,
                 c.true_negative,
                 c.false_positive,
@@ -225,6 +231,8 @@ pub struct WhippleStudy {
     pub csv: Option<PathBuf>,
     pub png: Option<PathBuf>,
     pub svg: Option<PathBuf>,
+    /// The most curves (angles) the plot takes.
+    pub max_curves: usize,
 }
 
 /// One critical diameter.
@@ -398,6 +406,7 @@ pub fn run_whipple(a: &WhippleStudy) -> Result<WhippleOutcome> {
                 "the plot needs a curve: give --velocities FROM:TO:STEP",
             ));
         }
+        figures::check_curves("--angle", a.angles_deg.len(), a.max_curves)?;
         let chart = blc_chart(a, eq, &shield, &rows)?;
         for p in &plots {
             figures::write_line_chart(&chart, p)?;

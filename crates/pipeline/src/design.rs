@@ -13,7 +13,7 @@ use ricochet_schonberg::{coefficient_set, PiecewiseSplit};
 use ricochet_units::{deg, to_deg, to_km_s, to_mm, Real};
 use serde::Serialize;
 
-use crate::error::{message, Context, Result};
+use crate::error::{message, Result};
 use crate::figures;
 
 /// A design run: the request (docs/design-request-format.md) and what to write where.
@@ -30,9 +30,7 @@ impl DesignStudy {
     /// Reads the request file, or the embedded paper chain's request when `path` is `None`.
     pub fn request(path: Option<&Path>) -> Result<DesignRequest> {
         let text = match path {
-            Some(p) => std::fs::read_to_string(p)
-                .map_err(|e| message(e.to_string()))
-                .context(format!("reading {}", p.display()))?,
+            Some(p) => crate::inputs::read_text(p, "design request")?,
             None => DEFAULT_REQUEST_JSON.to_string(),
         };
         Ok(DesignRequest::from_json(&text)?)
@@ -185,7 +183,7 @@ pub fn run(study: &DesignStudy) -> Result<DesignOutcome> {
         &lib,
         &req.material,
         req.sound_speed_km_s,
-        "sound_speed",
+        ("sound_speed_km_s", "sound_speed"),
         &req.sound_speed,
     )?;
     let set = coefficient_set(&req.coefficients)?;

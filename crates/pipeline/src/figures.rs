@@ -13,6 +13,21 @@ use ricochet_units::{deg, to_deg, to_km_s, to_mm, Real};
 
 use crate::error::{message, Result};
 
+/// The most curves one chart takes unless told otherwise (`--max-curves`): beyond it the
+/// legend covers the plot and the palette repeats.
+pub const MAX_CURVES: usize = 24;
+
+/// Refuses a chart of more than `limit` curves, naming the flag that made them.
+pub fn check_curves(flag: &str, curves: usize, limit: usize) -> Result<()> {
+    if curves > limit {
+        return Err(message(format!(
+            "{flag} gives {curves} curves on one plot; the limit is {limit} (raise it with \
+             --max-curves)"
+        )));
+    }
+    Ok(())
+}
+
 /// Refuses a path whose extension is not `what` (png or svg), naming the flag.
 pub fn check_extension(flag: &str, path: &Path, what: &str) -> Result<()> {
     if path.extension().and_then(|e| e.to_str()) != Some(what) {

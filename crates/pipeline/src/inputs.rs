@@ -1,13 +1,42 @@
 //! Resolving what a user names into the libraries' inputs: materials and sound speeds,
 //! coefficient sets, lattice files (or the embedded paper lattice), value lists.
 
+use std::io::Read;
 use std::path::Path;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 use ricochet_lattice::{Lattice, LatticeFile, ZHENG2025_JSON};
 use ricochet_materials::{MaterialLibrary, SoundSpeed};
 use ricochet_units::{km_s, Real};
 
 use crate::error::{message, Context, Result};
+
+/// The largest input file read (bytes): 64 MiB unless the CLI's `--max-input-mb` says otherwise.
+static MAX_INPUT_BYTES: AtomicU64 = AtomicU64::new(64 << 20);
+
+/// Sets the input-file limit for this process.
+pub fn set_max_input_bytes(n: u64) {
+    MAX_INPUT_BYTES.store(n, Ordering::Relaxed);
+}
+
+/// Reads a text file (`what` says which, for messages), refusing one larger than the limit
+/// before reading it all (`/dev/zero` is refused, not read until memory runs out).
+pub fn read_text(path: &Path, what: &str) -> Result<String> {
+    let limit = MAX_INPUT_BYTES.load(Ordering::Relaxed);
+    let fail = |e: std::io::Error| message(format!("reading {what} {}: {e}", path.display()));
+    let f = std::fs::File::open(path).map_err(fail)?;
+    let mut bytes = Vec::new();
+    f.take(limit + 1).read_to_end(&mut bytes).map_err(fail)?;
+    if bytes.len() as u64 > limit {
+        return Err(message(format!(
+            "{what} {} is larger than {} MiB (raise the limit with --max-input-mb)",
+            path.display(),
+            limit >> 20
+        )));
+    }
+    String::from_utf8(bytes)
+        .map_err(|e| message(format!("{what} {} is not UTF-8 text: {e}", path.display())))
+}
 
 /// The name that selects the embedded paper lattice when no such file exists.
 pub const BUILTIN_LATTICE: &str = "zheng2025";
@@ -24,23 +53,25 @@ pub fn sound_speed_definition(field: &str, text: &str) -> Result<SoundSpeed> {
 }
 
 /// The sound speed C (m/s) and the name of its definition: the explicit value (km/s) when
-/// given, else the material's speed of that definition.
+/// given, else the material's speed of that definition. `fields` name the explicit value and
+/// the definition as the user wrote them (flags, or a request file's JSON fields).
 pub fn sound_speed(
     lib: &MaterialLibrary,
     material: &str,
     explicit_km_s: Option<Real>,
-    definition_field: &str,
+    fields: (&str, &str),
     definition: &str,
 ) -> Result<(Real, String)> {
     if let Some(c) = explicit_km_s {
         if !(c.is_finite() && c > 0.0) {
             return Err(message(format!(
-                "--sound-speed = {c} km/s is outside the allowed range (0, inf) km/s"
+                "{} = {c} km/s is outside the allowed range (0, inf) km/s",
+                fields.0
             )));
         }
         return Ok((km_s(c), "explicit".into()));
     }
-    let def = sound_speed_definition(definition_field, definition)?;
+    let def = sound_speed_definition(fields.1, definition)?;
     let m = lib.get(material)?;
     Ok((m.sound_speed(def), def.name().into()))
 }
@@ -63,9 +94,7 @@ pub fn lattice_file(name: &str) -> Result<LatticeFile> {
     let text = if !p.exists() && name == BUILTIN_LATTICE {
         ZHENG2025_JSON.to_string()
     } else {
-        std::fs::read_to_string(p)
-            .map_err(|e| message(e.to_string()))
-            .context(format!("reading lattice {name}"))?
+        read_text(p, "lattice")?
     };
     serde_json::from_str(&text)
         .map_err(|e| ricochet_lattice::LatticeError::Parse(e.to_string()))

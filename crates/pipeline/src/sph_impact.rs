@@ -34,9 +34,136 @@ pub struct ImpactStudy {
     pub spall_mpa: Option<Real>,
     pub restart: Option<PathBuf>,
     pub out_dir: PathBuf,
+    /// Size limits (raised by flags); a run above one is refused before it starts.
+    pub limits: RunLimits,
 }
 
+/// The largest run `sph-impact` starts without being told to (`--max-particles`,
+/// `--max-steps`, `--max-frames`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RunLimits {
+    pub max_particles: u64,
+    pub max_steps: u64,
+    pub max_frames: u64,
+}
+
+impl Default for RunLimits {
+    /// 2 million particles (about 1 GB of state and buffers in 1-D), 10 million steps, 10 000
+    /// frames.
+    fn default() -> Self {
+        Self {
+            max_particles: 2_000_000,
+            max_steps: 10_000_000,
+            max_frames: 10_000,
+        }
+    }
+}
+
+/// What a run will cost, estimated before it starts.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct RunEstimate {
+    pub particles: Real,
+    /// From the CFL limit on the fastest signal (sound speed, viscosity and the impact speed);
+    /// the real count is within a factor of about two.
+    pub steps: Real,
+    pub frames: Real,
+    pub memory_bytes: Real,
+    /// At 4 million particle steps per second (the 1-D rate on one core of this machine).
+    pub seconds: Real,
+}
+
+/// The inputs a restart must share with the run that wrote the checkpoint, with their flags.
+/// `--end`, `--frame-interval`, `--out-dir` and the limits may change.
+const FIXED_ON_RESTART: [(&str, &str); 8] = [
+    ("flyer_material", "--flyer-material"),
+    ("target_material", "--target-material"),
+    ("flyer_thickness_mm", "--flyer-thickness"),
+    ("target_thickness_mm", "--target-thickness"),
+    ("velocity_km_s", "--velocity"),
+    ("resolution_per_mm", "--resolution"),
+    ("strength", "--strength"),
+    ("spall_mpa", "--spall-mpa"),
+];
+
 impl ImpactStudy {
+    /// The inputs a checkpoint records (JSON of the fields that may not change on a restart).
+    fn recorded(&self) -> String {
+        let v = serde_json::to_value(self).unwrap_or_default();
+        let kept: serde_json::Map<String, serde_json::Value> = FIXED_ON_RESTART
+            .iter()
+            .filter_map(|(k, _)| v.get(*k).map(|x| (k.to_string(), x.clone())))
+            .collect();
+        serde_json::Value::Object(kept).to_string()
+    }
+
+    /// The particle counts of flyer and target; refuses a body thinner than one spacing.
+    fn counts(&self) -> Result<(Real, Real)> {
+        let a = self;
+        let mut n = [0.0; 2];
+        for (k, (flag, t)) in [
+            ("--flyer-thickness", a.flyer_thickness_mm),
+            ("--target-thickness", a.target_thickness_mm),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            n[k] = (t * a.resolution_per_mm).round();
+            if n[k] < 1.0 {
+                return Err(message(format!(
+                    "{flag} = {t} mm is thinner than one particle spacing at --resolution {} per \
+                     mm ({} mm); give --resolution {} or more",
+                    a.resolution_per_mm,
+                    1.0 / a.resolution_per_mm,
+                    (1.0 / t).ceil()
+                )));
+            }
+        }
+        Ok((n[0], n[1]))
+    }
+
+    /// The cost of the run, and a refusal when it is above a limit (naming what it needs).
+    pub fn estimate(&self) -> Result<RunEstimate> {
+        let a = self;
+        let (nf, nt) = self.counts()?;
+        let lib = MaterialLibrary::embedded()?;
+        let c = [&a.flyer_material, &a.target_material]
+            .iter()
+            .filter_map(|k| lib.get(k).ok())
+            .map(|m| m.sound_speed(ricochet_materials::SoundSpeed::Longitudinal))
+            .fold(0.0, Real::max);
+        let h = 2.0 * mm(1.0 / a.resolution_per_mm);
+        // CFL 0.25 on c + 1.2 (alpha c + beta mu) with mu of the order of the impact speed.
+        let dt = 0.25 * h / (2.2 * c + 2.4 * km_s(a.velocity_km_s));
+        let remaining = us(a.end_us);
+        let e = RunEstimate {
+            particles: nf + nt,
+            steps: (remaining / dt).ceil(),
+            frames: if a.frame_interval_us > 0.0 {
+                (a.end_us / a.frame_interval_us).floor() + 1.0
+            } else {
+                0.0
+            },
+            memory_bytes: (nf + nt) * 600.0,
+            seconds: (nf + nt) * (remaining / dt) / 4e6,
+        };
+        let l = &a.limits;
+        for (what, need, limit, flag) in [
+            ("particles", e.particles, l.max_particles, "--max-particles"),
+            ("steps", e.steps, l.max_steps, "--max-steps"),
+            ("frames", e.frames, l.max_frames, "--max-frames"),
+        ] {
+            if need.is_nan() || need > limit as Real {
+                return Err(message(format!(
+                    "this run needs about {need:.3e} {what} (limit {limit}; {:.3e} particles, \
+                     {:.3e} steps, {:.3e} frames, {:.1e} bytes, about {:.1e} s): raise {flag} \
+                     to run it",
+                    e.particles, e.steps, e.frames, e.memory_bytes, e.seconds
+                )));
+            }
+        }
+        Ok(e)
+    }
+
     /// The initial state (or the checkpoint's, with `restart`).
     pub fn simulation(&self) -> Result<Simulation<1>> {
         let a = self;
@@ -65,6 +192,7 @@ impl ImpactStudy {
             Some(v) => mpa(v),
             None => Real::NEG_INFINITY,
         };
+        self.estimate()?;
         let lib = MaterialLibrary::embedded()?;
         let model = MaterialModel {
             strength: a.strength,
@@ -108,7 +236,29 @@ impl ImpactStudy {
         );
         let mut sim = Simulation::new(p, mats, Options::default())?;
         if let Some(file) = &a.restart {
-            read_checkpoint(&mut sim, file).context(format!("--restart {}", file.display()))?;
+            let flag = format!("--restart {}", file.display());
+            let recorded = read_checkpoint(&mut sim, file).context(&flag)?;
+            let then: serde_json::Value = serde_json::from_str(&recorded)
+                .map_err(|_| message(format!("{flag}: the checkpoint records no run inputs")))?;
+            let now: serde_json::Value = serde_json::from_str(&self.recorded())?;
+            for (field, name) in FIXED_ON_RESTART {
+                if then.get(field) != now.get(field) {
+                    return Err(message(format!(
+                        "{flag}: the checkpoint's run had {name} {}, this one has {}; only \
+                         --end, --frame-interval, --out-dir and the limits may change on a restart",
+                        then.get(field).unwrap_or(&serde_json::Value::Null),
+                        now.get(field).unwrap_or(&serde_json::Value::Null)
+                    )));
+                }
+            }
+            if sim.time >= us(a.end_us) * (1.0 - 1e-12) {
+                return Err(message(format!(
+                    "--end = {} us is not after the checkpoint's time {} us: nothing to run \
+                     (give a later --end)",
+                    a.end_us,
+                    sim.time * 1e6
+                )));
+            }
         }
         Ok(sim)
     }
@@ -122,6 +272,7 @@ pub fn run_impact<'a>(
     progress: Option<&'a mut dyn FnMut(Real, Real, u64)>,
 ) -> Result<Summary> {
     let mut sim = a.simulation()?;
+    let inputs = a.recorded();
     Ok(run(
         &mut sim,
         RunControl {
@@ -132,6 +283,7 @@ pub fn run_impact<'a>(
             checkpoint_interval: Some(us(a.end_us) / 10.0),
             stop,
             progress,
+            inputs,
         },
     )?)
 }

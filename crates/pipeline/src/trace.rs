@@ -55,6 +55,81 @@ impl Default for Physics {
     }
 }
 
+/// The sizes a trace or sweep accepts without being told (`--max-plates`, `--max-traces`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct TraceLimits {
+    /// Plates in the lattice file (each trace tests rays against every plate solid, and a
+    /// panel repeats them per cell).
+    pub max_plates: usize,
+    /// Traces in a sweep (angles x offsets x y offsets).
+    pub max_traces: usize,
+}
+
+impl Default for TraceLimits {
+    /// 1000 plates; one million traces (about 10 minutes on two cores of this machine).
+    fn default() -> Self {
+        Self {
+            max_plates: 1000,
+            max_traces: 1_000_000,
+        }
+    }
+}
+
+/// The warnings of the trajectory equations over a tree or a sweep, as `angles` reports them
+/// (message and code), plus the ray model's own: a projectile wider than the cell.
+pub fn warnings(
+    w: ricochet_schonberg::Warnings,
+    impacts: u64,
+    p: &Physics,
+    cell_width: Real,
+) -> (Vec<String>, Vec<&'static str>) {
+    use ricochet_schonberg::Warning as W;
+    let mut msgs = Vec::new();
+    let mut codes: Vec<&'static str> = w.iter().map(|x| x.code()).collect();
+    if let Ok(set) = coefficient_set(&p.coefficients) {
+        let r = &set.data_range;
+        for x in w.iter() {
+            msgs.push(match x {
+                W::VelocityOutsideData => format!(
+                    "velocity {} km/s is outside the data range {}-{} km/s of the trajectory equations",
+                    p.velocity_km_s, r.velocity_km_s[0], r.velocity_km_s[1]
+                ),
+                W::IncidenceOutsideData => format!(
+                    "impacts at incidences outside the data range {}-{} deg",
+                    r.incidence_deg[0], r.incidence_deg[1]
+                ),
+                W::RicochetIncidenceOutsideData => format!(
+                    "impacts outside the ricochet data range {}-{} deg; those ricochet angles are indicative only",
+                    r.ricochet_incidence_deg[0], r.ricochet_incidence_deg[1]
+                ),
+                W::ThicknessRatioOutsideData => format!(
+                    "impacts with t/d outside the data range {}-{}",
+                    r.t_over_d[0], r.t_over_d[1]
+                ),
+                W::TransmittedClamped => {
+                    "transmitted angles from the formula above the incidence, clamped to it".into()
+                }
+                W::RicochetClamped => {
+                    "ricochet angles from the formula above the specular angle, clamped to it".into()
+                }
+            });
+        }
+        if impacts > 0 && !msgs.is_empty() {
+            msgs.push(format!("({impacts} impacts raised a warning)"));
+        }
+    }
+    if mm(p.diameter_mm) > cell_width {
+        msgs.push(format!(
+            "projectile diameter {} mm exceeds the cell width {} mm: the ray model follows one \
+             cloud per plate and does not hold",
+            p.diameter_mm,
+            (to_mm(cell_width) * 1e9).round() / 1e9
+        ));
+        codes.push("projectile_wider_than_cell");
+    }
+    (msgs, codes)
+}
+
 /// What a trace needs, rebuilt from a description.
 pub struct Setup {
     pub lattice: Lattice,
@@ -65,7 +140,22 @@ pub struct Setup {
 
 impl Setup {
     /// Rebuilds lattice, scene and debris model; `name` is how the user named the lattice.
-    pub fn new(file: &LatticeFile, name: &str, p: &Physics) -> Result<Self> {
+    pub fn new(file: &LatticeFile, name: &str, p: &Physics, limits: &TraceLimits) -> Result<Self> {
+        if file.plates.len() > limits.max_plates {
+            return Err(message(format!(
+                "lattice {name} has {} plates; the limit is {} (raise it with --max-plates)",
+                file.plates.len(),
+                limits.max_plates
+            )));
+        }
+        crate::inputs::positive("--velocity", p.velocity_km_s, "km/s")?;
+        crate::inputs::positive("--diameter", p.diameter_mm, "mm")?;
+        if !(0.0..1.0).contains(&p.min_energy_fraction) {
+            return Err(message(format!(
+                "--min-energy = {} is outside the allowed range [0, 1)",
+                p.min_energy_fraction
+            )));
+        }
         let lib = MaterialLibrary::embedded()?;
         let lattice = crate::inputs::lattice(file, &lib, name)?;
         let def = crate::inputs::sound_speed_definition(
@@ -126,6 +216,7 @@ pub struct TraceStudy {
     pub physics: Physics,
     pub svg: Option<PathBuf>,
     pub png: Option<PathBuf>,
+    pub limits: TraceLimits,
 }
 
 fn mm3(v: Vec3) -> [Real; 3] {
@@ -221,6 +312,8 @@ pub struct TraceReport {
     pub rear_wall: RearWallReport,
     pub pruned: PrunedReport,
     pub energy_budget: BudgetReport,
+    pub warnings: Vec<String>,
+    pub warning_codes: Vec<&'static str>,
 }
 
 /// A finished trace: the report and its text form.
@@ -231,6 +324,12 @@ pub struct TraceOutcome {
 }
 
 fn trace_report(s: &Setup, a: &TraceStudy, t: &Trace) -> TraceReport {
+    let (warnings, warning_codes) = warnings(
+        t.warnings,
+        t.warned_impacts as u64,
+        &a.physics,
+        s.lattice.cell_width,
+    );
     let sc = &s.scene;
     let name = |p: usize| sc.solid(p).name.clone();
     let p = &t.pruned;
@@ -314,12 +413,22 @@ fn trace_report(s: &Setup, a: &TraceStudy, t: &Trace) -> TraceReport {
             not_followed_fraction: t.budget.not_followed,
             total: t.budget.total(),
         },
+        warnings,
+        warning_codes,
     }
 }
 
 /// Traces one impact, draws the section diagram where asked.
 pub fn run_trace(a: &TraceStudy) -> Result<TraceOutcome> {
-    let s = Setup::new(&a.lattice, &a.lattice_name, &a.physics)?;
+    check_angle("--angle", a.angle_deg)?;
+    check_azimuth(a.azimuth_deg)?;
+    let s = Setup::new(&a.lattice, &a.lattice_name, &a.physics, &a.limits)?;
+    check_offsets(
+        &s,
+        &[a.offset_mm],
+        &[a.offset_y_mm],
+        ("--offset", "--offset-y"),
+    )?;
     let o = s.options(&a.physics)?;
     let t = trace(
         &s.scene,
@@ -369,10 +478,11 @@ pub fn run_trace(a: &TraceStudy) -> Result<TraceOutcome> {
     for p in [&a.svg, &a.png].into_iter().flatten() {
         text += &format!("wrote {}\n", p.display());
     }
-    Ok(TraceOutcome {
-        report: trace_report(&s, a, &t),
-        text,
-    })
+    let report = trace_report(&s, a, &t);
+    for w in &report.warnings {
+        text += &format!("warning: {w}\n");
+    }
+    Ok(TraceOutcome { report, text })
 }
 
 /// A grid of traces: angles x offsets x y offsets, in the engineer's units.
@@ -385,6 +495,44 @@ pub struct SweepStudy {
     pub offsets_y_mm: Vec<Real>,
     pub azimuth_deg: Real,
     pub physics: Physics,
+    pub limits: TraceLimits,
+}
+
+/// An incidence angle of a trace, refused naming the flag as the user wrote it.
+fn check_angle(flag: &str, a: Real) -> Result<()> {
+    if !(a.is_finite() && a.abs() < 89.0) {
+        return Err(message(format!(
+            "{flag} = {a} deg is outside the allowed range (-89, 89) deg"
+        )));
+    }
+    Ok(())
+}
+
+fn check_azimuth(a: Real) -> Result<()> {
+    if !a.is_finite() {
+        return Err(message(format!(
+            "--azimuth = {a} deg is not a finite angle"
+        )));
+    }
+    Ok(())
+}
+
+/// Impact offsets on the panel's front face (the edges included), refused naming the flag.
+fn check_offsets(s: &Setup, xs: &[Real], ys: &[Real], flags: (&str, &str)) -> Result<()> {
+    let ((x0, x1), (y0, y1)) = s.scene.panel.extent;
+    let mm = |v: Real| (to_mm(v) * 1e9).round() / 1e9;
+    for (flag, vals, lo, hi) in [(flags.0, xs, x0, x1), (flags.1, ys, y0, y1)] {
+        for &v in vals {
+            if !(v.is_finite() && v >= mm(lo) - 1e-6 && v <= mm(hi) + 1e-6) {
+                return Err(message(format!(
+                    "{flag} = {v} mm is outside the panel's front face [{}, {}] mm",
+                    mm(lo),
+                    mm(hi)
+                )));
+            }
+        }
+    }
+    Ok(())
 }
 
 impl SweepStudy {
@@ -410,7 +558,12 @@ impl SweepStudy {
     /// The cells of grid points `range` (flat indices), rebuilt from this description alone:
     /// what a worker process runs.
     pub fn run_range(&self, range: Range<usize>) -> Result<Vec<SweepCell>> {
-        let s = Setup::new(&self.lattice, &self.lattice_name, &self.physics)?;
+        let s = Setup::new(
+            &self.lattice,
+            &self.lattice_name,
+            &self.physics,
+            &self.limits,
+        )?;
         let o = s.options(&self.physics)?;
         Ok(sweep_range(&s.scene, &o, &self.spec(), range)?)
     }
@@ -460,6 +613,8 @@ pub struct SweepReport {
     pub segments: u64,
     pub wall_time_s: Real,
     pub threads: usize,
+    pub warnings: Vec<String>,
+    pub warning_codes: Vec<&'static str>,
 }
 
 /// A finished sweep: the report and its text form.
@@ -475,7 +630,30 @@ pub fn run_sweep(
     png: Option<&PathBuf>,
     svg: Option<&PathBuf>,
 ) -> Result<SweepOutcome> {
-    let s = Setup::new(&a.lattice, &a.lattice_name, &a.physics)?;
+    let n = a.angles_deg.len() as Real * a.offsets_mm.len() as Real * a.offsets_y_mm.len() as Real;
+    if n > a.limits.max_traces as Real {
+        return Err(message(format!(
+            "--angles x --offsets x --offsets-y = {} x {} x {} = {n:.3e} traces; the limit is {} \
+             (raise it with --max-traces; at about 100 000 traces a minute on two cores this \
+             would take about {:.1e} minutes)",
+            a.angles_deg.len(),
+            a.offsets_mm.len(),
+            a.offsets_y_mm.len(),
+            a.limits.max_traces,
+            n / 1e5
+        )));
+    }
+    for &v in &a.angles_deg {
+        check_angle("--angles", v)?;
+    }
+    check_azimuth(a.azimuth_deg)?;
+    let s = Setup::new(&a.lattice, &a.lattice_name, &a.physics, &a.limits)?;
+    check_offsets(
+        &s,
+        &a.offsets_mm,
+        &a.offsets_y_mm,
+        ("--offsets", "--offsets-y"),
+    )?;
     let o = s.options(&a.physics)?;
     let spec = a.spec();
     let start = Instant::now();
@@ -550,6 +728,24 @@ pub fn run_sweep(
     for p in [png, svg].into_iter().flatten() {
         text += &format!("wrote {}\n", p.display());
     }
+    let union = map
+        .cells
+        .iter()
+        .fold(ricochet_schonberg::Warnings::default(), |w, c| {
+            w.union(c.warnings)
+        });
+    let warned = map.cells.iter().filter(|c| !c.warnings.is_empty()).count();
+    let (warnings, warning_codes) = warnings(union, 0, &a.physics, s.lattice.cell_width);
+    let mut warnings = warnings;
+    if warned > 0 {
+        warnings.push(format!(
+            "({warned} of {} traces raised a warning)",
+            map.cells.len()
+        ));
+    }
+    for w in &warnings {
+        text += &format!("warning: {w}\n");
+    }
     let report = SweepReport {
         lattice: s.lattice.name.clone(),
         velocity_km_s: a.physics.velocity_km_s,
@@ -590,6 +786,8 @@ pub fn run_sweep(
         segments: rays,
         wall_time_s: wall,
         threads,
+        warnings,
+        warning_codes,
     };
     Ok(SweepOutcome { report, text })
 }

@@ -2,7 +2,7 @@
 //! alone (as another process would run them) give exactly the cells of the whole sweep.
 
 use ricochet_pipeline::inputs::lattice_file;
-use ricochet_pipeline::trace::{run_sweep, Physics, SweepStudy};
+use ricochet_pipeline::trace::{run_sweep, Physics, SweepStudy, TraceLimits};
 
 #[test]
 fn a_sweep_runs_in_slices_from_its_json_description() {
@@ -14,6 +14,7 @@ fn a_sweep_runs_in_slices_from_its_json_description() {
         offsets_y_mm: vec![0.0],
         azimuth_deg: 0.0,
         physics: Physics::default(),
+        limits: TraceLimits::default(),
     };
     let text = serde_json::to_string(&study).unwrap();
     let worker: SweepStudy = serde_json::from_str(&text).unwrap();

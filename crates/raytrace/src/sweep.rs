@@ -31,6 +31,8 @@ pub struct SweepCell {
     pub segments: u32,
     /// Energy of rays not followed (pruned or left the structure).
     pub not_followed: Real,
+    /// The trajectory equations' warnings over the tree (see [`crate::Trace::warnings`]).
+    pub warnings: ricochet_schonberg::Warnings,
 }
 
 /// A finished sweep: cells in angle-major, then x, then y order.
@@ -128,6 +130,7 @@ pub fn sweep_range(
                 final_deflection: t.main_path.final_deflection,
                 segments: t.segment_count,
                 not_followed: t.budget.not_followed,
+                warnings: t.warnings,
             })
         })
         .collect()

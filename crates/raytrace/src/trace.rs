@@ -163,6 +163,10 @@ pub struct Trace {
     pub rear_wall: RearWallScore,
     pub pruned: Pruned,
     pub budget: EnergyBudget,
+    /// Every warning of the trajectory equations at any impact of the tree, and how many
+    /// impacts raised one (recorded or not), so commands report them as `angles` does.
+    pub warnings: Warnings,
+    pub warned_impacts: u32,
 }
 
 /// Which speed the trajectory equations see at each impact.
@@ -305,20 +309,25 @@ pub fn trace_with(
     }
     let ((x0, x1), (y0, y1)) = scene.panel.extent;
     let (ox, oy) = offset;
-    if !(ox.is_finite() && ox >= x0 && ox <= x1) {
+    // The edge itself is on the face: a nanometre of slack absorbs the mm -> m round trip.
+    const EDGE: Real = 1e-9;
+    // Bounds printed in mm without the conversion's float noise (113.25, not 113.24999999999999).
+    let mm = |v: Real| (v * 1e3 * 1e9).round() / 1e9;
+    if !(ox.is_finite() && ox >= x0 - EDGE && ox <= x1 + EDGE) {
         return Err(crate::invalid(
             "offset_mm",
-            ox * 1e3,
-            &format!("[{}, {}] mm (the panel's front face)", x0 * 1e3, x1 * 1e3),
+            mm(ox),
+            &format!("[{}, {}] mm (the panel's front face)", mm(x0), mm(x1)),
         ));
     }
-    if !(oy.is_finite() && oy >= y0 && oy <= y1) {
+    if !(oy.is_finite() && oy >= y0 - EDGE && oy <= y1 + EDGE) {
         return Err(crate::invalid(
             "offset_y_mm",
-            oy * 1e3,
-            &format!("[{}, {}] mm (the panel's front face)", y0 * 1e3, y1 * 1e3),
+            mm(oy),
+            &format!("[{}, {}] mm (the panel's front face)", mm(y0), mm(y1)),
         ));
     }
+    let (ox, oy) = (ox.clamp(x0, x1), oy.clamp(y0, y1));
     let d0 = incidence_direction(incidence, azimuth);
     let depth = scene.panel.back_z - scene.panel.front_z;
     let standoff = 0.25 * depth;
@@ -338,6 +347,8 @@ pub fn trace_with(
         rear_wall: RearWallScore::default(),
         pruned: Pruned::default(),
         budget: EnergyBudget::default(),
+        warnings: Warnings::default(),
+        warned_impacts: 0,
     };
     let mut stack = vec![Pending {
         parent: None,
@@ -475,6 +486,8 @@ pub fn trace_with(
         let angles = trajectory_angles(&imp, opts.coefficients);
         seg.regime = Some(angles.regime);
         seg.warnings = angles.warnings;
+        out.warnings = out.warnings.union(angles.warnings);
+        out.warned_impacts += !angles.warnings.is_empty() as u32;
         let outcome = opts.model.outcome(&ImpactContext {
             incidence: theta,
             regime: angles.regime,

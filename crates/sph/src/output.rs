@@ -133,19 +133,30 @@ pub fn history_row<const D: usize>(sim: &Simulation<D>, bodies: usize) -> String
     s
 }
 
-const MAGIC: &[u8; 8] = b"RICSPH03";
+const MAGIC: &[u8; 8] = b"RICSPH04";
+
+/// FNV-1a over the checkpoint's bytes: a flipped byte anywhere is refused on reading.
+fn checksum(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
+    })
+}
 
 fn put(buf: &mut Vec<u8>, v: Real) {
     buf.extend_from_slice(&v.to_le_bytes());
 }
 
 /// The particle state, clock and counters as bytes: a checkpoint (materials and options are the
-/// caller's, given again on restart).
-pub fn checkpoint<const D: usize>(sim: &Simulation<D>) -> Vec<u8> {
+/// caller's, given again on restart). `inputs` is the caller's record of what the run was made
+/// from (the pipeline writes its study as JSON), handed back by [`read_checkpoint`] so a
+/// restart with other inputs can be refused. The last 8 bytes are a checksum of the rest.
+pub fn checkpoint<const D: usize>(sim: &Simulation<D>, inputs: &str) -> Vec<u8> {
     let p = &sim.particles;
     let n = p.len();
-    let mut b = Vec::with_capacity(64 + n * (8 * (6 * D + 8 + D * D) + 8));
+    let mut b = Vec::with_capacity(80 + inputs.len() + n * (8 * (6 * D + 8 + D * D) + 8));
     b.extend_from_slice(MAGIC);
+    b.extend_from_slice(&(inputs.len() as u64).to_le_bytes());
+    b.extend_from_slice(inputs.as_bytes());
     b.extend_from_slice(&(D as u64).to_le_bytes());
     b.extend_from_slice(&(n as u64).to_le_bytes());
     put(&mut b, sim.time);
@@ -186,12 +197,18 @@ pub fn checkpoint<const D: usize>(sim: &Simulation<D>) -> Vec<u8> {
     for &f in balsara {
         put(&mut b, f);
     }
+    let sum = checksum(&b);
+    b.extend_from_slice(&sum.to_le_bytes());
     b
 }
 
 /// Writes a checkpoint file.
-pub fn write_checkpoint<const D: usize>(sim: &Simulation<D>, path: &Path) -> Result<(), SphError> {
-    write_atomic(path, &checkpoint(sim))
+pub fn write_checkpoint<const D: usize>(
+    sim: &Simulation<D>,
+    inputs: &str,
+    path: &Path,
+) -> Result<(), SphError> {
+    write_atomic(path, &checkpoint(sim, inputs))
 }
 
 struct Reader<'a> {
@@ -243,16 +260,29 @@ impl Reader<'_> {
 }
 
 /// Restores a checkpoint into `sim` (same dimension, materials and options as the run that
-/// wrote it): particles, clock and counters.
-pub fn restore<const D: usize>(sim: &mut Simulation<D>, bytes: &[u8]) -> Result<(), SphError> {
-    let mut r = Reader { b: bytes, at: 0 };
-    if r.take(8)? != MAGIC {
+/// wrote it): particles, clock, counters, and the pressures and sound speeds of that state.
+/// Returns the inputs the run recorded.
+pub fn restore<const D: usize>(sim: &mut Simulation<D>, bytes: &[u8]) -> Result<String, SphError> {
+    if bytes.len() < 16 || &bytes[..8] != MAGIC {
         return Err(crate::input(
             "checkpoint",
-            "bad magic",
-            "a Ricochet SPH checkpoint",
+            "not a version-4 checkpoint",
+            "a Ricochet SPH checkpoint (RICSPH04)",
         ));
     }
+    let (body, sum) = bytes.split_at(bytes.len() - 8);
+    if checksum(body).to_le_bytes() != sum {
+        return Err(crate::input(
+            "checkpoint",
+            "a checksum mismatch (the file is corrupted or truncated)",
+            "an intact checkpoint",
+        ));
+    }
+    let bytes = body;
+    let mut r = Reader { b: bytes, at: 8 };
+    let len = r.u64()? as usize;
+    let inputs = String::from_utf8(r.take(len)?.to_vec())
+        .map_err(|_| crate::input("checkpoint inputs", "not UTF-8", "text"))?;
     let dim = r.u64()? as usize;
     if dim != D {
         return Err(crate::input("checkpoint dimension", dim, &format!("{D}")));
@@ -336,14 +366,17 @@ pub fn restore<const D: usize>(sim: &mut Simulation<D>, bytes: &[u8]) -> Result<
         balsara
     };
     sim.set_resume_state(support, x_at_build, balsara);
-    Ok(())
+    // The state's pressures, as the run that wrote it had them after its last step (frames
+    // written before the next step show them).
+    sim.refresh_pressure();
+    Ok(inputs)
 }
 
 /// Reads a checkpoint file into `sim`.
 pub fn read_checkpoint<const D: usize>(
     sim: &mut Simulation<D>,
     path: &Path,
-) -> Result<(), SphError> {
+) -> Result<String, SphError> {
     let mut bytes = Vec::new();
     std::fs::File::open(path)
         .and_then(|mut f| f.read_to_end(&mut bytes))

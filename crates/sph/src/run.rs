@@ -32,6 +32,8 @@ pub struct RunControl<'a> {
     pub stop: Option<&'a AtomicBool>,
     /// Called after every step with (time, end time, steps).
     pub progress: Option<&'a mut dyn FnMut(Real, Real, u64)>,
+    /// What the run was made from, recorded in its checkpoints (see `output::checkpoint`).
+    pub inputs: String,
 }
 
 /// Why the run ended.
@@ -217,7 +219,20 @@ pub fn run<const D: usize>(
             }
         }
     }
-    let (mut next_frame, mut next_row, mut next_ckpt) = (sim.time, sim.time, sim.time);
+    // The frame and row schedules continue where the interrupted run's stood: one interval
+    // added per kept frame (row), in the same order of additions, so the restarted run writes
+    // its frames at the same steps as the uninterrupted one.
+    let mut next_frame = 0.0;
+    if let Some(iv) = control.frame_interval {
+        for _ in 0..frames.len() {
+            next_frame += iv.max(Real::MIN_POSITIVE);
+        }
+    }
+    let mut next_row = 0.0;
+    for _ in 0..history.lines().count().saturating_sub(1) {
+        next_row += control.history_interval;
+    }
+    let mut next_ckpt = sim.time;
     if let Some(dir) = control.out_dir {
         std::fs::create_dir_all(dir.join("frames")).map_err(|e| SphError::Io {
             path: dir.display().to_string(),
@@ -251,7 +266,7 @@ pub fn run<const D: usize>(
         if let (Some(dir), Some(iv)) = (control.out_dir, control.checkpoint_interval) {
             if sim.time >= next_ckpt * (1.0 - 1e-12) && sim.steps > 0 {
                 let path = dir.join("checkpoint.bin");
-                write_checkpoint(sim, &path)?;
+                write_checkpoint(sim, &control.inputs, &path)?;
                 // The history up to the checkpoint goes with it, so a killed run keeps both.
                 write_atomic(&dir.join("history.csv"), history.as_bytes())?;
                 checkpoint = Some(path);
@@ -280,7 +295,7 @@ pub fn run<const D: usize>(
                 write_frame(sim, &mut frames)?;
             }
             let path = dir.join("checkpoint.bin");
-            write_checkpoint(sim, &path)?;
+            write_checkpoint(sim, &control.inputs, &path)?;
             checkpoint = Some(path);
         }
     }

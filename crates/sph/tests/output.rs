@@ -53,7 +53,7 @@ fn restart_matches_the_uninterrupted_run() {
         let dir = std::env::temp_dir().join(format!("ricochet-ckpt-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let file = dir.join("state.ckpt");
-        write_checkpoint(&first, &file).unwrap();
+        write_checkpoint(&first, "", &file).unwrap();
         let mut resumed = tube();
         read_checkpoint(&mut resumed, &file).unwrap();
         assert_eq!(resumed.time, first.time);
@@ -65,11 +65,81 @@ fn restart_matches_the_uninterrupted_run() {
         assert_eq!(resumed.particles, whole.particles);
         std::fs::remove_dir_all(&dir).ok();
         // A damaged checkpoint is refused, not half-read.
-        let bytes = checkpoint(&first);
+        let bytes = checkpoint(&first, "");
         let mut s = tube();
         assert!(restore(&mut s, &bytes[..bytes.len() / 2]).is_err());
         assert!(restore(&mut s, b"not a checkpoint at all").is_err());
+        // One flipped bit anywhere in the body is caught by the checksum.
+        for at in [9, bytes.len() / 2, bytes.len() - 9] {
+            let mut bad = bytes.clone();
+            bad[at] ^= 0x10;
+            let e = restore(&mut s, &bad).unwrap_err().to_string();
+            assert!(e.contains("checksum"), "{e}");
+        }
+        // The recorded inputs come back.
+        let tagged = checkpoint(&first, "{\"velocity_km_s\": 6.23}");
+        assert_eq!(
+            restore(&mut s, &tagged).unwrap(),
+            "{\"velocity_km_s\": 6.23}"
+        );
     });
+}
+
+/// A run interrupted by the stop flag and restarted from its checkpoint writes the same frames
+/// (names, times and contents, pressure included) and the same history as the run that was
+/// never interrupted.
+#[test]
+fn a_restarted_run_writes_the_uninterrupted_runs_frames() {
+    use ricochet_sph::run::{run, RunControl, StopReason};
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let base = std::env::temp_dir().join(format!("ricochet-restart-{}", std::process::id()));
+    let (whole, parts) = (base.join("whole"), base.join("parts"));
+    let control = |dir, stop, progress| RunControl {
+        t_end: 0.02,
+        out_dir: Some(dir),
+        frame_interval: Some(0.003),
+        history_interval: 0.0,
+        checkpoint_interval: Some(0.01),
+        stop,
+        progress,
+        inputs: "tube".into(),
+    };
+    let all = run(&mut tube(), control(&whole, None, None)).unwrap();
+    let flag = AtomicBool::new(false);
+    // Half-way, between two frames and between two checkpoints.
+    let mut stop_at_40 = |_t: f64, _end: f64, steps: u64| {
+        if steps == all.steps / 2 {
+            flag.store(true, Ordering::Relaxed);
+        }
+    };
+    let first = run(
+        &mut tube(),
+        control(&parts, Some(&flag), Some(&mut stop_at_40)),
+    )
+    .unwrap();
+    assert_eq!(first.stop, StopReason::Interrupted);
+    let mut resumed = tube();
+    assert_eq!(
+        read_checkpoint(&mut resumed, &parts.join("checkpoint.bin")).unwrap(),
+        "tube"
+    );
+    let last = run(&mut resumed, control(&parts, None, None)).unwrap();
+    assert_eq!(last.stop, StopReason::Completed);
+    let read = |d: &std::path::Path, f: &str| std::fs::read_to_string(d.join(f)).unwrap();
+    assert_eq!(read(&parts, "frames.pvd"), read(&whole, "frames.pvd"));
+    assert_eq!(read(&parts, "history.csv"), read(&whole, "history.csv"));
+    let names: Vec<_> = std::fs::read_dir(whole.join("frames"))
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name())
+        .collect();
+    assert!(names.len() >= 6);
+    for n in names {
+        let f = std::path::Path::new("frames").join(n);
+        let f = f.to_str().unwrap();
+        assert_eq!(read(&parts, f), read(&whole, f), "{f}");
+    }
+    std::fs::remove_dir_all(&base).ok();
 }
 
 /// The same in 3-D with strength, artificial stress and the lagged Balsara switch, where the
@@ -93,7 +163,7 @@ fn restart_matches_in_3d_with_the_list_kept() {
             for _ in 0..12 {
                 first.step().unwrap();
             }
-            let bytes = checkpoint(&first);
+            let bytes = checkpoint(&first, "");
             let mut resumed = block();
             restore(&mut resumed, &bytes).unwrap();
             for _ in 0..12 {
@@ -154,6 +224,7 @@ fn the_run_driver_writes_everything_and_stops_cleanly() {
             checkpoint_interval: Some(0.01),
             stop: None,
             progress: Some(&mut progress),
+            inputs: String::new(),
         },
     )
     .unwrap();
@@ -192,6 +263,7 @@ fn the_run_driver_writes_everything_and_stops_cleanly() {
             checkpoint_interval: None,
             stop: Some(&flag),
             progress: None,
+            inputs: String::new(),
         },
     )
     .unwrap();
@@ -210,6 +282,7 @@ fn the_run_driver_writes_everything_and_stops_cleanly() {
             checkpoint_interval: None,
             stop: None,
             progress: None,
+            inputs: String::new(),
         },
     )
     .unwrap();

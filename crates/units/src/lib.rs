@@ -126,10 +126,15 @@ impl RangeError {
 
 impl std::fmt::Display for RangeError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        // A huge or tiny number reads in exponent form (1e300, not 301 digits).
+        let value = match self.value.parse::<Real>() {
+            Ok(v) if self.value.len() > 17 && v.is_finite() => format!("{v:e}"),
+            _ => self.value.clone(),
+        };
         write!(
             f,
-            "`{}` = {} is outside the allowed range {}",
-            self.field, self.value, self.allowed
+            "`{}` = {value} is outside the allowed range {}",
+            self.field, self.allowed
         )
     }
 }

@@ -207,6 +207,17 @@ impl<const D: usize> Simulation<D> {
         self.x_at_build = x_at_build;
     }
 
+    /// Pressure and sound speed from the current density and energy (after a restore, or after
+    /// a caller changed the state).
+    pub fn refresh_pressure(&mut self) {
+        let (rho, e) = (
+            std::mem::take(&mut self.particles.rho),
+            std::mem::take(&mut self.particles.e),
+        );
+        self.update_eos(&rho, &e);
+        (self.particles.rho, self.particles.e) = (rho, e);
+    }
+
     /// Conserved totals now.
     pub fn totals(&self) -> Totals<D> {
         let p = &self.particles;
