@@ -204,6 +204,14 @@ pub fn sweep(a: &SweepArgs) -> Result<()> {
             max_traces: a.max_traces,
         },
     };
+    if study.len() > 3_000_000 && study.len() <= study.limits.max_traces {
+        // About 300 000 traces a second on two cores of this machine (docs/ray-tracing.md).
+        eprintln!(
+            "estimate: {} traces, about {:.0} s",
+            study.len(),
+            study.len() as f64 / 3e5
+        );
+    }
     let o = run_sweep(&study, a.png.as_ref(), a.svg.as_ref())?;
     if a.json {
         crate::emit_line(&serde_json::to_string(&o.report)?)?;

@@ -497,6 +497,18 @@ fn requests_and_flyers_are_checked_in_the_users_terms() {
         &["envelope.to_deg", "1e300"],
     );
     assert!(e.len() < 200, "{e}");
+    let mut bounds = req.clone();
+    bounds["optimise"]["bounds_deg"]["p1"] = serde_json::json!([45.0, 5.0]);
+    refused(
+        &[
+            "design",
+            &write("bounds.json", &bounds),
+            "--no-plots",
+            "--out-dir",
+            d.to_str().unwrap(),
+        ],
+        &["optimise.bounds_deg.p1", "[45, 5] deg"],
+    );
     refused(
         &["sph-impact", "--flyer-thickness", "0.01", "--quiet"],
         &["--flyer-thickness", "--resolution 100"],

@@ -117,9 +117,11 @@ pub fn optimise(
             ));
         }
         if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
+            // In the request's terms: its field, in degrees.
+            let d = |r: Real| (r.to_degrees() * 1e9).round() / 1e9;
             return Err(crate::invalid(
-                format!("bounds of plate `{}`", chain.plates[i].name),
-                format!("[{lo}, {hi}]"),
+                format!("optimise.bounds_deg.{}", chain.plates[i].name),
+                format!("[{}, {}] deg", d(lo), d(hi)),
                 "finite, lower <= upper",
             ));
         }

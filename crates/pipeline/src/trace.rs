@@ -66,11 +66,12 @@ pub struct TraceLimits {
 }
 
 impl Default for TraceLimits {
-    /// 1000 plates; one million traces (about 10 minutes on two cores of this machine).
+    /// 1000 plates; ten million traces (about 30 s on two cores of this machine at the
+    /// 3.6 M rays/s of docs/ray-tracing.md, and about 2 GB of cells and report).
     fn default() -> Self {
         Self {
             max_plates: 1000,
-            max_traces: 1_000_000,
+            max_traces: 10_000_000,
         }
     }
 }
@@ -634,13 +635,14 @@ pub fn run_sweep(
     if n > a.limits.max_traces as Real {
         return Err(message(format!(
             "--angles x --offsets x --offsets-y = {} x {} x {} = {n:.3e} traces; the limit is {} \
-             (raise it with --max-traces; at about 100 000 traces a minute on two cores this \
-             would take about {:.1e} minutes)",
+             (raise it with --max-traces; at about 300 000 traces a second on two cores this \
+             would take about {:.1e} s and {:.1e} bytes)",
             a.angles_deg.len(),
             a.offsets_mm.len(),
             a.offsets_y_mm.len(),
             a.limits.max_traces,
-            n / 1e5
+            n / 3e5,
+            n * 200.0
         )));
     }
     for &v in &a.angles_deg {
