@@ -28,6 +28,14 @@ fn run(mut c: Command) -> Result<()> {
     Ok(())
 }
 
+/// The optimised CLI with `args`.
+fn cli(args: &[&str]) -> Command {
+    let mut c = cargo();
+    c.args(["run", "--release", "--quiet", "-p", "ricochet-cli", "--"]);
+    c.args(args);
+    c
+}
+
 fn ci() -> Result<()> {
     let mut fmt = cargo();
     fmt.args(["fmt", "--all", "--", "--check"]);
@@ -46,6 +54,8 @@ fn ci() -> Result<()> {
     let mut test = cargo();
     test.args(["test", "--workspace", "--release", "--no-fail-fast"]);
     run(test)?;
+    // The numerical-stability battery's quick subset (the full one: `cargo xtask stress`).
+    run(cli(&["stress", "--quick"]))?;
     // Plots must never pull in system font libraries (fontconfig via plotters' `ttf` feature).
     let out = cargo()
         .args(["tree", "--workspace", "-e", "normal", "-i", "font-kit"])
@@ -74,6 +84,12 @@ fn main() -> Result<()> {
             c.args(std::env::args().skip(2));
             run(c)
         }
+        Some("stress") => {
+            let rest: Vec<String> = std::env::args().skip(2).collect();
+            let mut c = cli(&["stress"]);
+            c.args(rest);
+            run(c)
+        }
         Some("verify") => {
             // The suite is numerical: it runs in the optimised build of the CLI.
             let mut c = cargo();
@@ -90,7 +106,7 @@ fn main() -> Result<()> {
             run(c)
         }
         _ => {
-            eprintln!("usage: cargo xtask <task>\n\ntasks:\n  ci       fmt check, clippy -D warnings, release tests, dependency hygiene\n  design   the analytic design on the embedded default (until design-check exists)\n  verify   the SPH verification suite [--quick] [--json]");
+            eprintln!("usage: cargo xtask <task>\n\ntasks:\n  ci       fmt check, clippy -D warnings, release tests, dependency hygiene\n  design   the analytic design on the embedded default (until design-check exists)\n  verify   the SPH verification suite [--quick] [--json]\n  stress   the numerical-stability battery [--quick] [--json] [--seed N]");
             bail!("unknown task {task:?}")
         }
     }

@@ -45,6 +45,8 @@ enum Command {
     Verify(sph::VerifyArgs),
     /// A 1-D SPH flyer-plate impact with frames, history, checkpoints and a JSON summary.
     SphImpact(sph::SphImpactArgs),
+    /// The seeded numerical-stability battery over the whole chain (also `cargo xtask stress`).
+    Stress(sph::StressArgs),
 }
 
 /// Writes to standard output. A closed pipe (`ricochet ... | head`) ends the program quietly
@@ -83,6 +85,7 @@ fn main() {
         Command::Whipple(a) => ballistic::whipple(a),
         Command::Verify(a) => sph::verify(a),
         Command::SphImpact(a) => sph::impact(a),
+        Command::Stress(a) => sph::stress(a),
     };
     if let Err(e) = r {
         eprintln!("error: {e:#}");

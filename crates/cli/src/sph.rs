@@ -82,6 +82,40 @@ pub struct VerifyArgs {
     cases: Vec<String>,
 }
 
+#[derive(clap::Args)]
+pub struct StressArgs {
+    /// The subset CI runs (a few hundred cases) instead of the full battery.
+    #[arg(long)]
+    quick: bool,
+    /// Print the result as one JSON object.
+    #[arg(long)]
+    json: bool,
+    /// Seed of the case generator (the battery is the same for the same seed).
+    #[arg(long, default_value_t = 2025)]
+    seed: u64,
+}
+
+pub fn stress(a: &StressArgs) -> Result<()> {
+    let show = std::io::stderr().is_terminal();
+    let r = ricochet_pipeline::stress::run(a.seed, a.quick, &mut |k, n| {
+        if show {
+            eprint!("\r{k}/{n} cases");
+        }
+    });
+    if show {
+        eprintln!();
+    }
+    if a.json {
+        crate::emit_line(&crate::json(&r)?)?;
+    } else {
+        crate::emit(&r.text())?;
+    }
+    if !r.ok() {
+        bail!("{} of {} stress cases failed", r.failures.len(), r.cases);
+    }
+    Ok(())
+}
+
 pub fn verify(a: &VerifyArgs) -> Result<()> {
     if !a.json {
         crate::emit_line(&verify::header())?;

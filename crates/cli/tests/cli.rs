@@ -463,7 +463,7 @@ fn whipple_point_curve_csv_and_plot() {
     let mut args = base.to_vec();
     args.extend(["--angle", "0", "--velocity", "-3"]);
     let (code, _, err) = ricochet(&args);
-    assert!(code == 2 && err.contains("velocity_km_s"), "{err}");
+    assert!(code == 2 && err.contains("--velocity = -3 km/s"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
 

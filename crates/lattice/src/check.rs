@@ -163,6 +163,22 @@ fn overlap_pair(a: &Plate, b: &Plate) -> Result<(), LatticeError> {
         for &j in &joints {
             spans = outside_disc(p.from, p.to, j, reach, &spans);
         }
+        // Two straight plates can touch at two separate places only when they run (nearly)
+        // along each other: joined at both ends and fused in between. The discs around the
+        // joints can cover a short plate whole, so its middle is checked as well.
+        let apart = joints
+            .iter()
+            .any(|&j| joints.iter().any(|&k| (j - k).norm() > 2.0 * clear));
+        let mid = (p.from + p.to) / 2.0;
+        if apart && point_segment(mid, q.from, q.to) < clear - TOL {
+            return Err(fail(format!(
+                "`{}` is joined to `{}` at both ends and runs within {:.4} mm of it in between (need {:.4} mm)",
+                p.name,
+                q.name,
+                to_mm(point_segment(mid, q.from, q.to)),
+                to_mm(clear)
+            )));
+        }
         for (lo, hi) in spans {
             let s0 = p.from + (p.to - p.from) * lo;
             let s1 = p.from + (p.to - p.from) * hi;

@@ -141,6 +141,12 @@ fn overlaps_beyond_joints_are_rejected_and_joints_are_not() {
     let v =
         plate("a", [0.0, 10.0], [10.0, 10.0], 1.0) + &plate("b", [0.0, 10.0], [10.0, 10.4], 1.0);
     assert!(err(&with_plates(&v, ext)).contains("overlap"));
+    // A short thick plate laid along another, joined to it at both ends (the discs around
+    // the two joints cover it whole; found by the stress battery).
+    let both =
+        plate("a", [0.0, 10.0], [-6.0, 14.0], 3.0) + &plate("b", [0.0, 10.1], [-6.0, 14.0], 3.0);
+    let e = err(&with_plates(&both, ext));
+    assert!(e.contains("at both ends"), "{e}");
     // A V joint, a T joint on the bumper and an end-to-end butt joint are fine.
     let ok = plate("a", [0.0, 20.0], [-10.0, 10.0], 1.0)
         + &plate("b", [0.0, 20.0], [10.0, 10.0], 1.0)

@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{message, Result};
 use crate::figures;
-use crate::inputs::positive;
+use crate::inputs::{bounded, positive, MAX_LENGTH_MM, MAX_VELOCITY_KM_S};
 
 /// The plate material and the trajectory equations' settings, as a user names them.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -75,9 +75,9 @@ pub fn angles(a: &AnglesInput) -> Result<AnglesReport> {
             a.angle_deg
         )));
     }
-    positive("--velocity", a.velocity_km_s, "km/s")?;
-    positive("--thickness", a.thickness_mm, "mm")?;
-    positive("--diameter", a.diameter_mm, "mm")?;
+    bounded("--velocity", a.velocity_km_s, MAX_VELOCITY_KM_S, "km/s")?;
+    bounded("--thickness", a.thickness_mm, MAX_LENGTH_MM, "mm")?;
+    bounded("--diameter", a.diameter_mm, MAX_LENGTH_MM, "mm")?;
     let impact = Impact::new(
         deg(a.angle_deg),
         km_s(a.velocity_km_s),

@@ -366,6 +366,49 @@ pub fn run_whipple(a: &WhippleStudy) -> Result<WhippleOutcome> {
             "--equation = `cour-palais` is a single-wall equation; use nno or christiansen-kerr",
         ));
     }
+    use crate::inputs::{bounded, MAX_LENGTH_MM, MAX_VELOCITY_KM_S};
+    for (flag, v, max, unit) in [
+        (
+            "--bumper-thickness",
+            a.bumper_thickness_mm,
+            MAX_LENGTH_MM,
+            "mm",
+        ),
+        ("--wall-thickness", a.wall_thickness_mm, MAX_LENGTH_MM, "mm"),
+        ("--spacing", a.spacing_mm, 10.0 * MAX_LENGTH_MM, "mm"),
+        // Above the strongest structural alloys (maraging steel, about 2.5 GPa).
+        ("--wall-yield-mpa", a.wall_yield_mpa, 1e4, "MPa"),
+        // Above the densest metals (osmium, 22.6 g/cm3).
+        (
+            "--projectile-density",
+            a.projectile_density_g_cm3,
+            25.0,
+            "g/cm3",
+        ),
+        ("--bumper-density", a.bumper_density_g_cm3, 25.0, "g/cm3"),
+        ("--wall-density", a.wall_density_g_cm3, 25.0, "g/cm3"),
+    ] {
+        bounded(flag, v, max, unit)?;
+    }
+    for &v in &a.velocities_km_s {
+        bounded(
+            if a.velocities_km_s.len() > 1 {
+                "--velocities"
+            } else {
+                "--velocity"
+            },
+            v,
+            MAX_VELOCITY_KM_S,
+            "km/s",
+        )?;
+    }
+    for &ang in &a.angles_deg {
+        if !(ang.is_finite() && (0.0..90.0).contains(&ang)) {
+            return Err(message(format!(
+                "--angle = {ang} deg is outside the allowed range [0, 90) deg"
+            )));
+        }
+    }
     let shield = a.shield();
     let mut rows = Vec::new();
     for &ang in &a.angles_deg {

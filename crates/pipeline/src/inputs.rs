@@ -87,6 +87,23 @@ pub fn positive(flag: &str, v: Real, unit: &str) -> Result<()> {
     Ok(())
 }
 
+/// The fastest impact any input may name: 100 km/s, above the fastest meteoroids (72 km/s).
+/// Beyond it nothing in Ricochet (equations of state, ballistic-limit fits, trajectory data)
+/// has any meaning, so the input is refused rather than warned about.
+pub const MAX_VELOCITY_KM_S: Real = 100.0;
+/// The largest plate thickness, spacing or projectile size any input may name (mm).
+pub const MAX_LENGTH_MM: Real = 1000.0;
+
+/// `Ok` when `v` lies in (0, max], else an error naming the flag, value and range.
+pub fn bounded(flag: &str, v: Real, max: Real, unit: &str) -> Result<()> {
+    if !(v.is_finite() && v > 0.0 && v <= max) {
+        return Err(message(format!(
+            "{flag} = {v} {unit} is outside the allowed range (0, {max}] {unit}"
+        )));
+    }
+    Ok(())
+}
+
 /// The lattice file a name stands for: a path, or `zheng2025` for the embedded paper lattice
 /// (when no file of that name exists).
 pub fn lattice_file(name: &str) -> Result<LatticeFile> {

@@ -19,6 +19,7 @@ pub mod inputs;
 pub mod materials;
 pub mod plate_fill;
 pub mod sph_impact;
+pub mod stress;
 pub mod trace;
 pub mod verify;
 

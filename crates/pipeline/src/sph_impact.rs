@@ -167,9 +167,20 @@ impl ImpactStudy {
     /// The initial state (or the checkpoint's, with `restart`).
     pub fn simulation(&self) -> Result<Simulation<1>> {
         let a = self;
-        positive("--flyer-thickness", a.flyer_thickness_mm, "mm")?;
-        positive("--target-thickness", a.target_thickness_mm, "mm")?;
-        positive("--velocity", a.velocity_km_s, "km/s")?;
+        use crate::inputs::{bounded, MAX_LENGTH_MM, MAX_VELOCITY_KM_S};
+        bounded(
+            "--flyer-thickness",
+            a.flyer_thickness_mm,
+            MAX_LENGTH_MM,
+            "mm",
+        )?;
+        bounded(
+            "--target-thickness",
+            a.target_thickness_mm,
+            MAX_LENGTH_MM,
+            "mm",
+        )?;
+        bounded("--velocity", a.velocity_km_s, MAX_VELOCITY_KM_S, "km/s")?;
         positive("--end", a.end_us, "us")?;
         if !(a.resolution_per_mm.is_finite() && (1.0..=2000.0).contains(&a.resolution_per_mm)) {
             return Err(message(format!(

@@ -149,8 +149,9 @@ impl Setup {
                 limits.max_plates
             )));
         }
-        crate::inputs::positive("--velocity", p.velocity_km_s, "km/s")?;
-        crate::inputs::positive("--diameter", p.diameter_mm, "mm")?;
+        use crate::inputs::{bounded, MAX_LENGTH_MM, MAX_VELOCITY_KM_S};
+        bounded("--velocity", p.velocity_km_s, MAX_VELOCITY_KM_S, "km/s")?;
+        bounded("--diameter", p.diameter_mm, MAX_LENGTH_MM, "mm")?;
         if !(0.0..1.0).contains(&p.min_energy_fraction) {
             return Err(message(format!(
                 "--min-energy = {} is outside the allowed range [0, 1)",

@@ -11,8 +11,8 @@ use crate::error::{message, Result};
 #[serde(untagged)]
 pub enum VerifyLine {
     Record {
-        name: &'static str,
-        quantity: &'static str,
+        name: String,
+        quantity: String,
         measured: f64,
         reference: f64,
         tolerance: f64,

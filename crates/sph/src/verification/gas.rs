@@ -114,8 +114,8 @@ pub fn sod_convergence() -> Result<Vec<Record>, SphError> {
     let (_, fine) = sod(800)?;
     let wall = start.elapsed().as_secs_f64();
     Ok(vec![Record {
-        name: "sod_convergence",
-        quantity: "L1(rho) ratio 400 -> 800",
+        name: "sod_convergence".into(),
+        quantity: "L1(rho) ratio 400 -> 800".into(),
         measured: coarse / fine,
         reference: 2.0,
         tolerance: 0.5,
@@ -270,8 +270,8 @@ pub fn sedov(n: usize) -> Result<Vec<Record>, SphError> {
             wall,
         ),
         Record {
-            name: "sedov_3d",
-            quantity: "peak_shell_density (reported)",
+            name: "sedov_3d".into(),
+            quantity: "peak_shell_density (reported)".into(),
             measured: peak,
             reference: 4.0,
             tolerance: Real::INFINITY,

@@ -298,8 +298,8 @@ pub fn spall() -> Result<Vec<Record>, SphError> {
     let wall = start.elapsed().as_secs_f64();
     Ok(vec![
         Record {
-            name: "spall_cutoff",
-            quantity: "largest_gap_in_spacings",
+            name: "spall_cutoff".into(),
+            quantity: "largest_gap_in_spacings".into(),
             measured: gap,
             reference: 10.0,
             tolerance: 0.0,
@@ -319,8 +319,8 @@ pub fn spall() -> Result<Vec<Record>, SphError> {
             wall,
         ),
         Record {
-            name: "spall_cutoff",
-            quantity: "largest_gap_without_cutoff_spacings",
+            name: "spall_cutoff".into(),
+            quantity: "largest_gap_without_cutoff_spacings".into(),
             measured: gap_none,
             reference: 3.0,
             tolerance: 0.0,
@@ -365,9 +365,9 @@ pub fn jc_damage_spall() -> Result<Vec<Record>, SphError> {
     let (failed, flyer, gap, n) = run(true)?;
     let (_, _, gap_intact, _) = run(false)?;
     let wall = start.elapsed().as_secs_f64();
-    let at_least = |quantity, measured: Real, bound: Real| Record {
-        name: "jc_damage_spall",
-        quantity,
+    let at_least = |quantity: &str, measured: Real, bound: Real| Record {
+        name: "jc_damage_spall".into(),
+        quantity: quantity.into(),
         measured,
         reference: bound,
         tolerance: 0.0,
@@ -529,8 +529,8 @@ pub(super) fn sphere_records(
             wall,
         ),
         Record {
-            name,
-            quantity: "projectile_fraction_behind_the_sheet",
+            name: name.into(),
+            quantity: "projectile_fraction_behind_the_sheet".into(),
             measured: through,
             reference: 0.9,
             tolerance: 0.0,
@@ -540,8 +540,8 @@ pub(super) fn sphere_records(
             wall_time_s: wall,
         },
         Record {
-            name,
-            quantity: "failed_sheet_particles (reported)",
+            name: name.into(),
+            quantity: "failed_sheet_particles (reported)".into(),
             measured: failed as Real,
             reference: 0.0,
             tolerance: Real::INFINITY,

@@ -27,8 +27,9 @@ pub use solid::{elastic_wave, oscillating_plate, plastic_yield, rubber_rings, ta
 /// One checked number.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Record {
-    pub name: &'static str,
-    pub quantity: &'static str,
+    /// Owned, so cases can come from files.
+    pub name: String,
+    pub quantity: String,
     pub measured: Real,
     pub reference: Real,
     /// Allowed |measured - reference|, relative when `relative`.
@@ -41,8 +42,8 @@ pub struct Record {
 
 #[allow(clippy::too_many_arguments)]
 pub(super) fn record(
-    name: &'static str,
-    quantity: &'static str,
+    name: impl Into<String>,
+    quantity: impl Into<String>,
     measured: Real,
     reference: Real,
     tolerance: Real,
@@ -56,8 +57,8 @@ pub(super) fn record(
         (measured - reference).abs()
     };
     Record {
-        name,
-        quantity,
+        name: name.into(),
+        quantity: quantity.into(),
         measured,
         reference,
         tolerance,

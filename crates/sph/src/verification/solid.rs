@@ -156,8 +156,8 @@ pub fn oscillating_plate() -> Result<Vec<Record>, SphError> {
             wall,
         ),
         Record {
-            name: "oscillating_plate",
-            quantity: "period_s at 6 (reported)",
+            name: "oscillating_plate".into(),
+            quantity: "period_s at 6 (reported)".into(),
             measured: coarse,
             reference: 0.254,
             tolerance: Real::INFINITY,
@@ -167,8 +167,8 @@ pub fn oscillating_plate() -> Result<Vec<Record>, SphError> {
             wall_time_s: wall,
         },
         Record {
-            name: "oscillating_plate",
-            quantity: "period error ratio 6 -> 12",
+            name: "oscillating_plate".into(),
+            quantity: "period error ratio 6 -> 12".into(),
             measured: ratio,
             reference: 2.0,
             tolerance: 0.5,
@@ -317,9 +317,9 @@ pub fn rubber_rings(dx: Real) -> Result<Vec<Record>, SphError> {
     let ring0: Vec<usize> = (0..pp.len()).filter(|&i| pp.body[i] == 0).collect();
     let mean_vx = ring0.iter().map(|&i| pp.v[i][0]).sum::<Real>() / ring0.len() as Real;
     let n_all = pp.len();
-    let rec = |quantity, measured: Real, reference: Real, passed: bool| Record {
-        name: "rubber_rings",
-        quantity,
+    let rec = |quantity: &str, measured: Real, reference: Real, passed: bool| Record {
+        name: "rubber_rings".into(),
+        quantity: quantity.into(),
         measured,
         reference,
         tolerance: 0.0,
@@ -463,8 +463,8 @@ pub fn taylor_bar(dx: Real) -> Result<Vec<Record>, SphError> {
         // four particles across the initial radius the rim is not resolved: reported, not
         // checked; the issue checks the length.
         Record {
-            name: "taylor_bar",
-            quantity: "footprint_radius_mm (reported)",
+            name: "taylor_bar".into(),
+            quantity: "footprint_radius_mm (reported)".into(),
             measured: footprint * 1e3,
             reference: 7.0,
             tolerance: Real::INFINITY,
@@ -474,8 +474,8 @@ pub fn taylor_bar(dx: Real) -> Result<Vec<Record>, SphError> {
             wall_time_s: wall,
         },
         Record {
-            name: "taylor_bar",
-            quantity: "mushroom_radius_mm (reported)",
+            name: "taylor_bar".into(),
+            quantity: "mushroom_radius_mm (reported)".into(),
             measured: radius * 1e3,
             reference: 7.0,
             tolerance: Real::INFINITY,
