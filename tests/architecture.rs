@@ -185,3 +185,27 @@ fn files_are_written_only_by_ricochet_io() {
         "files written outside ricochet-io: {writers:?}"
     );
 }
+
+/// Every repository path docs/ARCHITECTURE.md names in backticks exists (placeholders with
+/// `<...>` aside), so the code map cannot drift from the tree.
+#[test]
+fn paths_in_the_architecture_doc_exist() {
+    let doc = std::fs::read_to_string(root().join("docs/ARCHITECTURE.md")).unwrap();
+    let missing: Vec<&str> = doc
+        .split('`')
+        .skip(1)
+        .step_by(2)
+        .filter(|s| {
+            ["crates/", "docs/", "tests/", "data/", "xtask/", ".ci/"]
+                .iter()
+                .any(|p| s.starts_with(p))
+                && !s.contains('<')
+                && !s.contains(' ')
+        })
+        .filter(|s| !root().join(s.trim_end_matches('/')).exists())
+        .collect();
+    assert!(
+        missing.is_empty(),
+        "docs/ARCHITECTURE.md names missing paths: {missing:?}"
+    );
+}
