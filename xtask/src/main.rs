@@ -84,6 +84,12 @@ fn main() -> Result<()> {
             c.args(std::env::args().skip(2));
             run(c)
         }
+        Some("design-check") => {
+            let rest: Vec<String> = std::env::args().skip(2).collect();
+            let mut c = cli(&["design-check"]);
+            c.args(rest);
+            run(c)
+        }
         Some("stress") => {
             let rest: Vec<String> = std::env::args().skip(2).collect();
             let mut c = cli(&["stress"]);
@@ -106,7 +112,7 @@ fn main() -> Result<()> {
             run(c)
         }
         _ => {
-            eprintln!("usage: cargo xtask <task>\n\ntasks:\n  ci       fmt check, clippy -D warnings, release tests, dependency hygiene\n  design   the analytic design on the embedded default (until design-check exists)\n  verify   the SPH verification suite [--quick] [--json]\n  stress   the numerical-stability battery [--quick] [--json] [--seed N]");
+            eprintln!("usage: cargo xtask <task>\n\ntasks:\n  ci       fmt check, clippy -D warnings, release tests, dependency hygiene\n  design   the analytic design on the embedded default (until design-check exists)\n  verify   the SPH verification suite [--quick] [--json]\n  design-check  the whole pipeline on a lattice [LATTICE.json] [--out DIR]\n  stress   the numerical-stability battery [--quick] [--json] [--seed N]");
             bail!("unknown task {task:?}")
         }
     }

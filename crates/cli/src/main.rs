@@ -4,6 +4,7 @@
 
 mod analytic;
 mod ballistic;
+mod check;
 mod rays;
 mod sph;
 
@@ -45,6 +46,9 @@ enum Command {
     Verify(sph::VerifyArgs),
     /// A 1-D SPH flyer-plate impact with frames, history, checkpoints and a JSON summary.
     SphImpact(sph::SphImpactArgs),
+    /// The whole pipeline on a candidate lattice: analytic design, ray-trace sweep, SPH and
+    /// ballistic-limit stages, report.json and report.html (also `cargo xtask design-check`).
+    DesignCheck(check::DesignCheckArgs),
     /// The seeded numerical-stability battery over the whole chain (also `cargo xtask stress`).
     Stress(sph::StressArgs),
 }
@@ -86,6 +90,7 @@ fn main() {
         Command::Verify(a) => sph::verify(a),
         Command::SphImpact(a) => sph::impact(a),
         Command::Stress(a) => sph::stress(a),
+        Command::DesignCheck(a) => check::design_check(a),
     };
     if let Err(e) = r {
         eprintln!("error: {e:#}");

@@ -3,21 +3,21 @@
 use std::collections::BTreeMap;
 
 use ricochet_units::{deg, km_s, mm, Real};
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use crate::{
     invalid, positive, DesignError, InverseSpec, ObliqueTarget, Plate, Projectile, Role,
     WantedPlate,
 };
 
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BumperRequest {
     pub name: String,
     pub thickness_mm: Real,
 }
 
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PlateRequest {
     pub name: String,
@@ -28,7 +28,7 @@ pub struct PlateRequest {
     pub fixed_inclination_deg: Option<Real>,
 }
 
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ObliqueRequest {
     pub incidence_deg: Real,
@@ -36,7 +36,7 @@ pub struct ObliqueRequest {
     pub impact_angle_deg: Real,
 }
 
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct InferRequest {
     #[serde(default)]
@@ -46,7 +46,7 @@ pub struct InferRequest {
 }
 
 /// An incidence range in degrees, inclusive of both ends.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EnvelopeRange {
     pub from_deg: Real,
@@ -76,7 +76,7 @@ impl EnvelopeRange {
     }
 }
 
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct OptimiseRequest {
     pub range: EnvelopeRange,
@@ -96,7 +96,7 @@ fn default_evals() -> usize {
 }
 
 /// A design request: projectile, material, wanted angles and what to compute.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DesignRequest {
     pub format: String,

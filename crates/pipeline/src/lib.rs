@@ -13,6 +13,7 @@
 pub mod angles;
 pub mod ballistic;
 pub mod design;
+pub mod design_check;
 mod error;
 pub mod figures;
 pub mod inputs;

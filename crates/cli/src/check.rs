@@ -1,0 +1,95 @@
+//! `design-check`: arguments, stage progress and the exit status (0 pass, 1 fail, 2 bad input).
+
+use std::path::PathBuf;
+
+use anyhow::Result;
+use ricochet_pipeline::design::DesignStudy;
+use ricochet_pipeline::design_check::{run, Criteria, DesignCheckStudy, Status};
+use ricochet_pipeline::inputs::{lattice_file, BUILTIN_LATTICE};
+use ricochet_pipeline::trace::Physics;
+use ricochet_units::Real;
+
+#[derive(clap::Args)]
+pub struct DesignCheckArgs {
+    /// Lattice JSON; `zheng2025` (the default) selects the embedded paper lattice.
+    #[arg(default_value = BUILTIN_LATTICE)]
+    lattice: String,
+    /// Design request of the lattice's plate chain (default: the paper's, for zheng2025).
+    #[arg(long, value_name = "FILE")]
+    request: Option<PathBuf>,
+    /// Output folder: report.json, report.html, the figures and the finished stages.
+    #[arg(long, value_name = "DIR", default_value = "out/design-check")]
+    out: PathBuf,
+    /// The most of the incident kinetic energy that may reach the rear wall normally
+    /// (fraction, worst case over incidence and offset).
+    #[arg(long, value_name = "FRACTION", default_value_t = Criteria::default().max_normal_energy_fraction)]
+    max_normal_energy: Real,
+    /// Projectile speed in km/s.
+    #[arg(long, value_name = "KM_S", default_value_t = Physics::default().velocity_km_s)]
+    velocity: Real,
+    /// Projectile diameter in mm.
+    #[arg(long, value_name = "MM", default_value_t = Physics::default().diameter_mm)]
+    diameter: Real,
+    /// Print report.json to standard output.
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn design_check(a: &DesignCheckArgs) -> Result<()> {
+    let request = match (&a.request, a.lattice == BUILTIN_LATTICE) {
+        (Some(p), _) => Some(DesignStudy::request(Some(p))?),
+        (None, true) => Some(DesignStudy::request(None)?),
+        (None, false) => None,
+    };
+    let study = DesignCheckStudy {
+        lattice_name: a.lattice.clone(),
+        lattice: lattice_file(&a.lattice)?,
+        request,
+        criteria: Criteria {
+            max_normal_energy_fraction: a.max_normal_energy,
+        },
+        physics: Physics {
+            velocity_km_s: a.velocity,
+            diameter_mm: a.diameter,
+            ..Physics::default()
+        },
+    };
+    let r = run(&study, &a.out, &mut |k, n, name, s, reused| {
+        eprintln!(
+            "[{k}/{n}] {name:<10} {}",
+            if reused {
+                "kept from an earlier run".to_string()
+            } else {
+                format!("done in {s:.1} s")
+            }
+        );
+    })?;
+    if a.json {
+        crate::emit_line(&crate::json(&r)?)?;
+    } else {
+        let mut s = format!("design check of `{}`: {:?}\n", r.lattice, r.verdict);
+        for v in &r.verdicts {
+            s += &format!(
+                "  {:<9} {:<7} {}{}\n",
+                v.stage,
+                format!("{:?}", v.status).to_lowercase(),
+                v.criterion,
+                match (v.value, v.limit) {
+                    (Some(x), Some(l)) => format!(": {x:.4} (limit {l})"),
+                    (Some(x), None) => format!(": {x:.4} {}", v.unit),
+                    _ => format!(" ({})", v.note),
+                }
+            );
+        }
+        s += &format!(
+            "wrote {} and {}\n",
+            a.out.join("report.json").display(),
+            a.out.join("report.html").display()
+        );
+        crate::emit(&s)?;
+    }
+    if r.verdict == Status::Fail {
+        std::process::exit(1);
+    }
+    Ok(())
+}

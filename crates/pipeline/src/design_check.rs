@@ -1,0 +1,452 @@
+//! `design-check`: one command from a candidate lattice to a verdict, stage by stage
+//! (docs/design-check.md). Today's stages: the analytic design (trajectory angles along the
+//! design paths, the envelope), the ray-trace sweep over angle and offset (the rear-wall
+//! normal-energy map, the worst case) and the ballistic-limit comparison with the equivalent
+//! Whipple shield; the SPH stage is reported as not run until the lattice-check issue lands.
+//! Each finished stage is kept in `DIR/stages/` with the hash of its inputs, so a re-run after
+//! an interruption starts where it stopped.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use ricochet_lattice::LatticeFile;
+use ricochet_materials::MaterialLibrary;
+use ricochet_units::Real;
+use serde::{Deserialize, Serialize};
+
+use crate::ballistic::{run_whipple, WhippleReport, WhippleStudy};
+use crate::design::{DesignStudy, OptimisedReport};
+use crate::error::{message, Result};
+use crate::trace::{run_sweep, Physics, SweepStudy, TraceLimits};
+
+/// The design check's inputs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DesignCheckStudy {
+    pub lattice_name: String,
+    pub lattice: LatticeFile,
+    /// The design request of the lattice's plate chain (the paper's for `zheng2025`); without
+    /// one the analytic stage is not run.
+    pub request: Option<ricochet_design::DesignRequest>,
+    pub criteria: Criteria,
+    pub physics: Physics,
+}
+
+/// What the design is judged by (docs/design-check.md). The threshold is Ricochet's default,
+/// not the paper's: the paper gives no number, and a shield engineer sets their own.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Criteria {
+    /// The most of the incident kinetic energy that may reach the rear wall along its normal,
+    /// in the worst case over incidence (and offset).
+    pub max_normal_energy_fraction: Real,
+}
+
+impl Default for Criteria {
+    /// Half the incident kinetic energy.
+    fn default() -> Self {
+        Self {
+            max_normal_energy_fraction: 0.5,
+        }
+    }
+}
+
+/// How a stage or criterion ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    Pass,
+    Fail,
+    /// Reported without a criterion.
+    Info,
+    NotRun,
+}
+
+/// One row of the verdict table.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Verdict {
+    pub stage: String,
+    pub criterion: String,
+    pub value: Option<Real>,
+    pub limit: Option<Real>,
+    pub unit: String,
+    pub status: Status,
+    pub note: String,
+}
+
+/// A finished stage as kept in `DIR/stages/NAME.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StageRecord {
+    pub stage: String,
+    /// FNV-1a of the study JSON: a stage is reused only for the same inputs.
+    pub inputs_hash: String,
+    pub wall_time_s: Real,
+    pub verdicts: Vec<Verdict>,
+    pub figures: Vec<String>,
+    /// The stage's own report (analytic design, sweep, Whipple) as JSON.
+    pub report: serde_json::Value,
+}
+
+/// `DIR/report.json` (schema in docs/design-check.md).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DesignCheckReport {
+    pub format: &'static str,
+    pub lattice: String,
+    pub verdict: Status,
+    pub verdicts: Vec<Verdict>,
+    pub stages: Vec<StageRecord>,
+    pub inputs: DesignCheckStudy,
+    pub wall_time_s: Real,
+}
+
+/// The report's format tag.
+pub const REPORT_FORMAT: &str = "ricochet-design-check/1";
+
+fn hash(text: &str) -> String {
+    let h = text.bytes().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| {
+        (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
+    });
+    format!("{h:016x}")
+}
+
+fn analytic(study: &DesignCheckStudy, dir: &Path) -> Result<StageRecord> {
+    let Some(request) = &study.request else {
+        return Ok(StageRecord {
+            stage: "analytic".into(),
+            inputs_hash: String::new(),
+            wall_time_s: 0.0,
+            verdicts: vec![Verdict {
+                stage: "analytic".into(),
+                criterion: "worst rear-wall normal energy over the design envelope".into(),
+                value: None,
+                limit: None,
+                unit: "fraction of incident kinetic energy".into(),
+                status: Status::NotRun,
+                note: "no design request for this lattice (give --request)".into(),
+            }],
+            figures: Vec::new(),
+            report: serde_json::Value::Null,
+        });
+    };
+    let out = dir.join("analytic");
+    let o = crate::design::run(&DesignStudy {
+        request: request.clone(),
+        out_dir: out.clone(),
+        no_optimise: false,
+        no_plots: false,
+    })?;
+    let worst = o.report.envelope_worst.normal_energy_fraction;
+    let limit = study.criteria.max_normal_energy_fraction;
+    let mut verdicts = vec![Verdict {
+        stage: "analytic".into(),
+        criterion: format!(
+            "worst rear-wall normal energy over incidence {:.0}-{:.0} deg (straight flight, the design chain)",
+            o.envelope_span_deg.0, o.envelope_span_deg.1
+        ),
+        value: Some(worst),
+        limit: Some(limit),
+        unit: "fraction of incident kinetic energy".into(),
+        status: if worst <= limit { Status::Pass } else { Status::Fail },
+        note: format!("at {:.1} deg", o.report.envelope_worst.incidence_deg),
+    }];
+    if let Some(OptimisedReport {
+        worst_normal_energy_fraction_after,
+        ..
+    }) = &o.report.optimised
+    {
+        verdicts.push(Verdict {
+            stage: "analytic".into(),
+            criterion: "the optimised chain's worst case (candidate beside the original)".into(),
+            value: Some(*worst_normal_energy_fraction_after),
+            limit: None,
+            unit: "fraction of incident kinetic energy".into(),
+            status: Status::Info,
+            note: "the optimiser's straight-flight objective; not yet judged by trace and SPH"
+                .into(),
+        });
+    }
+    Ok(StageRecord {
+        stage: "analytic".into(),
+        inputs_hash: String::new(),
+        wall_time_s: 0.0,
+        verdicts,
+        figures: vec![
+            "analytic/trajectory-angles.svg".into(),
+            "analytic/envelope.svg".into(),
+        ],
+        report: serde_json::to_value(&o.report)?,
+    })
+}
+
+fn trace_stage(study: &DesignCheckStudy, dir: &Path) -> Result<StageRecord> {
+    let half = study.lattice.cell_width_mm / 2.0;
+    let step = (half / 60.0).max(0.25);
+    let n = (half / step).floor() as i64;
+    let sweep = SweepStudy {
+        lattice_name: study.lattice_name.clone(),
+        lattice: study.lattice.clone(),
+        angles_deg: (0..=75).map(|a| a as Real).collect(),
+        offsets_mm: (-n..=n).map(|k| k as Real * step).collect(),
+        offsets_y_mm: vec![0.0],
+        azimuth_deg: 0.0,
+        physics: study.physics.clone(),
+        limits: TraceLimits::default(),
+    };
+    let (png, svg) = (dir.join("trace/sweep.png"), dir.join("trace/sweep.svg"));
+    let o = run_sweep(&sweep, Some(&png), Some(&svg))?;
+    let w = &o.report.worst;
+    let limit = study.criteria.max_normal_energy_fraction;
+    Ok(StageRecord {
+        stage: "trace".into(),
+        inputs_hash: String::new(),
+        wall_time_s: 0.0,
+        verdicts: vec![Verdict {
+            stage: "trace".into(),
+            criterion: format!(
+                "worst rear-wall normal energy over incidence 0-75 deg and offsets within the centre cell ({} traces, ricochets included)",
+                o.report.traces
+            ),
+            value: Some(w.normal_energy_fraction),
+            limit: Some(limit),
+            unit: "fraction of incident kinetic energy".into(),
+            status: if w.normal_energy_fraction <= limit {
+                Status::Pass
+            } else {
+                Status::Fail
+            },
+            note: format!(
+                "at {:.1} deg, offset {:.2} mm{}",
+                w.incidence_deg,
+                w.offset_mm,
+                if o.report.warnings.is_empty() {
+                    String::new()
+                } else {
+                    format!("; warnings: {}", o.report.warning_codes.join(", "))
+                }
+            ),
+        }],
+        figures: vec!["trace/sweep.svg".into()],
+        report: serde_json::to_value(&o.report)?,
+    })
+}
+
+fn sph_stage() -> StageRecord {
+    StageRecord {
+        stage: "sph".into(),
+        inputs_hash: String::new(),
+        wall_time_s: 0.0,
+        verdicts: vec![Verdict {
+            stage: "sph".into(),
+            criterion: "rear wall: no perforation, no detached spall (SPH at 0, 30, 60 deg and the trace's worst case)".into(),
+            value: None,
+            limit: None,
+            unit: String::new(),
+            status: Status::NotRun,
+            note: "the SPH lattice check is not built yet (issue 17)".into(),
+        }],
+        figures: Vec::new(),
+        report: serde_json::Value::Null,
+    }
+}
+
+/// The equivalent Whipple shield: the lattice's bumper and rear wall at its depth, NNO at
+/// 0 deg over 3-8 km/s, against the study's projectile.
+fn ballistic_stage(study: &DesignCheckStudy, dir: &Path) -> Result<StageRecord> {
+    let l = &study.lattice;
+    let bumper = l
+        .plates
+        .iter()
+        .find(|p| p.role == ricochet_lattice::Role::Bumper)
+        .ok_or_else(|| message("the lattice has no bumper"))?;
+    let wall = l
+        .plates
+        .iter()
+        .find(|p| p.role == ricochet_lattice::Role::RearWall)
+        .ok_or_else(|| message("the lattice has no rear wall"))?;
+    let lib = MaterialLibrary::embedded()?;
+    let wall_mat = lib.get(&wall.material)?;
+    let spacing = (wall.from_mm[1] - wall.thickness_mm / 2.0)
+        - (bumper.from_mm[1] + bumper.thickness_mm / 2.0);
+    let at = |v: Vec<Real>, png: Option<PathBuf>, svg: Option<PathBuf>| WhippleStudy {
+        bumper_thickness_mm: bumper.thickness_mm,
+        wall_thickness_mm: wall.thickness_mm,
+        spacing_mm: spacing,
+        wall_yield_mpa: wall_mat.yield_strength / 1e6,
+        angles_deg: vec![0.0],
+        velocities_km_s: v,
+        projectile_density_g_cm3: lib
+            .get(&study.physics.projectile_material)
+            .map_or(2.7, |m| m.density / 1e3),
+        bumper_density_g_cm3: lib.get(&bumper.material).map_or(2.7, |m| m.density / 1e3),
+        wall_density_g_cm3: wall_mat.density / 1e3,
+        equation: "nno".into(),
+        kh_rule: "printed".into(),
+        csv: None,
+        png,
+        svg,
+        max_curves: crate::figures::MAX_CURVES,
+    };
+    let curve = run_whipple(&at(
+        (0..=50).map(|k| 3.0 + 0.1 * k as Real).collect(),
+        Some(dir.join("ballistic/whipple.png")),
+        Some(dir.join("ballistic/whipple.svg")),
+    ))?;
+    let point = run_whipple(&at(vec![study.physics.velocity_km_s], None, None))?;
+    let dc = match &point.report {
+        WhippleReport::Point(p) => p.critical_diameter_mm,
+        WhippleReport::Curve { .. } => Real::NAN,
+    };
+    Ok(StageRecord {
+        stage: "ballistic".into(),
+        inputs_hash: String::new(),
+        wall_time_s: 0.0,
+        verdicts: vec![Verdict {
+            stage: "ballistic".into(),
+            criterion: format!(
+                "NNO critical diameter of the equivalent Whipple (bumper {} mm, wall {} mm, spacing {:.2} mm) at {} km/s, 0 deg",
+                bumper.thickness_mm, wall.thickness_mm, spacing, study.physics.velocity_km_s
+            ),
+            value: Some(dc),
+            limit: None,
+            unit: "mm".into(),
+            status: Status::Info,
+            note: format!(
+                "the projectile is {} mm: the bumper and rear wall alone {} it; the lattice's own curve needs the SPH sweep (issue 15)",
+                study.physics.diameter_mm,
+                if study.physics.diameter_mm < dc { "would stop" } else { "would not stop" }
+            ),
+        }],
+        figures: vec!["ballistic/whipple.svg".into()],
+        report: serde_json::to_value(&curve.report)?,
+    })
+}
+
+/// Runs (or reuses) every stage, writes `report.json` and `report.html`; `progress` gets
+/// (stage number, stage count, name, seconds, reused).
+pub fn run(
+    study: &DesignCheckStudy,
+    dir: &Path,
+    progress: &mut dyn FnMut(usize, usize, &str, Real, bool),
+) -> Result<DesignCheckReport> {
+    let start = Instant::now();
+    let inputs = hash(&serde_json::to_string(study)?);
+    type Stage<'a> = (&'a str, Box<dyn Fn() -> Result<StageRecord> + 'a>);
+    let stages: Vec<Stage> = vec![
+        ("analytic", Box::new(|| analytic(study, dir))),
+        ("trace", Box::new(|| trace_stage(study, dir))),
+        ("sph", Box::new(|| Ok(sph_stage()))),
+        ("ballistic", Box::new(|| ballistic_stage(study, dir))),
+    ];
+    let n = stages.len();
+    let mut done = Vec::new();
+    for (k, (name, stage)) in stages.into_iter().enumerate() {
+        let file = dir.join("stages").join(format!("{name}.json"));
+        let kept: Option<StageRecord> = std::fs::read_to_string(&file)
+            .ok()
+            .and_then(|t| serde_json::from_str(&t).ok())
+            .filter(|r: &StageRecord| r.inputs_hash == inputs);
+        let t0 = Instant::now();
+        let (record, reused) = match kept {
+            Some(r) => (r, true),
+            None => {
+                let mut r = stage()?;
+                r.inputs_hash = inputs.clone();
+                r.wall_time_s = t0.elapsed().as_secs_f64();
+                ricochet_io::write_atomic(&file, serde_json::to_string_pretty(&r)?.as_bytes())?;
+                (r, false)
+            }
+        };
+        progress(k + 1, n, name, record.wall_time_s, reused);
+        done.push(record);
+    }
+    let verdicts: Vec<Verdict> = done.iter().flat_map(|s| s.verdicts.clone()).collect();
+    let verdict = if verdicts.iter().any(|v| v.status == Status::Fail) {
+        Status::Fail
+    } else {
+        Status::Pass
+    };
+    let report = DesignCheckReport {
+        format: REPORT_FORMAT,
+        lattice: study.lattice.name.clone(),
+        verdict,
+        verdicts,
+        stages: done,
+        inputs: study.clone(),
+        wall_time_s: start.elapsed().as_secs_f64(),
+    };
+    ricochet_io::write_atomic(
+        &dir.join("report.json"),
+        serde_json::to_string_pretty(&report)?.as_bytes(),
+    )?;
+    ricochet_io::write_atomic(&dir.join("report.html"), html(&report).as_bytes())?;
+    Ok(report)
+}
+
+fn escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+fn status_name(s: Status) -> &'static str {
+    match s {
+        Status::Pass => "pass",
+        Status::Fail => "fail",
+        Status::Info => "info",
+        Status::NotRun => "not run",
+    }
+}
+
+/// `report.html`: the verdict table, then the figures (beside it in DIR) with captions, then
+/// the inputs. It opens from disk and loads nothing from the network.
+pub fn html(r: &DesignCheckReport) -> String {
+    let mut s = String::from("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n");
+    s += &format!("<title>Design check: {}</title>\n", escape(&r.lattice));
+    s += "<style>body{font-family:sans-serif;max-width:70em;margin:1em auto;padding:0 1em}\
+          table{border-collapse:collapse}td,th{border:1px solid #999;padding:.3em .6em;text-align:left}\
+          .pass{background:#d9f2d9}.fail{background:#f7d4d4}.info{background:#eef}.not{background:#eee}\
+          figure{margin:1.5em 0}img{max-width:100%;border:1px solid #ccc}</style></head><body>\n";
+    s += &format!(
+        "<h1>Design check: {}</h1>\n<p>Verdict: <b class=\"{}\">{}</b> ({:.1} s)</p>\n",
+        escape(&r.lattice),
+        status_name(r.verdict).split(' ').next().unwrap_or(""),
+        status_name(r.verdict),
+        r.wall_time_s
+    );
+    s += "<table><tr><th>stage</th><th>criterion</th><th>value</th><th>limit</th><th>unit</th><th>status</th><th>note</th></tr>\n";
+    for v in &r.verdicts {
+        let num = |x: Option<Real>| x.map_or_else(|| "-".into(), |x| format!("{x:.4}"));
+        s += &format!(
+            "<tr class=\"{}\"><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
+            status_name(v.status).split(' ').next().unwrap_or(""),
+            escape(&v.stage),
+            escape(&v.criterion),
+            num(v.value),
+            num(v.limit),
+            escape(&v.unit),
+            status_name(v.status),
+            escape(&v.note)
+        );
+    }
+    s += "</table>\n<h2>Figures</h2>\n";
+    let captions = [
+        ("analytic/trajectory-angles.svg", "Debris-cloud angles against incidence for several t/d (the paper's Figure 4)."),
+        ("analytic/envelope.svg", "Rear-wall normal kinetic energy along the design chain against incidence, original and optimised."),
+        ("trace/sweep.svg", "Rear-wall normal energy over incidence and impact offset from the ray trace; the worst case is marked."),
+        ("ballistic/whipple.svg", "NNO ballistic limit of the equivalent Whipple shield with the database shots of that configuration."),
+    ];
+    for st in &r.stages {
+        for f in &st.figures {
+            let cap = captions.iter().find(|c| c.0 == f).map_or("", |c| c.1);
+            s += &format!(
+                "<figure><img src=\"{}\" alt=\"{}\"><figcaption>{}</figcaption></figure>\n",
+                escape(f),
+                escape(f),
+                escape(cap)
+            );
+        }
+    }
+    s += "<h2>Inputs</h2>\n<pre>";
+    s += &escape(&serde_json::to_string_pretty(&r.inputs).unwrap_or_default());
+    s += "</pre>\n</body></html>\n";
+    s
+}

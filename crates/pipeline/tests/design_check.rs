@@ -1,0 +1,65 @@
+//! The design check on the paper lattice: every stage reports, the verdict follows the
+//! criterion, finished stages are kept for a re-run, and the HTML page references only
+//! figures that exist.
+
+use ricochet_pipeline::design::DesignStudy;
+use ricochet_pipeline::design_check::{run, Criteria, DesignCheckStudy, Status};
+use ricochet_pipeline::inputs::lattice_file;
+use ricochet_pipeline::trace::Physics;
+
+fn study(limit: f64) -> DesignCheckStudy {
+    DesignCheckStudy {
+        lattice_name: "zheng2025".into(),
+        lattice: lattice_file("zheng2025").unwrap(),
+        request: Some(DesignStudy::request(None).unwrap()),
+        criteria: Criteria {
+            max_normal_energy_fraction: limit,
+        },
+        physics: Physics::default(),
+    }
+}
+
+#[test]
+fn the_paper_lattice_is_checked_stage_by_stage() {
+    let dir = std::env::temp_dir().join(format!("ricochet-dc-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut calls = Vec::new();
+    let r = run(&study(0.9), &dir, &mut |_, _, name, _, reused| {
+        calls.push((name.to_string(), reused))
+    })
+    .unwrap();
+    assert_eq!(r.verdict, Status::Pass, "{:?}", r.verdicts);
+    let stages: Vec<&str> = r.stages.iter().map(|s| s.stage.as_str()).collect();
+    assert_eq!(stages, ["analytic", "trace", "sph", "ballistic"]);
+    assert!(calls.iter().all(|c| !c.1));
+    // The analytic envelope's worst case is the design report's (0.3003 at 36 deg,
+    // docs/analytic-design.md).
+    let a = &r.verdicts[0];
+    assert!((a.value.unwrap() - 0.3003).abs() < 1e-3, "{a:?}");
+    assert!(r
+        .verdicts
+        .iter()
+        .any(|v| v.stage == "sph" && v.status == Status::NotRun));
+    // The HTML page names only figures that exist beside it.
+    let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
+    let figures: Vec<&str> = html
+        .split("<img src=\"")
+        .skip(1)
+        .filter_map(|s| s.split('"').next())
+        .collect();
+    assert!(figures.len() >= 4, "{figures:?}");
+    for f in figures {
+        assert!(dir.join(f).exists(), "{f}");
+    }
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("report.json")).unwrap()).unwrap();
+    assert_eq!(json["format"], "ricochet-design-check/1");
+    // A re-run keeps every finished stage; another criterion judges the same results anew.
+    let mut reused = Vec::new();
+    let strict = run(&study(0.9), &dir, &mut |_, _, _, _, k| reused.push(k)).unwrap();
+    assert!(reused.iter().all(|&k| k), "{reused:?}");
+    assert_eq!(strict.verdicts, r.verdicts);
+    let tight = run(&study(0.1), &dir, &mut |_, _, _, _, _| {}).unwrap();
+    assert_eq!(tight.verdict, Status::Fail);
+    std::fs::remove_dir_all(&dir).ok();
+}
