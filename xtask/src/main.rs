@@ -36,6 +36,79 @@ fn cli(args: &[&str]) -> Command {
     c
 }
 
+/// Debian's headless Chromium, installed with apt when it is missing and we may (root). Outside
+/// CI a machine without it skips the browser check with a notice; in CI it is an error.
+fn browser() -> Result<Option<PathBuf>> {
+    let bin = PathBuf::from("/usr/bin/chromium-headless-shell");
+    if !bin.exists() {
+        eprintln!("installing Debian's chromium-headless-shell for the report's browser test");
+        let ok = Command::new("sh")
+            .args([
+                "-c",
+                "apt-get update -q >/dev/null && DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends chromium-headless-shell >/dev/null",
+            ])
+            .status()
+            .map(|s| s.success())
+            .unwrap_or(false);
+        if !ok || !bin.exists() {
+            if std::env::var_os("CI").is_some() {
+                bail!("could not install chromium-headless-shell (apt-get), needed in CI");
+            }
+            eprintln!("no headless browser here: the report's browser check is skipped");
+            return Ok(None);
+        }
+    }
+    Ok(Some(bin))
+}
+
+/// Opens `report` in headless Chromium: the page must load with no script error and every
+/// figure it references must load. A screenshot is kept beside it.
+fn browser_check(report: &std::path::Path) -> Result<()> {
+    let Some(bin) = browser()? else {
+        return Ok(());
+    };
+    let url = format!("file://{}", report.display());
+    let base = [
+        "--no-sandbox",
+        "--disable-gpu",
+        "--allow-file-access-from-files",
+        "--virtual-time-budget=10000",
+    ];
+    let out = Command::new(&bin)
+        .args(base)
+        .arg("--dump-dom")
+        .arg(&url)
+        .output()
+        .context("running chromium-headless-shell")?;
+    let dom = String::from_utf8_lossy(&out.stdout);
+    let attr = |name: &str| -> Option<usize> {
+        dom.split(&format!("{name}=\""))
+            .nth(1)?
+            .split('"')
+            .next()?
+            .parse()
+            .ok()
+    };
+    let (figures, loaded, errors) = (
+        attr("data-figures"),
+        attr("data-figures-loaded"),
+        attr("data-script-errors"),
+    );
+    eprintln!("report.html in the browser: {figures:?} figures, {loaded:?} loaded, {errors:?} script errors");
+    match (figures, loaded, errors) {
+        (Some(f), Some(l), Some(0)) if f > 0 && f == l => {}
+        _ => bail!("{} did not load cleanly in the browser", report.display()),
+    }
+    let shot = report.with_file_name("report.png");
+    let _ = Command::new(&bin)
+        .args(base)
+        .arg("--window-size=1200,1800")
+        .arg(format!("--screenshot={}", shot.display()))
+        .arg(&url)
+        .output();
+    Ok(())
+}
+
 fn ci() -> Result<()> {
     let mut fmt = cargo();
     fmt.args(["fmt", "--all", "--", "--check"]);
@@ -56,6 +129,15 @@ fn ci() -> Result<()> {
     run(test)?;
     // The numerical-stability battery's quick subset (the full one: `cargo xtask stress`).
     run(cli(&["stress", "--quick"]))?;
+    // A quick design check, and its report.html opened in a real headless browser.
+    let dir = project_root().join("target/ci-design-check");
+    let report = dir.to_string_lossy().into_owned();
+    let status = cli(&["design-check", "--out", &report]).status()?;
+    // Exit 1 is a design that fails a criterion, a result, not an error of the run.
+    if !matches!(status.code(), Some(0 | 1)) {
+        bail!("design-check failed with {status}");
+    }
+    browser_check(&dir.join("report.html"))?;
     // Plots must never pull in system font libraries (fontconfig via plotters' `ttf` feature).
     let out = cargo()
         .args(["tree", "--workspace", "-e", "normal", "-i", "font-kit"])

@@ -447,6 +447,14 @@ pub fn html(r: &DesignCheckReport) -> String {
     }
     s += "<h2>Inputs</h2>\n<pre>";
     s += &escape(&serde_json::to_string_pretty(&r.inputs).unwrap_or_default());
-    s += "</pre>\n</body></html>\n";
+    s += "</pre>\n";
+    // For the browser test: after loading, the body says how many figures loaded, how many
+    // failed, and how many script errors there were.
+    s += "<script>let errors=0;window.addEventListener('error',()=>{errors++;});\
+          window.addEventListener('load',()=>{const im=[...document.images];\
+          const b=document.body.dataset;b.figures=im.length;\
+          b.figuresLoaded=im.filter(i=>i.complete&&i.naturalWidth>0).length;\
+          b.scriptErrors=errors;});</script>\n";
+    s += "</body></html>\n";
     s
 }
