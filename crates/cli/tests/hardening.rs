@@ -170,102 +170,51 @@ fn every_size_has_a_limit_that_says_what_was_needed() {
 fn restarts_refuse_other_inputs_damaged_files_and_past_end_times() {
     let d = scratch("restart");
     let out = d.to_str().unwrap();
-    let (code, _, err) = ricochet(&[
-        "sph-impact",
-        "--resolution",
-        "10",
-        "--end",
-        "0.4",
-        "--out-dir",
-        out,
-        "--quiet",
-    ]);
-    assert_eq!(code, 0, "{err}");
     let ckpt = d.join("checkpoint.bin");
     let ck = ckpt.to_str().unwrap();
-    let err = refused(
-        &[
+    // sph-impact to `end` us in `d`, continuing from its checkpoint with `restart`.
+    let impact = |end: &str, restart: bool, extra: &[&str]| {
+        let mut a = vec![
             "sph-impact",
             "--resolution",
             "10",
             "--end",
-            "0.8",
+            end,
             "--out-dir",
             out,
             "--quiet",
-            "--restart",
-            ck,
-            "--velocity",
-            "5",
-        ],
+        ];
+        if restart {
+            a.extend(["--restart", ck]);
+        }
+        a.extend(extra);
+        a.into_iter().map(String::from).collect::<Vec<_>>()
+    };
+    let run = |a: Vec<String>| ricochet(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    let refuse = |a: Vec<String>, want: &[&str]| {
+        refused(&a.iter().map(String::as_str).collect::<Vec<_>>(), want)
+    };
+    let (code, _, err) = run(impact("0.4", false, &[]));
+    assert_eq!(code, 0, "{err}");
+    let err = refuse(
+        impact("0.8", true, &["--velocity", "5"]),
         &["--velocity", "6.23", "only --end"],
     );
     assert_eq!(err.matches("--velocity").count(), 1, "{err}");
-    refused(
-        &[
-            "sph-impact",
-            "--resolution",
-            "10",
-            "--end",
-            "0.8",
-            "--out-dir",
-            out,
-            "--quiet",
-            "--restart",
-            ck,
-            "--strength",
-        ],
-        &["--strength"],
-    );
-    refused(
-        &[
-            "sph-impact",
-            "--resolution",
-            "10",
-            "--end",
-            "0.2",
-            "--out-dir",
-            out,
-            "--quiet",
-            "--restart",
-            ck,
-        ],
+    refuse(impact("0.8", true, &["--strength"]), &["--strength"]);
+    refuse(
+        impact("0.2", true, &[]),
         &["--end = 0.2 us", "not after the checkpoint's time"],
     );
     // A changed end time is allowed, and continues.
-    let (code, out_json, err) = ricochet(&[
-        "sph-impact",
-        "--resolution",
-        "10",
-        "--end",
-        "0.6",
-        "--out-dir",
-        out,
-        "--quiet",
-        "--restart",
-        ck,
-    ]);
+    let (code, out_json, err) = run(impact("0.6", true, &[]));
     assert_eq!(code, 0, "{err}");
     assert!(out_json.contains("\"stopped\": \"completed\""));
     let mut bytes = std::fs::read(&ckpt).unwrap();
     let mid = bytes.len() / 2;
     bytes[mid] ^= 0x01;
     std::fs::write(&ckpt, &bytes).unwrap();
-    refused(
-        &[
-            "sph-impact",
-            "--resolution",
-            "10",
-            "--end",
-            "0.8",
-            "--out-dir",
-            out,
-            "--quiet",
-            "--restart",
-            ck,
-        ],
-        &["checksum"],
-    );
+    refuse(impact("0.8", true, &[]), &["checksum"]);
     std::fs::remove_dir_all(&d).ok();
 }
 

@@ -148,6 +148,18 @@ struct Case {
     run: Run,
 }
 
+/// An input accepted (no result to check) or its error.
+fn accepted_or<T, E: ToString>(r: std::result::Result<T, E>) -> Outcome {
+    match r {
+        Ok(_) => Outcome::Done {
+            finite: true,
+            budget_error: 0.0,
+            budget_bound: 1.0,
+        },
+        Err(e) => Outcome::Error(e.to_string()),
+    }
+}
+
 fn finite(v: &[Real]) -> bool {
     v.iter().all(|x| x.is_finite())
 }
@@ -611,13 +623,11 @@ fn cases(seed: u64, quick: bool) -> Vec<Case> {
         push(
             format!("lattice-truncated-{k} (at byte {cut})"),
             Expect::Invalid,
-            Box::new(move || match serde_json::from_str::<LatticeFile>(&t) {
-                Ok(_) => Outcome::Done {
-                    finite: true,
-                    budget_error: 0.0,
-                    budget_bound: 1.0,
-                },
-                Err(e) => Outcome::Error(format!("lattice JSON: {e}")),
+            Box::new(move || {
+                accepted_or(
+                    serde_json::from_str::<LatticeFile>(&t)
+                        .map_err(|e| format!("lattice JSON: {e}")),
+                )
             }),
         );
         let garbage: String = (0..200)
@@ -627,14 +637,15 @@ fn cases(seed: u64, quick: bool) -> Vec<Case> {
         push(
             format!("database-garbage-{k}"),
             Expect::Invalid,
-            Box::new(move || match ricochet_ballistic::Database::parse(&db) {
-                Ok(d) if d.shots.is_empty() => Outcome::Error("no shots".into()),
-                Ok(_) => Outcome::Done {
-                    finite: true,
-                    budget_error: 0.0,
-                    budget_bound: 1.0,
-                },
-                Err(e) => Outcome::Error(e.to_string()),
+            Box::new(move || {
+                accepted_or(
+                    ricochet_ballistic::Database::parse(&db)
+                        .map_err(|e| e.to_string())
+                        .and_then(|d| match d.shots.is_empty() {
+                            true => Err("no usable shot".to_string()),
+                            false => Ok(d),
+                        }),
+                )
             }),
         );
     }
@@ -644,20 +655,13 @@ fn cases(seed: u64, quick: bool) -> Vec<Case> {
         Box::new(|| {
             let mut m = material();
             m.material = "unobtainium".into();
-            match angles(&AnglesInput {
+            accepted_or(angles(&AnglesInput {
                 angle_deg: 30.0,
                 velocity_km_s: 6.0,
                 thickness_mm: 1.0,
                 diameter_mm: 5.0,
                 material: m,
-            }) {
-                Ok(_) => Outcome::Done {
-                    finite: true,
-                    budget_error: 0.0,
-                    budget_bound: 1.0,
-                },
-                Err(e) => Outcome::Error(e.to_string()),
-            }
+            }))
         }),
     );
     push(
@@ -670,17 +674,10 @@ fn cases(seed: u64, quick: bool) -> Vec<Case> {
                 material: material(),
                 max_curves: crate::figures::MAX_CURVES,
             };
-            match crate::angles::angle_plot(
+            accepted_or(crate::angles::angle_plot(
                 &input,
                 std::path::Path::new("/proc/ricochet-stress.png"),
-            ) {
-                Ok(()) => Outcome::Done {
-                    finite: true,
-                    budget_error: 0.0,
-                    budget_bound: 1.0,
-                },
-                Err(e) => Outcome::Error(e.to_string()),
-            }
+            ))
         }),
     );
     c
