@@ -36,6 +36,20 @@ fn cli(args: &[&str]) -> Command {
     c
 }
 
+/// The CLI binary that `cargo test --release --workspace` just built (with the workspace's
+/// unified features): `cargo run -p ricochet-cli` would build the dependencies a second time
+/// with the CLI's own features, minutes in a cold CI.
+fn built_cli(args: &[&str]) -> Command {
+    let bin = project_root().join("target/release/ricochet");
+    if !bin.exists() {
+        return cli(args);
+    }
+    let mut c = Command::new(bin);
+    c.current_dir(project_root());
+    c.args(args);
+    c
+}
+
 /// Debian's headless Chromium, installed with apt when it is missing and we may (root). Outside
 /// CI a machine without it skips the browser check with a notice; in CI it is an error.
 fn browser() -> Result<Option<PathBuf>> {
@@ -128,11 +142,11 @@ fn ci() -> Result<()> {
     test.args(["test", "--workspace", "--release", "--no-fail-fast"]);
     run(test)?;
     // The numerical-stability battery's quick subset (the full one: `cargo xtask stress`).
-    run(cli(&["stress", "--quick"]))?;
+    run(built_cli(&["stress", "--quick"]))?;
     // A quick design check, and its report.html opened in a real headless browser.
     let dir = project_root().join("target/ci-design-check");
     let report = dir.to_string_lossy().into_owned();
-    let status = cli(&["design-check", "--out", &report]).status()?;
+    let status = built_cli(&["design-check", "--out", &report]).status()?;
     // Exit 1 is a design that fails a criterion, a result, not an error of the run.
     if !matches!(status.code(), Some(0 | 1)) {
         bail!("design-check failed with {status}");

@@ -122,4 +122,44 @@ mod tests {
             "some plate got no points"
         );
     }
+
+    /// The 3-D panel: every point lies in the solid it is given to, and a bumper whose
+    /// thickness is a whole number of spacings gets its volume / dx^3 points (2 %: the grid
+    /// and the slab's faces line up, so only the ends may differ).
+    #[test]
+    fn panel_solids_get_their_volume_in_points() {
+        let lib = MaterialLibrary::embedded().unwrap();
+        let l = Lattice::from_json(
+            r#"{ "name": "t", "cell_width_mm": 40.0, "depth_mm": 30.0,
+            "plates": [
+              { "name": "bumper", "role": "bumper", "from_mm": [-20, 0], "to_mm": [20, 0], "thickness_mm": 1.0, "material": "alsi10mg-slm" },
+              { "name": "rear", "role": "rear_wall", "from_mm": [-20, 30], "to_mm": [20, 30], "thickness_mm": 2.0, "material": "alsi10mg-slm" }
+            ],
+            "solid": { "extrude_mm": 10 } }"#,
+            &lib,
+        )
+        .unwrap();
+        let panel = l.panel();
+        let dx = 0.25e-3;
+        let filled = panel_points(&panel, dx);
+        for p in &filled {
+            let s = &panel.solids[p.plate];
+            assert!(p
+                .points
+                .iter()
+                .all(|q| s.contains(Vec3::new(q[0], q[1], q[2]))));
+        }
+        for (name, t) in [("bumper", 1e-3), ("rear", 2e-3)] {
+            let k = panel.solids.iter().position(|s| s.name == name).unwrap();
+            let got = filled
+                .iter()
+                .find(|p| p.plate == k)
+                .map_or(0, |p| p.points.len()) as Real;
+            let want = 40e-3 * 10e-3 * t / dx.powi(3);
+            assert!(
+                (got / want - 1.0).abs() < 0.02,
+                "{name}: {got} points for {want:.0}"
+            );
+        }
+    }
 }
