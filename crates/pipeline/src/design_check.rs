@@ -224,7 +224,15 @@ fn trace_stage(study: &DesignCheckStudy, dir: &Path) -> Result<StageRecord> {
             ),
         }],
         figures: vec!["trace/sweep.svg".into()],
-        report: serde_json::to_value(&o.report)?,
+        report: {
+            // The (angle, offset) map stays; the per-cell list (its rows again, with the
+            // deflections and segment counts) would make report.json megabytes.
+            let mut v = serde_json::to_value(&o.report)?;
+            if let Some(m) = v.as_object_mut() {
+                m.remove("cells");
+            }
+            v
+        },
     })
 }
 
