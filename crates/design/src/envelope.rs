@@ -118,7 +118,7 @@ pub fn optimise(
         }
         if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
             // In the request's terms: its field, in degrees.
-            let d = |r: Real| (r.to_degrees() * 1e9).round() / 1e9;
+            let d = |r: Real| ricochet_units::tidy(r.to_degrees());
             return Err(crate::invalid(
                 format!("optimise.bounds_deg.{}", chain.plates[i].name),
                 format!("[{}, {}] deg", d(lo), d(hi)),

@@ -142,7 +142,7 @@ pub struct DesignOutcome {
 
 /// Degrees for reports, rounded to 1e-9 deg so that a converted -30 prints as -30.
 fn deg_out(rad: Real) -> Real {
-    (to_deg(rad) * 1e9).round() / 1e9
+    ricochet_units::tidy(to_deg(rad))
 }
 
 fn path_report(chain: &Chain, p: &DebrisPath) -> PathReport {
@@ -166,13 +166,6 @@ fn path_report(chain: &Chain, p: &DebrisPath) -> PathReport {
             normal_energy_fraction: p.rear_wall.total(),
         },
     }
-}
-
-fn write_json(path: &Path, v: &impl Serialize) -> Result<()> {
-    Ok(ricochet_io::write_atomic(
-        path,
-        serde_json::to_string_pretty(v)?.as_bytes(),
-    )?)
 }
 
 /// Runs the design and writes its files.
@@ -273,12 +266,12 @@ pub fn run(study: &DesignStudy) -> Result<DesignOutcome> {
 
     let out = &study.out_dir;
     let chain_path = out.join(format!("{}-chain.json", chain.name));
-    write_json(&chain_path, &chain.to_file())?;
+    crate::write_json(&chain_path, &chain.to_file())?;
     let mut files = vec![chain_path.display().to_string()];
     let opt_report = match &optimised {
         Some(o) => {
             let p = out.join(format!("{}-optimised-chain.json", chain.name));
-            write_json(&p, &o.chain.to_file())?;
+            crate::write_json(&p, &o.chain.to_file())?;
             files.push(p.display().to_string());
             Some(OptimisedReport {
                 worst_normal_energy_fraction_before: o.worst_before,
@@ -344,7 +337,7 @@ pub fn run(study: &DesignStudy) -> Result<DesignOutcome> {
         files,
     };
     let report_path = out.join("design-report.json");
-    write_json(&report_path, &report)?;
+    crate::write_json(&report_path, &report)?;
     Ok(DesignOutcome {
         report,
         report_path,

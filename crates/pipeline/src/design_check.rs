@@ -358,7 +358,7 @@ pub fn run(
                 let mut r = stage()?;
                 r.inputs_hash = inputs.clone();
                 r.wall_time_s = t0.elapsed().as_secs_f64();
-                ricochet_io::write_atomic(&file, serde_json::to_string_pretty(&r)?.as_bytes())?;
+                crate::write_json(&file, &r)?;
                 (r, false)
             }
         };
@@ -380,10 +380,7 @@ pub fn run(
         inputs: study.clone(),
         wall_time_s: start.elapsed().as_secs_f64(),
     };
-    ricochet_io::write_atomic(
-        &dir.join("report.json"),
-        serde_json::to_string_pretty(&report)?.as_bytes(),
-    )?;
+    crate::write_json(&dir.join("report.json"), &report)?;
     ricochet_io::write_atomic(&dir.join("report.html"), html(&report).as_bytes())?;
     Ok(report)
 }

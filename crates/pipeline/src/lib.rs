@@ -25,3 +25,11 @@ pub mod trace;
 pub mod verify;
 
 pub use error::{message, Context, PipelineError, Result};
+
+/// Writes `v` as pretty JSON through the atomic writer: every report file goes through here.
+pub(crate) fn write_json(path: &std::path::Path, v: &impl serde::Serialize) -> Result<()> {
+    Ok(ricochet_io::write_atomic(
+        path,
+        serde_json::to_string_pretty(v)?.as_bytes(),
+    )?)
+}

@@ -124,7 +124,7 @@ pub fn warnings(
             "projectile diameter {} mm exceeds the cell width {} mm: the ray model follows one \
              cloud per plate and does not hold",
             p.diameter_mm,
-            (to_mm(cell_width) * 1e9).round() / 1e9
+            ricochet_units::tidy(to_mm(cell_width))
         ));
         codes.push("projectile_wider_than_cell");
     }
@@ -522,7 +522,7 @@ fn check_azimuth(a: Real) -> Result<()> {
 /// Impact offsets on the panel's front face (the edges included), refused naming the flag.
 fn check_offsets(s: &Setup, xs: &[Real], ys: &[Real], flags: (&str, &str)) -> Result<()> {
     let ((x0, x1), (y0, y1)) = s.scene.panel.extent;
-    let mm = |v: Real| (to_mm(v) * 1e9).round() / 1e9;
+    let mm = |v: Real| ricochet_units::tidy(to_mm(v));
     for (flag, vals, lo, hi) in [(flags.0, xs, x0, x1), (flags.1, ys, y0, y1)] {
         for &v in vals {
             if !(v.is_finite() && v >= mm(lo) - 1e-6 && v <= mm(hi) + 1e-6) {

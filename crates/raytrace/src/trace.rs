@@ -312,7 +312,7 @@ pub fn trace_with(
     // The edge itself is on the face: a nanometre of slack absorbs the mm -> m round trip.
     const EDGE: Real = 1e-9;
     // Bounds printed in mm without the conversion's float noise (113.25, not 113.24999999999999).
-    let mm = |v: Real| (v * 1e3 * 1e9).round() / 1e9;
+    let mm = |v: Real| ricochet_units::tidy(v * 1e3);
     if !(ox.is_finite() && ox >= x0 - EDGE && ox <= x1 + EDGE) {
         return Err(crate::invalid(
             "offset_mm",

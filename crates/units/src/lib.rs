@@ -104,6 +104,13 @@ pub fn to_ksi(v: Real) -> Real {
     v / PA_PER_KSI
 }
 
+/// A value for a message or report, rounded to 1e-9 of its unit: a unit conversion's float
+/// noise (113.24999999999999 mm, -29.999999999999996 deg) does not reach the user.
+#[inline]
+pub fn tidy(v: Real) -> Real {
+    (v * 1e9).round() / 1e9
+}
+
 /// A value outside its allowed range: the one validation error of Ricochet. Every crate's
 /// `Invalid` variant wraps it, so every refusal reads the same way, naming the field (in the
 /// user's terms), the value and the range.
