@@ -60,6 +60,8 @@ pub struct Summary {
     /// Spatial dimension: energies are J per m^2 in 1-D, per m in 2-D, J in 3-D (particle
     /// masses are per unit area or length there).
     pub dimension: usize,
+    /// An axisymmetric r-z run (2-D with ring masses: energies in J).
+    pub axisymmetric: bool,
     pub particles: usize,
     pub steps: u64,
     pub time: Real,
@@ -108,7 +110,9 @@ pub struct TimingsFile {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SummaryFile {
     pub dimension: usize,
-    /// J/m2 in 1-D, J/m in 2-D, J in 3-D.
+    /// `plane` (1-D, 2-D plane strain, 3-D) or `axisymmetric` (2-D r-z).
+    pub geometry: &'static str,
+    /// J/m2 in 1-D, J/m in 2-D plane strain, J in 3-D and axisymmetric runs.
     pub energy_unit: &'static str,
     pub particles: usize,
     pub steps: u64,
@@ -135,7 +139,16 @@ impl From<&Summary> for SummaryFile {
     fn from(s: &Summary) -> Self {
         Self {
             dimension: s.dimension,
-            energy_unit: ["J/m2", "J/m", "J"][s.dimension.clamp(1, 3) - 1],
+            geometry: if s.axisymmetric {
+                "axisymmetric"
+            } else {
+                "plane"
+            },
+            energy_unit: if s.axisymmetric {
+                "J"
+            } else {
+                ["J/m2", "J/m", "J"][s.dimension.clamp(1, 3) - 1]
+            },
             particles: s.particles,
             steps: s.steps,
             time_us: s.time * 1e6,
@@ -302,6 +315,7 @@ pub fn run<const D: usize>(
     let t = sim.totals();
     let summary = Summary {
         dimension: D,
+        axisymmetric: sim.options.axisymmetric,
         particles: sim.particles.len(),
         steps: sim.steps,
         time: sim.time,

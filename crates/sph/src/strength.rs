@@ -118,7 +118,15 @@ pub fn von_mises<const D: usize>(s: &Tensor<D>) -> Real {
 /// The Jaumann deviatoric stress rate from the velocity gradient L (L[a][b] = dv_a/dx_b):
 /// dS/dt = 2G (eps_dot - tr(eps_dot)/3 I) + S Omega^T + Omega S, with the equivalent strain
 /// rate sqrt(2/3 eps':eps').
-pub fn jaumann_rate<const D: usize>(s: &Tensor<D>, l: &Tensor<D>, g: Real) -> (Tensor<D>, Real) {
+///
+/// `hoop`: the axisymmetric hoop strain rate v_r / r, the third diagonal of the strain rate in
+/// an r-z run; `None` in a plane run, where the missing directions have no strain rate.
+pub fn jaumann_rate<const D: usize>(
+    s: &Tensor<D>,
+    l: &Tensor<D>,
+    g: Real,
+    hoop: Option<Real>,
+) -> (Tensor<D>, Real) {
     let mut eps = [[0.0; D]; D];
     let mut om = [[0.0; D]; D];
     for a in 0..D {
@@ -127,7 +135,7 @@ pub fn jaumann_rate<const D: usize>(s: &Tensor<D>, l: &Tensor<D>, g: Real) -> (T
             om[a][b] = 0.5 * (l[a][b] - l[b][a]);
         }
     }
-    let tr: Real = (0..D).map(|k| eps[k][k]).sum::<Real>() / 3.0;
+    let tr: Real = ((0..D).map(|k| eps[k][k]).sum::<Real>() + hoop.unwrap_or(0.0)) / 3.0;
     let mut ds = [[0.0; D]; D];
     let mut dev2 = 0.0;
     for a in 0..D {
@@ -141,8 +149,12 @@ pub fn jaumann_rate<const D: usize>(s: &Tensor<D>, l: &Tensor<D>, g: Real) -> (T
             ds[a][b] = 2.0 * g * d + rot;
         }
     }
-    // The missing directions carry -tr/3 each in the strain deviator.
-    dev2 += (3 - D.min(3)) as Real * tr * tr;
+    // The missing directions carry -tr/3 each in the strain deviator (the hoop direction its
+    // own rate minus tr/3; its stress is -(trace of the in-plane deviator) either way).
+    match hoop {
+        Some(h) => dev2 += (h - tr) * (h - tr),
+        None => dev2 += (3 - D.min(3)) as Real * tr * tr,
+    }
     (ds, (2.0 / 3.0 * dev2).sqrt())
 }
 
@@ -390,12 +402,12 @@ mod tests {
     /// A rigid rotation leaves the invariant unchanged to first order; pure stretch builds 2G.
     #[test]
     fn jaumann_rate_basics() {
-        let (ds, rate) = jaumann_rate(&[[0.0]], &[[1.0]], 5.0);
+        let (ds, rate) = jaumann_rate(&[[0.0]], &[[1.0]], 5.0, None);
         // 1-D: eps' = 1 - 1/3 = 2/3, dS = 2G 2/3; equivalent rate sqrt(2/3 (4/9 + 2/9)) = 2/3.
         assert!((ds[0][0] - 20.0 / 3.0).abs() < 1e-14 && (rate - 2.0 / 3.0).abs() < 1e-14);
         let s = [[1.0, 0.0], [0.0, -1.0]];
         let spin = [[0.0, -1.0], [1.0, 0.0]];
-        let (ds, _) = jaumann_rate(&s, &spin, 5.0);
+        let (ds, _) = jaumann_rate(&s, &spin, 5.0, None);
         let work: f64 = (0..2)
             .flat_map(|a| (0..2).map(move |b| (a, b)))
             .map(|(a, b)| s[a][b] * ds[a][b])

@@ -164,3 +164,43 @@ fn free_particles_keep_a_bounded_step() {
     s.run_until(1.0).unwrap();
     assert_eq!(s.time, 1.0);
 }
+
+/// The axisymmetric path on the cylinder impact: the planar Hugoniot on the axis, no axis
+/// artefact, energy and axial momentum closed (tolerances in the case's doc).
+#[test]
+fn axisymmetric_cylinder_impact() {
+    check(verification::axi_cylinder_impact().unwrap());
+}
+
+/// The sphere on the sheet in r-z at 0.25 mm against the same shot in 3-D at 0.5 mm (r-z at
+/// 0.5 mm has five rings in the sphere and jets on the axis: 1.27 V). Measured (docs/sph.md):
+/// r-z 0.5/0.25/0.125 mm: leading edge 1.27/1.05/0.93 V, hole 13.1/12.4/10.8 mm; 3-D 0.5 mm:
+/// 1.005 V, 13.9 mm. Asserted: leading edge within 0.06 V of the 3-D run's, hole within 15 %
+/// (neither run is converged in the hole: that is the spread between them, not a fit), r-z
+/// energy closed to 1e-3.
+#[test]
+fn axisymmetric_sphere_on_sheet_matches_three_d() {
+    let dx = 0.5e-3;
+    let mut a = verification::sphere_on_plate_axi_setup(0.5 * dx).unwrap();
+    let e0 = a.totals().energy();
+    a.run_until(verification::SPHERE_END).unwrap();
+    let mut b = verification::sphere_on_plate_setup(dx).unwrap();
+    b.run_until(verification::SPHERE_END).unwrap();
+    let (lead_a, hole_a) = verification::sphere_measures(&a, 0.5 * dx);
+    let (lead_b, hole_b) = verification::sphere_measures(&b, dx);
+    eprintln!(
+        "r-z: leading edge {lead_a:.3} V, hole {:.2} mm ({} particles); 3-D: {lead_b:.3} V, \
+         hole {:.2} mm ({} particles)",
+        hole_a * 1e3,
+        a.particles.len(),
+        hole_b * 1e3,
+        b.particles.len()
+    );
+    assert!((lead_a - lead_b).abs() < 0.06, "{lead_a} vs {lead_b}");
+    assert!(
+        (hole_a - hole_b).abs() < 0.15 * hole_b,
+        "{hole_a} vs {hole_b}"
+    );
+    let e1 = a.totals().energy();
+    assert!(((e1 - e0) / e0).abs() < 1e-3, "energy {e0} -> {e1}");
+}

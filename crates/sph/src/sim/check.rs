@@ -8,6 +8,26 @@ use super::Simulation;
 use crate::SphError;
 
 impl<const D: usize> Simulation<D> {
+    /// Holds fully failed particles (damage 1) at their material's lower density bound instead
+    /// of stopping there: a fragment carries no tension, so its volume may grow without limit
+    /// as the debris cloud spreads, and the floor keeps its equation of state in range. Intact
+    /// and partly damaged material still stops the run below the bound.
+    pub(super) fn floor_failed(&self, rho: &mut [Real]) {
+        let (mats, mat, dmg) = (
+            &self.materials,
+            &self.particles.material,
+            &self.particles.damage,
+        );
+        rho.par_iter_mut().enumerate().for_each(|(i, r)| {
+            if dmg[i] >= 1.0 {
+                let lo = mats[mat[i] as usize].density_bounds.0;
+                if *r < lo {
+                    *r = lo;
+                }
+            }
+        });
+    }
+
     /// Checks every particle for non-finite values and density bounds.
     pub(super) fn check(
         &self,

@@ -11,8 +11,10 @@
 
 //!
 //! One file per job: `particles.rs` (the arrays), `material.rs`, `options.rs`, `rates.rs` (the
-//! right-hand side), `step.rs` (the integrator), `check.rs`, `plasticity.rs`, `reorder.rs`.
+//! right-hand side), `axi.rs` (the axisymmetric hoop terms and axis images), `step.rs` (the
+//! integrator), `check.rs`, `plasticity.rs`, `reorder.rs`.
 
+mod axi;
 mod check;
 mod material;
 mod options;
@@ -90,6 +92,9 @@ pub struct Simulation<const D: usize> {
     cells_support: Real,
     /// Positions at the last build of the list (the skin is measured from them).
     x_at_build: Vec<[Real; D]>,
+    /// Axisymmetric runs: the particles mirrored across the axis at the last build (their
+    /// images follow them until the next build; they sit after the particles in the list).
+    ghosts: Vec<u32>,
     /// Lists built and right-hand sides evaluated since the run began.
     pub list_builds: u64,
     pub evaluations: u64,
@@ -160,6 +165,22 @@ impl<const D: usize> Simulation<D> {
                 ));
             }
         }
+        if options.axisymmetric {
+            if D != 2 {
+                return Err(crate::input(
+                    "options.axisymmetric",
+                    format!("true in {D}-D"),
+                    "only 2-D (r, z) runs",
+                ));
+            }
+            if let Some(i) = (0..n).find(|&i| particles.x[i][0] < 0.0) {
+                return Err(crate::input(
+                    &format!("particles[{i}].x[0] (radius)"),
+                    particles.x[i][0],
+                    "[0, inf) m in an axisymmetric run",
+                ));
+            }
+        }
         Ok(Self {
             particles,
             materials,
@@ -172,6 +193,7 @@ impl<const D: usize> Simulation<D> {
             cells: CellList::default(),
             cells_support: 0.0,
             x_at_build: Vec::new(),
+            ghosts: Vec::new(),
             list_builds: 0,
             evaluations: 0,
             balsara: vec![1.0; n],
@@ -199,12 +221,32 @@ impl<const D: usize> Simulation<D> {
     ) {
         self.balsara = balsara;
         if !x_at_build.is_empty() && support > 0.0 {
-            self.cells.build(&x_at_build, support);
-            self.cells_support = support;
+            self.build_list(&x_at_build, support);
         } else {
             self.cells_support = 0.0;
         }
         self.x_at_build = x_at_build;
+    }
+
+    /// Builds the pair list at positions `x` with `support` (m); in an axisymmetric run the
+    /// particles within one support of the axis get mirror images (r -> -r) after them.
+    pub(super) fn build_list(&mut self, x: &[[Real; D]], support: Real) {
+        self.cells_support = support;
+        if !self.options.axisymmetric {
+            self.ghosts.clear();
+            self.cells.build(x, support);
+            return;
+        }
+        self.ghosts = (0..x.len() as u32)
+            .filter(|&i| x[i as usize][0] < support)
+            .collect();
+        let mut ext = x.to_vec();
+        ext.extend(self.ghosts.iter().map(|&i| {
+            let mut g = x[i as usize];
+            g[0] = -g[0];
+            g
+        }));
+        self.cells.build(&ext, support);
     }
 
     /// Pressure and sound speed from the current density and energy (after a restore, or after

@@ -38,6 +38,10 @@ pub struct Options {
     /// Reorder the particles along a Morton (Z-order) curve every this many steps, so
     /// neighbours sit close in memory as a debris cloud spreads (`None`: never).
     pub reorder_every: Option<u64>,
+    /// Axisymmetric r-z run (2-D only): x[0] is the radius r >= 0, x[1] the axial z; particle
+    /// masses are ring masses 2 pi r rho dA. Hoop terms after Petschek & Libersky (1993) in the
+    /// area-density form of Brookshaw (2003); the axis is a mirror (ghost particles).
+    pub axisymmetric: bool,
 }
 
 impl Options {
@@ -152,6 +156,7 @@ impl Default for Options {
             xsph: None,
             balsara: false,
             reorder_every: None,
+            axisymmetric: false,
         }
     }
 }

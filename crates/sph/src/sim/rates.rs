@@ -4,7 +4,7 @@
 use rayon::prelude::*;
 use ricochet_units::Real;
 
-use super::Simulation;
+use super::{axi, Simulation};
 use crate::forces::{self, Core, Features, PassParams, StressIn, Sums};
 use crate::kernel;
 use crate::math::{dot, inverse, mat_mul, sub, symmetric, Tensor};
@@ -28,6 +28,8 @@ pub(crate) struct PassBuffers<const D: usize> {
     core: Vec<Core<D>>,
     stress: Vec<StressIn<D>>,
     pool: Vec<Sums<D>>,
+    /// Axisymmetric runs: the hoop factor G (1/r away from the axis).
+    axis: Vec<Real>,
 }
 
 /// Verlet skin of the pair list, as a fraction of the support.
@@ -104,8 +106,7 @@ impl<const D: usize> Simulation<D> {
         // Not `>=` alone: a NaN displacement must rebuild (and then fail the checks).
         let reuse = self.cells_support >= need + 2.0 * moved;
         if !reuse {
-            self.cells_support = need * (1.0 + SKIN);
-            self.cells.build(x, self.cells_support);
+            self.build_list(x, need * (1.0 + SKIN));
             self.x_at_build.clear();
             self.x_at_build.extend_from_slice(x);
             self.list_builds += 1;
@@ -117,7 +118,8 @@ impl<const D: usize> Simulation<D> {
         let features = Features {
             strength,
             // The velocity gradient serves the stress rate and the Balsara switch.
-            gradient: strength || o.balsara,
+            // and, in r-z, the continuity equation.
+            gradient: strength || o.balsara || o.axisymmetric,
             correction: strength && o.corrected_gradient,
             artificial_stress: strength && o.artificial_stress.is_some(),
             xsph: o.xsph.is_some(),
@@ -135,47 +137,69 @@ impl<const D: usize> Simulation<D> {
             &self.balsara,
         );
         let buf = &mut self.pass_buf;
-        buf.core.resize(n, Core::default());
-        buf.core.par_iter_mut().enumerate().for_each(|(i, r)| {
+        // Axisymmetric: the pass runs on the area density eta = 2 pi r rho and the stress
+        // 2 pi r sigma, so sigma / rho^2 becomes sigma / (2 pi r rho^2) (see `axi`).
+        let ring = |i: usize| {
+            if o.axisymmetric {
+                axi::ring(x[i][0], h[i])
+            } else {
+                1.0
+            }
+        };
+        let ng = if o.axisymmetric { self.ghosts.len() } else { 0 };
+        buf.core.resize(n + ng, Core::default());
+        buf.core[..n].par_iter_mut().enumerate().for_each(|(i, r)| {
+            let w = ring(i);
+            let eta = rho[i] * w;
             *r = Core {
                 x: x[i],
                 v: v[i],
                 m: m[i],
-                rho: rho[i],
+                rho: eta,
                 c: c[i],
                 h: h[i],
-                vol: m[i] / rho[i],
+                vol: m[i] / eta,
                 bal: if o.balsara { bal[i] } else { 1.0 },
-                pr: p[i] / (rho[i] * rho[i]),
+                pr: p[i] / (rho[i] * eta),
             }
         });
         if strength {
             let dmg = &self.particles.damage;
-            buf.stress.resize(n, StressIn::default());
-            buf.stress.par_iter_mut().enumerate().for_each(|(i, r)| {
-                let d = dmg[i].clamp(0.0, 1.0);
-                let pe = if p[i] < 0.0 { (1.0 - d) * p[i] } else { p[i] };
-                let mut t = [[0.0; D]; D];
-                for a in 0..D {
-                    for b in 0..D {
-                        t[a][b] = (1.0 - d) * s[i][a][b];
+            buf.stress.resize(n + ng, StressIn::default());
+            buf.stress[..n]
+                .par_iter_mut()
+                .enumerate()
+                .for_each(|(i, r)| {
+                    let d = dmg[i].clamp(0.0, 1.0);
+                    let pe = if p[i] < 0.0 { (1.0 - d) * p[i] } else { p[i] };
+                    let mut t = [[0.0; D]; D];
+                    for a in 0..D {
+                        for b in 0..D {
+                            t[a][b] = (1.0 - d) * s[i][a][b];
+                        }
+                        t[a][a] -= pe;
                     }
-                    t[a][a] -= pe;
-                }
-                r.r = match o.artificial_stress {
-                    Some(a) => artificial_stress(&t, rho[i], a.epsilon),
-                    None => [[0.0; D]; D],
-                };
-                let r2 = rho[i] * rho[i];
-                for row in t.iter_mut() {
-                    for c in row.iter_mut() {
-                        *c /= r2;
+                    r.r = match o.artificial_stress {
+                        Some(a) => artificial_stress(&t, rho[i], a.epsilon),
+                        None => [[0.0; D]; D],
+                    };
+                    let w = ring(i);
+                    let r2 = rho[i] * rho[i] * w;
+                    for (row, rrow) in t.iter_mut().zip(r.r.iter_mut()) {
+                        for c in row.iter_mut() {
+                            *c /= r2;
+                        }
+                        for c in rrow.iter_mut() {
+                            *c /= w;
+                        }
                     }
-                }
-                r.t = t;
-            });
+                    r.t = t;
+                });
         } else {
             buf.stress.clear();
+        }
+        if ng > 0 {
+            axi::mirror(&self.ghosts, n, &mut buf.core, &mut buf.stress);
         }
         let t_pack = clock.elapsed().as_secs_f64();
         let params = PassParams {
@@ -195,6 +219,31 @@ impl<const D: usize> Simulation<D> {
         );
         // The result moves out of the pool; the caller's old buffers go back in its place.
         std::mem::swap(&mut out.sums, &mut buf.pool[0]);
+        if o.axisymmetric {
+            // The images' own sums are not needed; then the hoop terms.
+            out.sums.acc.truncate(n);
+            out.sums.grad.truncate(n.min(out.sums.grad.len()));
+            out.sums.xsph.truncate(n.min(out.sums.xsph.len()));
+            axi::axis_factor(
+                &self.cells,
+                &buf.core,
+                &self.ghosts,
+                rho,
+                2.0 * self.cells_support,
+                &mut buf.axis,
+            );
+            axi::hoop_terms(
+                v,
+                rho,
+                s,
+                &self.p,
+                &self.particles.damage,
+                strength,
+                &out.sums.grad,
+                &buf.axis,
+                &mut out.sums.acc,
+            );
+        }
         let t_pairs = clock.elapsed().as_secs_f64();
         out.ds.clear();
         out.strain_rate.clear();
@@ -202,6 +251,7 @@ impl<const D: usize> Simulation<D> {
             let mats = &self.materials;
             let mat = &self.particles.material;
             let grad = &out.sums.grad;
+            let axis = &self.pass_buf.axis;
             out.ds.resize(n, [[0.0; D]; D]);
             out.strain_rate.resize(n, 0.0);
             out.ds
@@ -217,7 +267,9 @@ impl<const D: usize> Simulation<D> {
                             (true, Some(mi)) => mat_mul(&g.l, &mi),
                             _ => g.l,
                         };
-                        (*ds, *rate) = jaumann_rate(&s[i], &lc, st.shear_modulus);
+                        // The hoop strain rate v_r / r joins the trace in an axisymmetric run.
+                        let hoop = o.axisymmetric.then(|| v[i][0] * axis[i]);
+                        (*ds, *rate) = jaumann_rate(&s[i], &lc, st.shear_modulus, hoop);
                     }
                 });
         }

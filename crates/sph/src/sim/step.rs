@@ -205,6 +205,7 @@ impl<const D: usize> Simulation<D> {
         } else {
             b.s1.clone_from(&b.s0);
         }
+        self.floor_failed(&mut b.rho1);
         self.check(&b.rho1, &b.e1, &b.x1, &b.v1)?;
         self.update_eos(&b.rho1, &b.e1);
         self.rates(&b.x1, &b.v1, &b.rho1, &b.s1, &mut b.r1);
@@ -226,6 +227,9 @@ impl<const D: usize> Simulation<D> {
                 *rho = rho0[i] + 0.5 * dt * (a0.drho + a1.drho);
                 *e = e0[i] + 0.5 * dt * (a0.de + a1.de);
             });
+        if self.options.axisymmetric {
+            super::axi::reflect(&mut p.x, &mut p.v);
+        }
         if strength {
             p.s.par_iter_mut().enumerate().for_each(|(i, s)| {
                 for a in 0..D {
@@ -247,6 +251,11 @@ impl<const D: usize> Simulation<D> {
         self.time += dt;
         self.steps += 1;
         self.dt_range = (self.dt_range.0.min(dt), self.dt_range.1.max(dt));
+        {
+            let mut rho = std::mem::take(&mut self.particles.rho);
+            self.floor_failed(&mut rho);
+            self.particles.rho = rho;
+        }
         {
             let p = &self.particles;
             self.check(&p.rho, &p.e, &p.x, &p.v)?;

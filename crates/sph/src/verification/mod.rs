@@ -13,10 +13,12 @@ use crate::{
     Simulation, SphError, SphMaterial, Strength, Yield,
 };
 
+mod axi;
 mod gas;
 mod impact;
 mod solid;
 
+pub use axi::{axi_cylinder_impact, sphere_measures, sphere_on_plate_axi_setup};
 pub use gas::{noh, sedov, sod, sod_convergence, sod_setup};
 pub use impact::{
     jc_damage_spall, plate_impact, plate_impact_at, spall, sphere_on_plate, sphere_on_plate_setup,
@@ -141,6 +143,7 @@ pub fn cases(quick: bool) -> Vec<Case> {
         ("spall_cutoff", Box::new(spall)),
         ("jc_damage_spall", Box::new(jc_damage_spall)),
         ("rubber_rings", Box::new(move || rubber_rings(ring_dx))),
+        ("axi_cylinder_impact", Box::new(axi_cylinder_impact)),
     ];
     if !quick {
         c.push(("sedov_3d", Box::new(|| sedov(30))));

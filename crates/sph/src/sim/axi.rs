@@ -1,0 +1,182 @@
+//! Axisymmetric r-z SPH: the pair pass of a plane run on ring masses, plus the hoop terms.
+//!
+//! Formulation (Petschek & Libersky 1993, J. Comput. Phys. 109:76; in the area-density form of
+//! Brookshaw 2003, ANZIAM J. 44(E):C114): with ring masses m = 2 pi r rho dA, the plane SPH sums
+//! evaluated with the area density eta = 2 pi r rho and the stress 2 pi r sigma give
+//! (1/rho) [div(sigma) + sigma_rr / r e_r] in the r-z plane, so the momentum equation is the plane
+//! pass plus -sigma_tt / (rho r) on the radial component; continuity is
+//! drho/dt = -rho (div_rz v + v_r / r) with div_rz v the trace of the velocity gradient summed
+//! over the neighbours' own areas m_j / eta_j (the form m_j / eta_i of the plane continuity sum
+//! is off by the factor r_j / r_i, large within a support of the axis); the energy rate gains sigma_tt v_r / (rho r),
+//! the exact work of the hoop force, so energy stays closed.
+//!
+//! Near the axis 1/r is replaced by the factor G_i = rho_i sum_j m_j (1/(eta_i rho_i) +
+//! 1/(eta_j rho_j)) dW_ij/dr_i (the pair pass's radial force of a uniform unit stress), which
+//! tends to 1/r away from it: the images carry |r| in their ring masses, so the smoothed radius
+//! has a kink on the axis and the plane sum of a uniform pressure no longer balances p / (rho r)
+//! there (measured: 13 % low pressure on the axis of a planar shock). With G the balance is exact
+//! for a uniform stress at any r, and the force and the energy rate use the same G. The hoop deviator is
+//! -(S_rr + S_zz) (traceless), the hoop strain rate v_r / r (in `jaumann_rate`).
+//!
+//! The axis is a mirror: particles within one support of it get images at -r with v_r and the
+//! r-z shear reversed, so the sums near the axis see a full neighbourhood and nothing flows
+//! through it; a particle that crosses r = 0 in a step is reflected (`reflect`).
+
+use std::f64::consts::TAU;
+
+use ricochet_units::Real;
+
+use crate::forces::{Acc, Core, Grad, StressIn};
+use crate::kernel;
+use crate::math::Tensor;
+use crate::neighbours::CellList;
+
+/// The radius used in the 1/r terms: |r|, floored at 1 % of h so a particle on the axis has
+/// finite hoop terms (they vanish there with v_r and the deviator's hoop part).
+#[inline]
+pub(crate) fn radius(r: Real, h: Real) -> Real {
+    r.abs().max(0.01 * h)
+}
+
+/// 2 pi r: the factor from the volume density to the area density.
+#[inline]
+pub(crate) fn ring(r: Real, h: Real) -> Real {
+    TAU * radius(r, h)
+}
+
+/// Fills the records after the `n` particles with the mirror images of `ghosts`.
+pub(crate) fn mirror<const D: usize>(
+    ghosts: &[u32],
+    n: usize,
+    core: &mut [Core<D>],
+    stress: &mut [StressIn<D>],
+) {
+    for (k, &i) in ghosts.iter().enumerate() {
+        let mut g = core[i as usize];
+        g.x[0] = -g.x[0];
+        g.v[0] = -g.v[0];
+        core[n + k] = g;
+        if !stress.is_empty() {
+            let mut t = stress[i as usize];
+            for a in 1..D {
+                t.t[0][a] = -t.t[0][a];
+                t.t[a][0] = -t.t[a][0];
+                t.r[0][a] = -t.r[0][a];
+                t.r[a][0] = -t.r[a][0];
+            }
+            stress[n + k] = t;
+        }
+    }
+}
+
+/// The hoop stress sigma_tt of a particle: -p (damage lowers tension as in the pass) plus the
+/// hoop deviator -(S_rr + S_zz) scaled by (1 - damage).
+#[inline]
+fn hoop_stress<const D: usize>(p: Real, s: &Tensor<D>, damage: Real, strength: bool) -> Real {
+    if !strength {
+        return -p;
+    }
+    let d = damage.clamp(0.0, 1.0);
+    let pe = if p < 0.0 { (1.0 - d) * p } else { p };
+    let trace: Real = (0..D).map(|k| s[k][k]).sum();
+    -pe - (1.0 - d) * trace
+}
+
+/// Adds the hoop terms to the plane sums of the `n = acc.len()` particles.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn hoop_terms<const D: usize>(
+    v: &[[Real; D]],
+    rho: &[Real],
+    s: &[Tensor<D>],
+    p: &[Real],
+    damage: &[Real],
+    strength: bool,
+    grad: &[Grad<D>],
+    g: &[Real],
+    acc: &mut [Acc<D>],
+) {
+    use rayon::prelude::*;
+    acc.par_iter_mut().enumerate().for_each(|(i, a)| {
+        let inv_r = g[i];
+        let vr = v[i][0];
+        let st = hoop_stress(
+            p[i],
+            &s.get(i).copied().unwrap_or([[0.0; D]; D]),
+            damage[i],
+            strength,
+        );
+        let div: Real = (0..D).map(|k| grad[i].l[k][k]).sum();
+        a.drho = -rho[i] * (div + vr * inv_r);
+        a.a[0] -= st * inv_r / rho[i];
+        a.de += st * vr * inv_r / rho[i];
+    });
+}
+
+/// Reflects particles that crossed the axis in a step: r -> -r, v_r -> -v_r.
+pub(crate) fn reflect<const D: usize>(x: &mut [[Real; D]], v: &mut [[Real; D]]) {
+    for (x, v) in x.iter_mut().zip(v.iter_mut()) {
+        if x[0] < 0.0 {
+            x[0] = -x[0];
+            v[0] = -v[0];
+        }
+    }
+}
+
+/// The factor G_i (see the module's doc) of the `n` particles: summed over the list for those
+/// within `band` of the axis, 1/r beyond. `core` holds the particles and their images (x, m,
+/// eta, h); `rho` the particles' densities.
+pub(crate) fn axis_factor<const D: usize>(
+    cells: &CellList<D>,
+    core: &[Core<D>],
+    ghosts: &[u32],
+    rho: &[Real],
+    band: Real,
+    out: &mut Vec<Real>,
+) {
+    let n = rho.len();
+    let rho_of = |j: usize| {
+        if j < n {
+            rho[j]
+        } else {
+            rho[ghosts[j - n] as usize]
+        }
+    };
+    out.clear();
+    out.extend((0..n).map(|i| 1.0 / radius(core[i].x[0], core[i].h)));
+    let mut sum = vec![0.0; n];
+    let mut near = vec![false; n];
+    for i in 0..n {
+        near[i] = core[i].x[0].abs() < band;
+    }
+    for (i, j) in cells.pairs() {
+        let (i, j) = (i as usize, j as usize);
+        let (ni, nj) = (i < n && near[i], j < n && near[j]);
+        if !(ni || nj) {
+            continue;
+        }
+        let (a, b) = (&core[i], &core[j]);
+        let mut d2 = 0.0;
+        for k in 0..D {
+            d2 += (a.x[k] - b.x[k]) * (a.x[k] - b.x[k]);
+        }
+        let r = d2.sqrt();
+        if r == 0.0 {
+            continue;
+        }
+        let dw = kernel::dw(D, r, 0.5 * (a.h + b.h)) / r;
+        let pair = 1.0 / (a.rho * rho_of(i)) + 1.0 / (b.rho * rho_of(j));
+        // d W_ij / d r_i = dW/dr (r_i - r_j) / |x_ij|, and the opposite for j.
+        let dr = a.x[0] - b.x[0];
+        if ni {
+            sum[i] += b.m * pair * dw * dr;
+        }
+        if nj {
+            sum[j] -= a.m * pair * dw * dr;
+        }
+    }
+    for i in 0..n {
+        if near[i] {
+            out[i] = rho[i] * sum[i];
+        }
+    }
+}
