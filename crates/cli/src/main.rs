@@ -7,6 +7,7 @@ mod ballistic;
 mod check;
 mod rays;
 mod sph;
+mod sph_check;
 
 use clap::{Parser, Subcommand};
 
@@ -44,6 +45,9 @@ enum Command {
     Whipple(ballistic::WhippleArgs),
     /// Run the SPH verification suite and print one record per checked number.
     Verify(sph::VerifyArgs),
+    /// SPH checks: a scene file, a lattice shot or a Whipple shot, with the rear-wall verdict.
+    #[command(subcommand)]
+    Sph(sph_check::SphCommand),
     /// A 1-D SPH flyer-plate impact with frames, history, checkpoints and a JSON summary.
     SphImpact(sph::SphImpactArgs),
     /// The whole pipeline on a candidate lattice: analytic design, ray-trace sweep, SPH and
@@ -89,6 +93,7 @@ fn main() {
         Command::Whipple(a) => ballistic::whipple(a),
         Command::Verify(a) => sph::verify(a),
         Command::SphImpact(a) => sph::impact(a),
+        Command::Sph(c) => sph_check::sph(c),
         Command::Stress(a) => sph::stress(a),
         Command::DesignCheck(a) => check::design_check(a),
     };

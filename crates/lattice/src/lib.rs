@@ -18,6 +18,9 @@ use serde::{Deserialize, Serialize};
 
 /// The paper's lattice (Zheng et al. 2025), `data/lattices/zheng2025.json`.
 pub const ZHENG2025_JSON: &str = include_str!("../../../data/lattices/zheng2025.json");
+/// The same section revolved about the cell axis (for axisymmetric r-z checks).
+pub const ZHENG2025_REVOLVED_JSON: &str =
+    include_str!("../../../data/lattices/zheng2025-revolved.json");
 
 /// The format tag a lattice file may carry.
 pub const LATTICE_FORMAT: &str = "ricochet-lattice/1";

@@ -5,7 +5,7 @@ use std::io::Read;
 use std::path::Path;
 use std::sync::atomic::{AtomicU64, Ordering};
 
-use ricochet_lattice::{Lattice, LatticeFile, ZHENG2025_JSON};
+use ricochet_lattice::{Lattice, LatticeFile, ZHENG2025_JSON, ZHENG2025_REVOLVED_JSON};
 use ricochet_materials::{MaterialLibrary, SoundSpeed};
 use ricochet_units::{km_s, Real};
 
@@ -105,11 +105,13 @@ pub fn bounded(flag: &str, v: Real, max: Real, unit: &str) -> Result<()> {
 }
 
 /// The lattice file a name stands for: a path, or `zheng2025` for the embedded paper lattice
-/// (when no file of that name exists).
+/// (`zheng2025-revolved` for its revolved, axisymmetric form) when no file of that name exists.
 pub fn lattice_file(name: &str) -> Result<LatticeFile> {
     let p = Path::new(name);
     let text = if !p.exists() && name == BUILTIN_LATTICE {
         ZHENG2025_JSON.to_string()
+    } else if !p.exists() && name == "zheng2025-revolved" {
+        ZHENG2025_REVOLVED_JSON.to_string()
     } else {
         read_text(p, "lattice")?
     };

@@ -12,6 +12,7 @@
 
 pub mod angles;
 pub mod ballistic;
+pub mod debris;
 pub mod design;
 pub mod design_check;
 mod error;
@@ -19,6 +20,9 @@ pub mod figures;
 pub mod inputs;
 pub mod materials;
 pub mod plate_fill;
+pub mod scene;
+pub mod scene_build;
+pub mod sph_check;
 pub mod sph_impact;
 pub mod stress;
 pub mod trace;

@@ -295,6 +295,7 @@ pub fn run_impact<'a>(
             stop,
             progress,
             inputs,
+            frame_encoding: Default::default(),
         },
     )?)
 }

@@ -5,6 +5,7 @@
 //! (set by Ctrl-C in the CLI) ends the run after the current step with a checkpoint and the
 //! summary, so an interrupted run loses nothing it had finished.
 
+use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
@@ -12,7 +13,9 @@ use std::time::Instant;
 use ricochet_units::Real;
 use serde::Serialize;
 
-use crate::output::{history_header, history_row, pvd, vtu, write_atomic, write_checkpoint};
+use crate::output::{
+    history_header, history_row, pvd, vtu_bytes, write_atomic, write_checkpoint, FrameEncoding,
+};
 use crate::sim::Simulation;
 use crate::SphError;
 
@@ -34,6 +37,24 @@ pub struct RunControl<'a> {
     pub progress: Option<&'a mut dyn FnMut(Real, Real, u64)>,
     /// What the run was made from, recorded in its checkpoints (see `output::checkpoint`).
     pub inputs: String,
+    /// Binary (default) or ASCII frames.
+    pub frame_encoding: FrameEncoding,
+}
+
+/// What a caller measures during a run (the pipeline's debris clouds and rear-wall evidence):
+/// sampled at every history row, its columns appended to the history, its fields to the frames,
+/// and its state saved beside every checkpoint (`observer.json`) so a restart continues it.
+pub trait Observer<const D: usize> {
+    /// Names (with units) of the columns `sample` returns.
+    fn columns(&self) -> Vec<String>;
+    /// Called at every history row; the values of `columns`.
+    fn sample(&mut self, sim: &Simulation<D>) -> Vec<Real>;
+    /// Per-particle fields for a frame (name, one value per particle in the current order).
+    fn fields(&self, sim: &Simulation<D>) -> Vec<(String, Vec<Real>)>;
+    /// The state to save beside a checkpoint.
+    fn state(&self) -> String;
+    /// Called after every step (cheap work only: it runs at the step rate).
+    fn after_step(&mut self, _sim: &Simulation<D>) {}
 }
 
 /// Why the run ended.
@@ -186,7 +207,16 @@ impl From<&Summary> for SummaryFile {
 /// output up to it is kept.
 pub fn run<const D: usize>(
     sim: &mut Simulation<D>,
+    control: RunControl<'_>,
+) -> Result<Summary, SphError> {
+    run_observed(sim, control, None)
+}
+
+/// [`run`] with an [`Observer`].
+pub fn run_observed<const D: usize>(
+    sim: &mut Simulation<D>,
     mut control: RunControl<'_>,
+    mut observer: Option<&mut dyn Observer<D>>,
 ) -> Result<Summary, SphError> {
     let start = Instant::now();
     let bodies = sim
@@ -198,6 +228,14 @@ pub fn run<const D: usize>(
         .map_or(1, |b| b as usize + 1);
     let e0 = sim.totals().energy();
     let mut history = history_header::<D>(bodies);
+    if let Some(o) = observer.as_ref() {
+        history.pop();
+        for c in o.columns() {
+            history.push(',');
+            history.push_str(&c);
+        }
+        history.push('\n');
+    }
     let mut frames: Vec<(Real, String)> = Vec::new();
     // A restarted run (its clock past zero) keeps what the earlier run wrote before that time.
     if let (Some(dir), true) = (control.out_dir, sim.time > 0.0) {
@@ -252,12 +290,15 @@ pub fn run<const D: usize>(
             message: e.to_string(),
         })?;
     }
-    let write_frame =
-        |sim: &Simulation<D>, frames: &mut Vec<(Real, String)>| -> Result<(), SphError> {
-            if let Some(dir) = control.out_dir {
+    let (out_dir, encoding) = (control.out_dir, control.frame_encoding);
+    let write_frame = |sim: &Simulation<D>,
+                       extra: &[(String, Vec<Real>)],
+                       frames: &mut Vec<(Real, String)>|
+     -> Result<(), SphError> {
+            if let Some(dir) = out_dir {
                 let name = format!("frames/frame_{:05}.vtu", frames.len());
                 // (Numbering continues after the frames a restarted run kept.)
-                write_atomic(&dir.join(&name), vtu(sim).as_bytes())?;
+                write_atomic(&dir.join(&name), &vtu_bytes(sim, extra, encoding))?;
                 frames.push((sim.time, name));
                 write_atomic(&dir.join("frames.pvd"), pvd(frames).as_bytes())?;
             }
@@ -268,20 +309,33 @@ pub fn run<const D: usize>(
     loop {
         if let Some(iv) = control.frame_interval {
             if sim.time >= next_frame * (1.0 - 1e-12) {
-                write_frame(sim, &mut frames)?;
+                let extra = observer.as_ref().map(|o| o.fields(sim)).unwrap_or_default();
+                write_frame(sim, &extra, &mut frames)?;
                 next_frame += iv.max(Real::MIN_POSITIVE);
             }
         }
         if sim.time >= next_row * (1.0 - 1e-12) {
-            history.push_str(&history_row(sim, bodies));
+            let mut row = history_row(sim, bodies);
+            if let Some(o) = observer.as_mut() {
+                row.pop();
+                for v in o.sample(sim) {
+                    let _ = write!(row, ",{v:e}");
+                }
+                row.push('\n');
+            }
+            history.push_str(&row);
             next_row += control.history_interval;
         }
         if let (Some(dir), Some(iv)) = (control.out_dir, control.checkpoint_interval) {
             if sim.time >= next_ckpt * (1.0 - 1e-12) && sim.steps > 0 {
                 let path = dir.join("checkpoint.bin");
                 write_checkpoint(sim, &control.inputs, &path)?;
-                // The history up to the checkpoint goes with it, so a killed run keeps both.
+                // The history (and the observer's state) up to the checkpoint goes with it, so
+                // a killed run keeps both.
                 write_atomic(&dir.join("history.csv"), history.as_bytes())?;
+                if let Some(o) = observer.as_ref() {
+                    write_atomic(&dir.join("observer.json"), o.state().as_bytes())?;
+                }
                 checkpoint = Some(path);
                 next_ckpt += iv;
             }
@@ -297,6 +351,9 @@ pub fn run<const D: usize>(
             stop = StopReason::Failed(e.to_string());
             break;
         }
+        if let Some(o) = observer.as_mut() {
+            o.after_step(sim);
+        }
         if let Some(cb) = control.progress.as_mut() {
             cb(sim.time, control.t_end, sim.steps);
         }
@@ -305,10 +362,14 @@ pub fn run<const D: usize>(
         write_atomic(&dir.join("history.csv"), history.as_bytes())?;
         if !matches!(stop, StopReason::Failed(_)) {
             if control.frame_interval.is_some() && frames.last().is_none_or(|f| f.0 < sim.time) {
-                write_frame(sim, &mut frames)?;
+                let extra = observer.as_ref().map(|o| o.fields(sim)).unwrap_or_default();
+                write_frame(sim, &extra, &mut frames)?;
             }
             let path = dir.join("checkpoint.bin");
             write_checkpoint(sim, &control.inputs, &path)?;
+            if let Some(o) = observer.as_ref() {
+                write_atomic(&dir.join("observer.json"), o.state().as_bytes())?;
+            }
             checkpoint = Some(path);
         }
     }

@@ -103,6 +103,7 @@ fn a_restarted_run_writes_the_uninterrupted_runs_frames() {
         stop,
         progress,
         inputs: "tube".into(),
+        frame_encoding: Default::default(),
     };
     let all = run(&mut tube(), control(&whole, None, None)).unwrap();
     let flag = AtomicBool::new(false);
@@ -225,6 +226,7 @@ fn the_run_driver_writes_everything_and_stops_cleanly() {
             stop: None,
             progress: Some(&mut progress),
             inputs: String::new(),
+            frame_encoding: Default::default(),
         },
     )
     .unwrap();
@@ -264,6 +266,7 @@ fn the_run_driver_writes_everything_and_stops_cleanly() {
             stop: Some(&flag),
             progress: None,
             inputs: String::new(),
+            frame_encoding: Default::default(),
         },
     )
     .unwrap();
@@ -283,6 +286,7 @@ fn the_run_driver_writes_everything_and_stops_cleanly() {
             stop: None,
             progress: None,
             inputs: String::new(),
+            frame_encoding: Default::default(),
         },
     )
     .unwrap();

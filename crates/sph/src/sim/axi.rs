@@ -174,9 +174,12 @@ pub(crate) fn axis_factor<const D: usize>(
             sum[j] -= a.m * pair * dw * dr;
         }
     }
+    // Clamped to [0, 1/r]: in a full neighbourhood G stays below 1/r (the smoothed |r| is
+    // flatter than r near the axis); a debris particle with a one-sided neighbourhood can sum
+    // to any value, and an inverted or inflated hoop term would compress it without limit.
     for i in 0..n {
         if near[i] {
-            out[i] = rho[i] * sum[i];
+            out[i] = (rho[i] * sum[i]).clamp(0.0, out[i]);
         }
     }
 }

@@ -1,0 +1,249 @@
+//! `sph run`, `sph lattice`, `sph whipple`: arguments, the progress bar, Ctrl-C, printing.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+use anyhow::{bail, Result};
+use ricochet_pipeline::scene::{Dimension, LatticeCells, Scene};
+use ricochet_pipeline::sph_check::{
+    run_scene, CheckReport, LatticeShot, SceneRun, WhippleShot, MAX_PARTICLES,
+};
+use ricochet_units::Real;
+
+#[derive(clap::Subcommand)]
+pub enum SphCommand {
+    /// Run a scene file (docs/scene-format.md) with the debris diagnostics and the verdict.
+    Run(RunArgs),
+    /// Check a lattice with SPH: one impact, the rear-wall verdict, debris clouds, bumper hole.
+    Lattice(LatticeArgs),
+    /// Check a Whipple shield with SPH (axisymmetric by default).
+    Whipple(WhippleArgs),
+}
+
+#[derive(clap::Args)]
+pub struct Common {
+    /// Output folder (scene.json, history.csv, clouds.csv, frames/, summary.json).
+    #[arg(long = "out", value_name = "DIR", default_value = "out/sph")]
+    out: PathBuf,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+    /// Continue the interrupted run in DIR (same scene; a later --end-time may be given).
+    #[arg(long)]
+    restart: bool,
+    /// Refuse scenes of more particles than this.
+    #[arg(long, value_name = "N", default_value_t = MAX_PARTICLES)]
+    max_particles: usize,
+    /// Print summary.json instead of the text summary.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(clap::Args)]
+pub struct RunArgs {
+    /// The scene file (JSON).
+    scene: PathBuf,
+    /// End time in us (overrides the scene's end_time_us; for --restart).
+    #[arg(long, value_name = "US")]
+    end_time: Option<Real>,
+    #[command(flatten)]
+    common: Common,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum Dim {
+    #[value(name = "2d")]
+    Plane,
+    Axi,
+    #[value(name = "3d")]
+    Three,
+}
+
+impl From<Dim> for Dimension {
+    fn from(d: Dim) -> Self {
+        match d {
+            Dim::Plane => Dimension::Plane,
+            Dim::Axi => Dimension::Axi,
+            Dim::Three => Dimension::Three,
+        }
+    }
+}
+
+#[derive(clap::Args)]
+pub struct LatticeArgs {
+    /// Lattice file, `zheng2025` (the paper's, embedded) or `zheng2025-revolved`.
+    lattice: String,
+    /// Incidence angle from the shield normal in deg.
+    #[arg(long, value_name = "DEG")]
+    angle: Real,
+    /// Impact velocity in km/s.
+    #[arg(long, value_name = "KM_S", allow_negative_numbers = true)]
+    velocity: Real,
+    /// Projectile diameter in mm.
+    #[arg(long, value_name = "MM")]
+    diameter: Real,
+    /// Impact offset on the front face along x in mm.
+    #[arg(long, value_name = "MM", default_value_t = 0.0, allow_negative_numbers = true)]
+    offset: Real,
+    /// Projectile material key.
+    #[arg(long, default_value = "al6061-paper")]
+    projectile_material: String,
+    #[arg(long, value_enum, default_value = "2d")]
+    dim: Dim,
+    /// Particle spacing in mm (default: three particles through the thinnest plate).
+    #[arg(long, value_name = "MM")]
+    particle_spacing: Option<Real>,
+    /// End time in us (default 30).
+    #[arg(long, value_name = "US")]
+    end_time: Option<Real>,
+    /// Every plate of the panel instead of one cell.
+    #[arg(long)]
+    panel: bool,
+    #[command(flatten)]
+    common: Common,
+}
+
+#[derive(clap::Args)]
+pub struct WhippleArgs {
+    /// Bumper thickness in mm.
+    #[arg(long, value_name = "MM")]
+    bumper_thickness: Real,
+    /// Stand-off from the bumper's rear face to the wall's front face in mm.
+    #[arg(long, value_name = "MM")]
+    spacing: Real,
+    /// Rear-wall thickness in mm.
+    #[arg(long, value_name = "MM")]
+    wall_thickness: Real,
+    #[arg(long, default_value = "al6061-t6")]
+    bumper_material: String,
+    #[arg(long, default_value = "al6061-t6")]
+    wall_material: String,
+    #[arg(long, default_value = "al6061-t6")]
+    projectile_material: String,
+    /// Projectile diameter in mm.
+    #[arg(long, value_name = "MM")]
+    diameter: Real,
+    /// Impact velocity in km/s.
+    #[arg(long, value_name = "KM_S", allow_negative_numbers = true)]
+    velocity: Real,
+    /// Incidence angle in deg (0 in axi).
+    #[arg(long, value_name = "DEG", default_value_t = 0.0)]
+    angle: Real,
+    #[arg(long, value_enum, default_value = "axi")]
+    dim: Dim,
+    /// Particle spacing in mm (default: three particles through the thinner plate).
+    #[arg(long, value_name = "MM")]
+    particle_spacing: Option<Real>,
+    /// End time in us (default: the debris' crossing of the stand-off plus the wall's response).
+    #[arg(long, value_name = "US")]
+    end_time: Option<Real>,
+    /// Radius of bumper and wall in mm (default: the stand-off plus four projectile diameters).
+    #[arg(long, value_name = "MM")]
+    radius: Option<Real>,
+    #[command(flatten)]
+    common: Common,
+}
+
+pub fn sph(c: &SphCommand) -> Result<()> {
+    let (scene, common) = match c {
+        SphCommand::Run(a) => {
+            let text = ricochet_pipeline::inputs::read_text(&a.scene, "scene")?;
+            let mut s = Scene::from_json(&text)
+                .map_err(|e| anyhow::anyhow!("{}: {e}", a.scene.display()))?;
+            if let Some(t) = a.end_time {
+                s.end_time_us = t;
+            }
+            (s, &a.common)
+        }
+        SphCommand::Lattice(a) => (
+            LatticeShot {
+                lattice: a.lattice.clone(),
+                angle_deg: a.angle,
+                velocity_km_s: a.velocity,
+                diameter_mm: a.diameter,
+                offset_mm: a.offset,
+                projectile_material: a.projectile_material.clone(),
+                dimension: a.dim.into(),
+                particle_spacing_mm: a.particle_spacing,
+                end_time_us: a.end_time,
+                cells: if a.panel {
+                    LatticeCells::Panel
+                } else {
+                    LatticeCells::One
+                },
+            }
+            .scene()?,
+            &a.common,
+        ),
+        SphCommand::Whipple(a) => (
+            WhippleShot {
+                bumper_thickness_mm: a.bumper_thickness,
+                spacing_mm: a.spacing,
+                wall_thickness_mm: a.wall_thickness,
+                bumper_material: a.bumper_material.clone(),
+                wall_material: a.wall_material.clone(),
+                projectile_material: a.projectile_material.clone(),
+                diameter_mm: a.diameter,
+                velocity_km_s: a.velocity,
+                angle_deg: a.angle,
+                dimension: a.dim.into(),
+                particle_spacing_mm: a.particle_spacing,
+                end_time_us: a.end_time,
+                radius_mm: a.radius,
+            }
+            .scene()?,
+            &a.common,
+        ),
+    };
+    let run = SceneRun {
+        scene,
+        out_dir: common.out.clone(),
+        restart: common.restart,
+        max_particles: common.max_particles,
+    };
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let stop = stop.clone();
+        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed));
+    }
+    let show = !common.quiet && std::io::stderr().is_terminal();
+    let bar = indicatif::ProgressBar::new(1000);
+    if show {
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{bar:40} {pos:>4}/1000  t = {msg}  [{elapsed} elapsed, ETA {eta}]",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+    } else {
+        bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
+    }
+    let mut progress = |t: Real, end: Real, steps: u64| {
+        bar.set_position((1000.0 * t / end) as u64);
+        bar.set_message(format!("{:.3} us, step {steps}", t * 1e6));
+    };
+    let r: CheckReport = run_scene(&run, Some(&stop), Some(&mut progress))?;
+    bar.finish_and_clear();
+    if common.json {
+        crate::emit_line(&crate::json(&r)?)?;
+    } else {
+        crate::emit(&r.text())?;
+    }
+    match r.stop_reason {
+        "completed" => Ok(()),
+        "interrupted" => {
+            eprintln!(
+                "interrupted at {:.4} us; continue with --restart --out {}",
+                r.time_us,
+                common.out.display()
+            );
+            std::process::exit(130)
+        }
+        _ => bail!(
+            "the run stopped: {}",
+            r.error.clone().unwrap_or_default()
+        ),
+    }
+}

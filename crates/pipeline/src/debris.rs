@@ -1,0 +1,605 @@
+//! What a lattice check measures while the SPH run goes (an [`Observer`] of the run): debris
+//! clouds by their history, energies of projectile and shield, the rear wall's evidence, the
+//! first-contact pressure; and at the end the bumper hole, the damage sites and the verdict.
+//! The rules are stated in docs/lattice-check.md; the numbers here are those rules.
+
+use std::collections::HashMap;
+use std::fmt::Write as _;
+
+use ricochet_sph::run::Observer;
+use ricochet_sph::Simulation;
+use ricochet_units::Real;
+use serde::{Deserialize, Serialize};
+
+use crate::scene_build::{Part, PartRole};
+
+/// A particle with no cloud.
+const NONE: u32 = u32::MAX;
+
+/// Mass fractions of the projectile above which material through the rear face perforates the
+/// wall, and detached spall fails it.
+pub const PERFORATION_FRACTION: Real = 1e-3;
+
+/// The state the observer keeps per particle (by particle id) and per cloud, saved beside
+/// checkpoints so a restarted run continues it.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+pub struct DebrisState {
+    /// Current contact plate (part index) or -1.
+    pub contact: Vec<i32>,
+    /// Side of the contact plate the particle arrived from (+1 along its normal, -1 against).
+    pub side_in: Vec<i8>,
+    /// Contact point (m, scene coordinates) at arrival.
+    pub contact_at: Vec<[Real; 3]>,
+    /// Cloud index per particle, or u32::MAX.
+    pub cloud: Vec<u32>,
+    /// Cloud names and their representative particle (id).
+    pub clouds: Vec<(String, u32)>,
+    /// Rows of clouds.csv so far.
+    pub rows: String,
+    pub peak_pressure_pa: Real,
+    pub max_bulge_m: Real,
+    pub max_damage: Real,
+    /// First time (s) each part showed damage >= 0.5.
+    pub first_damage: Vec<Option<Real>>,
+    /// The bumper hole (mm: major, minor) when the projectile has passed (see `hole_time`).
+    pub hole_mm: Option<(Real, Option<Real>)>,
+}
+
+/// The observer of a lattice-check run.
+pub struct Debris {
+    pub parts: Vec<Part>,
+    /// By id: initial position (scene coordinates) and body.
+    x0: Vec<[Real; 3]>,
+    body0: Vec<u16>,
+    /// The impact point and the first-contact window (s) the peak pressure is taken in.
+    pub aim: [Real; 3],
+    window: (Real, Real),
+    /// When the bumper hole is measured: ten projectile transits after contact, before the
+    /// debris reflected by the plates behind comes back to widen it.
+    hole_time: Real,
+    diameter: Real,
+    axi: bool,
+    rear_z: Real,
+    projectile_mass: Real,
+    pub state: DebrisState,
+}
+
+fn to3<const D: usize>(x: &[Real; D]) -> [Real; 3] {
+    if D == 3 {
+        [x[0], x[1], x[2]]
+    } else {
+        [x[0], 0.0, x[D - 1]]
+    }
+}
+
+fn dot3(a: &[Real; 3], b: &[Real; 3]) -> Real {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+fn sub3(a: &[Real; 3], b: &[Real; 3]) -> [Real; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+impl Debris {
+    /// For a run whose particles are in their initial order (ids = indices).
+    pub fn new<const D: usize>(
+        sim: &Simulation<D>,
+        parts: Vec<Part>,
+        aim: [Real; 3],
+        contact_time: Real,
+        diameter: Real,
+        speed: Real,
+        projectile_mass: Real,
+    ) -> Self {
+        let p = &sim.particles;
+        let n = p.len();
+        let mut x0 = vec![[0.0; 3]; n];
+        let mut body0 = vec![0; n];
+        for i in 0..n {
+            x0[p.id[i] as usize] = to3(&p.x[i]);
+            body0[p.id[i] as usize] = p.body[i];
+        }
+        let mut rear_z = Real::NEG_INFINITY;
+        for i in 0..n {
+            let part = &parts[body0[i] as usize];
+            if part.role == PartRole::RearWall {
+                rear_z = rear_z.max(x0[i][2] + 0.5 * part.spacing_m);
+            }
+        }
+        let state = DebrisState {
+            contact: vec![-1; n],
+            side_in: vec![0; n],
+            contact_at: vec![[0.0; 3]; n],
+            cloud: vec![NONE; n],
+            first_damage: vec![None; parts.len()],
+            ..DebrisState::default()
+        };
+        Self {
+            parts,
+            x0,
+            body0,
+            aim,
+            window: (contact_time, contact_time + 2.0 * diameter / speed.max(1.0)),
+            hole_time: contact_time + 10.0 * diameter / speed.max(1.0),
+            diameter,
+            axi: sim.options.axisymmetric,
+            rear_z,
+            projectile_mass,
+            state,
+        }
+    }
+
+    /// Restores the state a checkpoint kept (`observer.json`).
+    pub fn restore(&mut self, json: &str) -> Result<(), serde_json::Error> {
+        self.state = serde_json::from_str(json)?;
+        Ok(())
+    }
+
+    fn cloud_index(&mut self, name: String, rep: u32) -> u32 {
+        if let Some(k) = self.state.clouds.iter().position(|(c, _)| *c == name) {
+            return k as u32;
+        }
+        self.state.clouds.push((name, rep));
+        (self.state.clouds.len() - 1) as u32
+    }
+
+    /// Assigns debris to clouds by their contact history (see the module's doc).
+    fn classify<const D: usize>(&mut self, sim: &Simulation<D>) {
+        let p = &sim.particles;
+        let n = p.len();
+        // Intact shield material, hashed by cell of the largest spacing.
+        let cell = self
+            .parts
+            .iter()
+            .map(|q| q.spacing_m)
+            .fold(0.0, Real::max)
+            * 1.5;
+        let key = |q: &[Real; 3]| {
+            (
+                (q[0] / cell).floor() as i64,
+                (q[1] / cell).floor() as i64,
+                (q[2] / cell).floor() as i64,
+            )
+        };
+        let mut grid: HashMap<(i64, i64, i64), Vec<usize>> = HashMap::new();
+        for i in 0..n {
+            let part = &self.parts[p.body[i] as usize];
+            if part.role != PartRole::Projectile && p.damage[i] < 1.0 {
+                grid.entry(key(&to3(&p.x[i]))).or_default().push(i);
+            }
+        }
+        for i in 0..n {
+            let id = p.id[i] as usize;
+            let own = p.body[i] as usize;
+            let part = &self.parts[own];
+            let x = to3(&p.x[i]);
+            let debris = part.role == PartRole::Projectile
+                || (p.damage[i] >= 1.0
+                    && dot3(&sub3(&x, &self.x0[id]), &sub3(&x, &self.x0[id])).sqrt()
+                        > part.spacing_m);
+            if !debris {
+                continue;
+            }
+            // The nearest intact particle of another part within 1.5 of its spacing.
+            let (cx, cy, cz) = key(&x);
+            let mut best: Option<(Real, usize)> = None;
+            for a in -1..=1 {
+                for b in -1..=1 {
+                    for c in -1..=1 {
+                        if let Some(list) = grid.get(&(cx + a, cy + b, cz + c)) {
+                            for &j in list {
+                                if p.body[j] as usize == own {
+                                    continue;
+                                }
+                                let d = sub3(&x, &to3(&p.x[j]));
+                                let r = dot3(&d, &d).sqrt();
+                                let lim = 1.5 * self.parts[p.body[j] as usize].spacing_m;
+                                if r < lim && best.is_none_or(|(br, _)| r < br) {
+                                    best = Some((r, j));
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+            let st = &mut self.state;
+            match best {
+                Some((_, j)) => {
+                    let k = p.body[j] as i32;
+                    if st.contact[id] != k {
+                        let xj = to3(&p.x[j]);
+                        let nrm = self.parts[k as usize].normal;
+                        st.side_in[id] = if dot3(&sub3(&x, &xj), &nrm) >= 0.0 { 1 } else { -1 };
+                        st.contact[id] = k;
+                        st.contact_at[id] = xj;
+                    }
+                }
+                None if st.contact[id] >= 0 => {
+                    let k = st.contact[id] as usize;
+                    let nrm = self.parts[k].normal;
+                    let out = if dot3(&sub3(&x, &st.contact_at[id]), &nrm) >= 0.0 {
+                        1
+                    } else {
+                        -1
+                    };
+                    let kind = if out != st.side_in[id] {
+                        "through"
+                    } else {
+                        "ricochet"
+                    };
+                    st.contact[id] = -1;
+                    let name = format!("{kind}:{}", self.parts[k].name);
+                    let c = self.cloud_index(name, id as u32);
+                    self.state.cloud[id] = c;
+                }
+                None => {
+                    if self.state.cloud[id] == NONE {
+                        let name = if part.role == PartRole::Projectile {
+                            "projectile".to_string()
+                        } else {
+                            let v = to3(&p.v[i]);
+                            let kind = if dot3(&v, &part.normal) >= 0.0 {
+                                "through"
+                            } else {
+                                "ricochet"
+                            };
+                            format!("{kind}:{}", part.name)
+                        };
+                        let c = self.cloud_index(name, id as u32);
+                        self.state.cloud[id] = c;
+                    }
+                }
+            }
+        }
+    }
+
+    /// Per cloud: particles, mass, momentum (x, z), kinetic energy, direction from +z.
+    pub fn cloud_totals<const D: usize>(&self, sim: &Simulation<D>) -> Vec<CloudTotals> {
+        let p = &sim.particles;
+        let mut out: Vec<CloudTotals> = self
+            .state
+            .clouds
+            .iter()
+            .map(|(name, _)| CloudTotals {
+                name: name.clone(),
+                ..CloudTotals::default()
+            })
+            .collect();
+        let mut rep_speed = vec![Real::NAN; out.len()];
+        for i in 0..p.len() {
+            let id = p.id[i] as usize;
+            let c = self.state.cloud[id];
+            if c == NONE {
+                continue;
+            }
+            let v = to3(&p.v[i]);
+            let t = &mut out[c as usize];
+            t.particles += 1;
+            t.mass_kg += p.mass[i];
+            for k in 0..3 {
+                t.momentum[k] += p.mass[i] * v[k];
+            }
+            t.kinetic_j += 0.5 * p.mass[i] * dot3(&v, &v);
+            if self.state.clouds[c as usize].1 as usize == id {
+                rep_speed[c as usize] = dot3(&v, &v).sqrt();
+            }
+        }
+        for (t, s) in out.iter_mut().zip(rep_speed) {
+            t.direction_deg = t.momentum[0].atan2(t.momentum[2]).to_degrees();
+            t.representative_speed_m_s = s;
+        }
+        out
+    }
+
+    /// Mass (kg) beyond the rear wall's rear face, of other bodies and of the wall's own failed
+    /// material (spall).
+    fn through<const D: usize>(&self, sim: &Simulation<D>) -> (Real, Real) {
+        let p = &sim.particles;
+        let (mut other, mut spall) = (0.0, 0.0);
+        if !self.rear_z.is_finite() {
+            return (0.0, 0.0);
+        }
+        for i in 0..p.len() {
+            let part = &self.parts[p.body[i] as usize];
+            let z = to3(&p.x[i])[2];
+            if z > self.rear_z + part.spacing_m {
+                if part.role == PartRole::RearWall {
+                    if p.damage[i] >= 1.0 {
+                        spall += p.mass[i];
+                    }
+                } else {
+                    other += p.mass[i];
+                }
+            }
+        }
+        (other, spall)
+    }
+
+    /// The rear wall's evidence and the verdict now.
+    pub fn rear_wall<const D: usize>(&self, sim: &Simulation<D>) -> Option<RearWall> {
+        if !self.rear_z.is_finite() {
+            return None;
+        }
+        let (through, spall) = self.through(sim);
+        let wall = self
+            .parts
+            .iter()
+            .filter(|q| q.role == PartRole::RearWall)
+            .map(|q| q.thickness_m)
+            .fold(0.0, Real::max);
+        let lim = PERFORATION_FRACTION * self.projectile_mass;
+        let perforated = through > lim;
+        let detached = spall > lim;
+        let verdict = if perforated || detached {
+            "fail"
+        } else if self.state.max_damage >= 1.0 || self.state.max_bulge_m > wall {
+            "critical"
+        } else {
+            "pass"
+        };
+        Some(RearWall {
+            verdict,
+            perforated,
+            max_bulge_mm: self.state.max_bulge_m * 1e3,
+            max_damage: self.state.max_damage,
+            mass_through_g: through * 1e3,
+            spall_mass_g: spall * 1e3,
+        })
+    }
+
+    /// The bumper hole (mm): extents of the bumper material that is gone (failed or moved by
+    /// more than a spacing) within five projectile diameters of the aim point, along its
+    /// principal axes; (major, minor), minor `None` in 2-D.
+    pub fn bumper_hole<const D: usize>(
+        &self,
+        sim: &Simulation<D>,
+        diameter: Real,
+        axi: bool,
+    ) -> Option<(Real, Option<Real>)> {
+        let p = &sim.particles;
+        let mut pts: Vec<[Real; 2]> = Vec::new();
+        let mut sp: Real = 0.0;
+        for i in 0..p.len() {
+            let id = p.id[i] as usize;
+            let part = &self.parts[p.body[i] as usize];
+            if part.role != PartRole::Bumper {
+                continue;
+            }
+            sp = sp.max(part.spacing_m);
+            let x = to3(&p.x[i]);
+            let d = sub3(&x, &self.x0[id]);
+            let gone = p.damage[i] >= 1.0 || dot3(&d, &d).sqrt() > part.spacing_m;
+            let q = [self.x0[id][0] - self.aim[0], self.x0[id][1] - self.aim[1]];
+            if gone && q[0].hypot(q[1]) < 5.0 * diameter {
+                pts.push(q);
+            }
+        }
+        if pts.is_empty() {
+            return Some((0.0, if D == 3 || axi { Some(0.0) } else { None }));
+        }
+        if axi {
+            let r = pts.iter().map(|q| q[0]).fold(0.0, Real::max) + 0.5 * sp;
+            return Some((2e3 * r, Some(2e3 * r)));
+        }
+        if D == 2 {
+            let (lo, hi) = pts
+                .iter()
+                .fold((Real::INFINITY, Real::NEG_INFINITY), |(a, b), q| (a.min(q[0]), b.max(q[0])));
+            return Some(((hi - lo + sp) * 1e3, None));
+        }
+        // Principal axes of the hole's points.
+        let m = pts.len() as Real;
+        let c = pts.iter().fold([0.0; 2], |a, q| [a[0] + q[0] / m, a[1] + q[1] / m]);
+        let (mut sxx, mut syy, mut sxy) = (0.0, 0.0, 0.0);
+        for q in &pts {
+            let (dx, dy) = (q[0] - c[0], q[1] - c[1]);
+            sxx += dx * dx;
+            syy += dy * dy;
+            sxy += dx * dy;
+        }
+        let th = 0.5 * (2.0 * sxy).atan2(sxx - syy);
+        let (u, w) = ([th.cos(), th.sin()], [-th.sin(), th.cos()]);
+        let ext = |a: [Real; 2]| {
+            let (lo, hi) = pts.iter().fold((Real::INFINITY, Real::NEG_INFINITY), |(l, h), q| {
+                let s = q[0] * a[0] + q[1] * a[1];
+                (l.min(s), h.max(s))
+            });
+            (hi - lo + sp) * 1e3
+        };
+        let (a, b) = (ext(u), ext(w));
+        Some((a.max(b), Some(a.min(b))))
+    }
+
+    /// The debris path as damage sites: per damaged part (damage >= 0.5; centre of the initial
+    /// positions, mass-weighted; the projectile left out) in the order the parts were first
+    /// damaged, paired with its predecessor: the latest part damaged before it whose site is
+    /// not across the aim point from its own (a symmetric shot splits left and right; each
+    /// side is one path). Returns (predecessor, part) with their sites.
+    pub fn damage_paths<const D: usize>(
+        &self,
+        sim: &Simulation<D>,
+    ) -> Vec<((usize, [Real; 3]), (usize, [Real; 3]))> {
+        let sites = self.damage_sites(sim);
+        let side = |x: &[Real; 3]| {
+            let d = x[0] - self.aim[0];
+            if d.abs() < 0.5 * self.diameter {
+                0
+            } else if d > 0.0 {
+                1
+            } else {
+                -1
+            }
+        };
+        let mut out = Vec::new();
+        for k in 1..sites.len() {
+            let b = sites[k];
+            if let Some(a) = sites[..k]
+                .iter()
+                .rev()
+                .find(|a| side(&a.1) * side(&b.1) >= 0)
+            {
+                out.push((*a, b));
+            }
+        }
+        out
+    }
+
+    /// Centres of the damage sites (damage >= 0.5, initial positions, mass-weighted) per part,
+    /// in the order the parts were first damaged; the projectile is left out.
+    pub fn damage_sites<const D: usize>(&self, sim: &Simulation<D>) -> Vec<(usize, [Real; 3])> {
+        let p = &sim.particles;
+        let mut acc: Vec<([Real; 3], Real)> = vec![([0.0; 3], 0.0); self.parts.len()];
+        for i in 0..p.len() {
+            let b = p.body[i] as usize;
+            if self.parts[b].role == PartRole::Projectile || p.damage[i] < 0.5 {
+                continue;
+            }
+            let x = self.x0[p.id[i] as usize];
+            for k in 0..3 {
+                acc[b].0[k] += p.mass[i] * x[k];
+            }
+            acc[b].1 += p.mass[i];
+        }
+        let mut out: Vec<(usize, [Real; 3], Real)> = acc
+            .into_iter()
+            .enumerate()
+            .filter(|(_, (_, m))| *m > 0.0)
+            .map(|(b, (s, m))| {
+                (
+                    b,
+                    [s[0] / m, s[1] / m, s[2] / m],
+                    self.state.first_damage[b].unwrap_or(Real::INFINITY),
+                )
+            })
+            .collect();
+        out.sort_by(|a, b| a.2.total_cmp(&b.2));
+        out.into_iter().map(|(b, c, _)| (b, c)).collect()
+    }
+
+    /// The body-to-id record of the first particles: body per id (for frames after a restart).
+    pub fn body_of(&self, id: usize) -> u16 {
+        self.body0[id]
+    }
+}
+
+/// One cloud's totals at a time (SI; per metre of depth in 2-D).
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct CloudTotals {
+    pub name: String,
+    pub particles: usize,
+    pub mass_kg: Real,
+    pub momentum: [Real; 3],
+    pub kinetic_j: Real,
+    /// Of the momentum from +z toward +x (deg).
+    pub direction_deg: Real,
+    pub representative_speed_m_s: Real,
+}
+
+/// The rear wall's verdict and evidence (`summary.json`'s `rear_wall`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RearWall {
+    pub verdict: &'static str,
+    pub perforated: bool,
+    pub max_bulge_mm: Real,
+    pub max_damage: Real,
+    pub mass_through_g: Real,
+    pub spall_mass_g: Real,
+}
+
+impl<const D: usize> Observer<D> for Debris {
+    fn columns(&self) -> Vec<String> {
+        [
+            "kinetic_j_projectile_material",
+            "kinetic_j_shield",
+            "internal_j_all",
+            "total_j_all",
+            "mass_through_rear_face_g",
+            "rear_wall_bulge_mm",
+        ]
+        .map(String::from)
+        .to_vec()
+    }
+
+    fn sample(&mut self, sim: &Simulation<D>) -> Vec<Real> {
+        let p = &sim.particles;
+        self.classify(sim);
+        let (mut kp, mut ks, mut int) = (0.0, 0.0, 0.0);
+        let mut bulge: Real = 0.0;
+        for i in 0..p.len() {
+            let b = p.body[i] as usize;
+            let v2: Real = p.v[i].iter().map(|c| c * c).sum();
+            let k = 0.5 * p.mass[i] * v2;
+            if self.parts[b].role == PartRole::Projectile {
+                kp += k;
+            } else {
+                ks += k;
+            }
+            int += p.mass[i] * p.e[i];
+            let part = &self.parts[b];
+            if part.role == PartRole::RearWall {
+                self.state.max_damage = self.state.max_damage.max(p.damage[i]);
+                if p.damage[i] < 1.0 {
+                    let id = p.id[i] as usize;
+                    bulge = bulge.max(to3(&p.x[i])[2] - self.x0[id][2]);
+                }
+            }
+            if p.damage[i] >= 0.5 && self.state.first_damage[b].is_none() {
+                self.state.first_damage[b] = Some(sim.time);
+            }
+        }
+        self.state.max_bulge_m = self.state.max_bulge_m.max(bulge);
+        if self.state.hole_mm.is_none() && sim.time >= self.hole_time {
+            self.state.hole_mm = self.bumper_hole(sim, self.diameter, self.axi);
+        }
+        let (through, _) = self.through(sim);
+        for c in self.cloud_totals(sim) {
+            let _ = writeln!(
+                self.state.rows,
+                "{:e},{},{},{:e},{:e},{:e},{:e},{:e},{:e}",
+                sim.time * 1e6,
+                c.name,
+                c.particles,
+                c.mass_kg * 1e3,
+                c.momentum[0],
+                c.momentum[2],
+                c.kinetic_j,
+                c.direction_deg,
+                c.representative_speed_m_s / 1e3
+            );
+        }
+        vec![kp, ks, int, kp + ks + int, through * 1e3, bulge * 1e3]
+    }
+
+    fn fields(&self, sim: &Simulation<D>) -> Vec<(String, Vec<Real>)> {
+        let p = &sim.particles;
+        let cloud = (0..p.len())
+            .map(|i| match self.state.cloud[p.id[i] as usize] {
+                NONE => -1.0,
+                c => c as Real,
+            })
+            .collect();
+        vec![("cloud".into(), cloud)]
+    }
+
+    fn state(&self) -> String {
+        serde_json::to_string(&self.state).unwrap_or_default()
+    }
+
+    /// The first-contact pressure: in the window from contact to two projectile transits
+    /// after it, the k-th highest particle pressure with k one twentieth of the projectile's
+    /// particles (at least 3), so the one-particle spike of the first SPH contact (up to
+    /// twice the shock pressure) does not stand for the shocked state.
+    fn after_step(&mut self, sim: &Simulation<D>) {
+        if (self.window.0..=self.window.1).contains(&sim.time) {
+            let k = (self.parts.first().map_or(0, |p| p.particles) / 20).max(3);
+            let mut top: Vec<Real> = sim.p.iter().copied().filter(|p| *p > 0.0).collect();
+            if top.len() >= k {
+                let (_, kth, _) = top.select_nth_unstable_by(k - 1, |a, b| b.total_cmp(a));
+                self.state.peak_pressure_pa = self.state.peak_pressure_pa.max(*kth);
+            }
+        }
+    }
+}
+
+/// The header of clouds.csv (2-D: mass, momentum and energy per metre of depth).
+pub const CLOUDS_HEADER: &str = "time_us,cloud,particles,mass_g,momentum_x_kg_m_s,momentum_z_kg_m_s,kinetic_energy_j,direction_deg,representative_speed_km_s\n";

@@ -1,0 +1,592 @@
+//! SPH scene files (`docs/scene-format.md`): bodies with their own materials, velocities and
+//! particle spacings, the dimension (2-D plane strain, axisymmetric r-z, 3-D) and every solver
+//! setting a user may change. A scene is read strictly (unknown fields are errors), checked
+//! field by field, and written back resolved (every default spelled out) as `scene.json`.
+
+use ricochet_units::Real;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{message, Result};
+use crate::inputs::MAX_VELOCITY_KM_S;
+
+/// The format name and version a scene file carries.
+pub const SCENE_FORMAT: &str = "ricochet-scene/1";
+
+/// How the scene is represented.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Dimension {
+    /// Plane strain in the (x, z) section plane; energies per metre of depth.
+    #[serde(rename = "2d")]
+    Plane,
+    /// Axisymmetric about the z axis, (r, z); energies in J.
+    #[serde(rename = "axi")]
+    Axi,
+    #[serde(rename = "3d")]
+    Three,
+}
+
+impl Dimension {
+    pub fn name(self) -> &'static str {
+        match self {
+            Dimension::Plane => "2d",
+            Dimension::Axi => "axi",
+            Dimension::Three => "3d",
+        }
+    }
+    /// The coordinates a point or vector of the scene has (2 in 2-D and r-z, 3 in 3-D).
+    pub fn coords(self) -> usize {
+        if self == Dimension::Three {
+            3
+        } else {
+            2
+        }
+    }
+    /// The unit energies come in.
+    pub fn energy_unit(self) -> &'static str {
+        if self == Dimension::Plane {
+            "J/m"
+        } else {
+            "J"
+        }
+    }
+}
+
+/// What a body is to the diagnostics.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum BodyRole {
+    /// A plate hit first (its hole is measured).
+    Bumper,
+    /// The wall whose survival is the verdict.
+    RearWall,
+    #[default]
+    Plate,
+}
+
+/// A sphere (3-D) or disk (2-D, r-z) shot at the shield.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProjectileBody {
+    #[serde(default = "projectile_name")]
+    pub name: String,
+    pub material: String,
+    pub diameter_mm: Real,
+    pub speed_km_s: Real,
+    /// From the shield's normal (+z), deg.
+    #[serde(default)]
+    pub angle_deg: Real,
+    /// Of the incidence plane about z from x-z, deg (0 or 180 in 2-D).
+    #[serde(default)]
+    pub azimuth_deg: Real,
+    /// Impact point on the front face along x (mm).
+    #[serde(default)]
+    pub offset_mm: Real,
+    /// ... and along y (3-D only).
+    #[serde(default)]
+    pub offset_y_mm: Real,
+    /// Gap between the projectile and the front face's plane at the start (mm); `None`: two
+    /// particle spacings.
+    #[serde(default)]
+    pub standoff_mm: Option<Real>,
+    pub particle_spacing_mm: Real,
+}
+
+fn projectile_name() -> String {
+    "projectile".into()
+}
+
+/// An axis-aligned block (a plate, a bar, a flyer).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoxBody {
+    pub name: String,
+    pub material: String,
+    /// Corners (mm): (x, z) in 2-D, (r, z) in r-z, (x, y, z) in 3-D.
+    pub min_mm: Vec<Real>,
+    pub max_mm: Vec<Real>,
+    /// km/s per axis; `None`: at rest.
+    #[serde(default)]
+    pub velocity_km_s: Option<Vec<Real>>,
+    #[serde(default)]
+    pub role: BodyRole,
+    pub particle_spacing_mm: Real,
+}
+
+/// A ring (2-D only: the colliding rubber rings).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AnnulusBody {
+    pub name: String,
+    pub material: String,
+    pub centre_mm: Vec<Real>,
+    pub inner_radius_mm: Real,
+    pub outer_radius_mm: Real,
+    #[serde(default)]
+    pub velocity_km_s: Option<Vec<Real>>,
+    pub particle_spacing_mm: Real,
+}
+
+/// Which plates of a lattice become particles.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum LatticeCells {
+    /// Every plate of the cell on the origin.
+    #[default]
+    One,
+    /// Every plate of the panel (the lattice file's repeat).
+    Panel,
+}
+
+/// A lattice from a lattice file (or `zheng2025`, `zheng2025-revolved`): each plate a body
+/// named as in the file, its material the file's.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LatticeBody {
+    #[serde(default = "lattice_name")]
+    pub name: String,
+    pub lattice: String,
+    #[serde(default)]
+    pub cells: LatticeCells,
+    pub particle_spacing_mm: Real,
+}
+
+fn lattice_name() -> String {
+    "lattice".into()
+}
+
+/// A Whipple shield: a bumper disc, a stand-off, a rear-wall disc, both of `radius_mm`,
+/// the bumper's front face on z = 0.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WhippleBody {
+    #[serde(default = "whipple_name")]
+    pub name: String,
+    pub bumper_material: String,
+    pub bumper_thickness_mm: Real,
+    pub wall_material: String,
+    pub wall_thickness_mm: Real,
+    /// From the bumper's rear face to the wall's front face (mm).
+    pub spacing_mm: Real,
+    pub radius_mm: Real,
+    pub particle_spacing_mm: Real,
+}
+
+fn whipple_name() -> String {
+    "whipple".into()
+}
+
+/// One body of a scene.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Body {
+    Projectile(ProjectileBody),
+    Box(BoxBody),
+    Annulus(AnnulusBody),
+    Lattice(LatticeBody),
+    Whipple(WhippleBody),
+}
+
+impl Body {
+    pub fn name(&self) -> &str {
+        match self {
+            Body::Projectile(b) => &b.name,
+            Body::Box(b) => &b.name,
+            Body::Annulus(b) => &b.name,
+            Body::Lattice(b) => &b.name,
+            Body::Whipple(b) => &b.name,
+        }
+    }
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Body::Projectile(_) => "projectile",
+            Body::Box(_) => "box",
+            Body::Annulus(_) => "annulus",
+            Body::Lattice(_) => "lattice",
+            Body::Whipple(_) => "whipple",
+        }
+    }
+    pub fn spacing_mm(&self) -> Real {
+        match self {
+            Body::Projectile(b) => b.particle_spacing_mm,
+            Body::Box(b) => b.particle_spacing_mm,
+            Body::Annulus(b) => b.particle_spacing_mm,
+            Body::Lattice(b) => b.particle_spacing_mm,
+            Body::Whipple(b) => b.particle_spacing_mm,
+        }
+    }
+}
+
+/// The solver's settings, with the defaults a lattice check uses (docs/scene-format.md).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Solver {
+    /// h / particle spacing.
+    pub h_factor: Real,
+    pub cfl: Real,
+    pub accel_factor: Real,
+    pub av_alpha: Real,
+    pub av_beta: Real,
+    pub av_eta2: Real,
+    /// Johnson-Cook strength (and damage) from the material file.
+    pub strength: bool,
+    pub damage: bool,
+    /// Tension cut-off (MPa, <= 0); `None`: none beyond damage.
+    pub spall_cutoff_mpa: Option<Real>,
+    /// Gray-Monaghan artificial stress epsilon (0 switches it off) and exponent.
+    pub artificial_stress_epsilon: Real,
+    pub artificial_stress_exponent: i32,
+    pub corrected_gradient: bool,
+    /// XSPH epsilon; `None`: off.
+    pub xsph: Option<Real>,
+    pub balsara: bool,
+    /// Morton reordering every this many steps; `None`: never.
+    pub reorder_every: Option<u64>,
+    /// Densities outside (min, max) x the reference stop the run (failed particles are held at
+    /// the minimum instead).
+    pub density_min_ratio: Real,
+    pub density_max_ratio: Real,
+}
+
+impl Default for Solver {
+    fn default() -> Self {
+        Self {
+            h_factor: 1.3,
+            cfl: 0.25,
+            accel_factor: 0.25,
+            av_alpha: 1.0,
+            av_beta: 2.0,
+            av_eta2: 0.01,
+            strength: true,
+            damage: true,
+            spall_cutoff_mpa: None,
+            artificial_stress_epsilon: 0.3,
+            artificial_stress_exponent: 4,
+            corrected_gradient: true,
+            xsph: None,
+            balsara: false,
+            reorder_every: Some(25),
+            density_min_ratio: 0.01,
+            density_max_ratio: 4.0,
+        }
+    }
+}
+
+/// A scene file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    pub format: String,
+    pub name: String,
+    pub dimension: Dimension,
+    pub end_time_us: Real,
+    /// `None`: 20 frames over the run; 0: none.
+    #[serde(default)]
+    pub frame_interval_us: Option<Real>,
+    /// Energy history and debris-cloud rows (the paper plots every 1.5 us; default 0.5).
+    #[serde(default)]
+    pub history_interval_us: Option<Real>,
+    /// Plates with fewer than 3 particles through their thickness are refused unless set.
+    #[serde(default)]
+    pub allow_thin: bool,
+    /// ASCII frames instead of binary.
+    #[serde(default)]
+    pub ascii_frames: bool,
+    #[serde(default)]
+    pub solver: Solver,
+    pub bodies: Vec<Body>,
+}
+
+fn field_err(field: &str, v: impl std::fmt::Display, allowed: &str) -> crate::PipelineError {
+    message(format!(
+        "{field} = {v} is outside the allowed range {allowed}"
+    ))
+}
+
+/// `v` in (0, max].
+fn pos(field: &str, v: Real, max: Real, unit: &str) -> Result<()> {
+    if v.is_finite() && v > 0.0 && v <= max {
+        Ok(())
+    } else {
+        Err(field_err(field, v, &format!("(0, {max}] {unit}")))
+    }
+}
+
+fn finite(field: &str, v: Real, lo: Real, hi: Real, unit: &str) -> Result<()> {
+    if v.is_finite() && (lo..=hi).contains(&v) {
+        Ok(())
+    } else {
+        Err(field_err(field, v, &format!("[{lo}, {hi}] {unit}")))
+    }
+}
+
+const MAX_MM: Real = 1000.0;
+
+impl Scene {
+    /// Reads a scene from JSON text; unknown fields and a wrong format are errors.
+    pub fn from_json(text: &str) -> Result<Self> {
+        // The path of the field at fault (bodies[0].diameter_mm), not only its line and column.
+        let de = &mut serde_json::Deserializer::from_str(text);
+        let s: Scene = serde_path_to_error::deserialize(de)
+            .map_err(|e| message(format!("scene: {}: {}", e.path(), e.inner())))?;
+        s.check()?;
+        Ok(s)
+    }
+
+    /// The scene with every default written out (what `scene.json` holds).
+    pub fn resolved(&self) -> Self {
+        let mut s = self.clone();
+        s.frame_interval_us = Some(self.frame_interval());
+        s.history_interval_us = Some(self.history_interval());
+        for b in &mut s.bodies {
+            if let Body::Projectile(p) = b {
+                p.standoff_mm = Some(p.standoff_mm.unwrap_or(2.0 * p.particle_spacing_mm));
+            }
+        }
+        s
+    }
+
+    pub fn frame_interval(&self) -> Real {
+        self.frame_interval_us.unwrap_or(self.end_time_us / 20.0)
+    }
+
+    pub fn history_interval(&self) -> Real {
+        self.history_interval_us.unwrap_or(0.5)
+    }
+
+    /// The projectile, if there is one.
+    pub fn projectile(&self) -> Option<&ProjectileBody> {
+        self.bodies.iter().find_map(|b| match b {
+            Body::Projectile(p) => Some(p),
+            _ => None,
+        })
+    }
+
+    /// Every field in its range, and what the dimension can represent.
+    pub fn check(&self) -> Result<()> {
+        if self.format != SCENE_FORMAT {
+            return Err(message(format!(
+                "scene.format = {:?}: expected {SCENE_FORMAT:?}",
+                self.format
+            )));
+        }
+        pos("scene.end_time_us", self.end_time_us, 1e4, "us")?;
+        if let Some(f) = self.frame_interval_us {
+            finite("scene.frame_interval_us", f, 0.0, 1e4, "us (0: no frames)")?;
+        }
+        if let Some(h) = self.history_interval_us {
+            pos("scene.history_interval_us", h, 1e4, "us")?;
+        }
+        self.check_solver()?;
+        if self.bodies.is_empty() {
+            return Err(message("scene.bodies is empty: give at least one body"));
+        }
+        let projectiles = self
+            .bodies
+            .iter()
+            .filter(|b| matches!(b, Body::Projectile(_)))
+            .count();
+        if projectiles > 1 {
+            return Err(message(format!(
+                "scene.bodies has {projectiles} projectiles: at most one"
+            )));
+        }
+        let mut names = std::collections::BTreeSet::new();
+        for (k, b) in self.bodies.iter().enumerate() {
+            let at = format!("bodies[{k}] ({})", b.name());
+            if !names.insert(b.name().to_string()) {
+                return Err(message(format!("{at}: a second body named {:?}", b.name())));
+            }
+            pos(
+                &format!("{at}.particle_spacing_mm"),
+                b.spacing_mm(),
+                100.0,
+                "mm",
+            )?;
+            self.check_body(&at, b)?;
+        }
+        Ok(())
+    }
+
+    fn check_solver(&self) -> Result<()> {
+        let s = &self.solver;
+        finite("solver.h_factor", s.h_factor, 1.0, 2.5, "")?;
+        pos("solver.cfl", s.cfl, 1.0, "")?;
+        pos("solver.accel_factor", s.accel_factor, 1.0, "")?;
+        finite("solver.av_alpha", s.av_alpha, 0.0, 10.0, "")?;
+        finite("solver.av_beta", s.av_beta, 0.0, 20.0, "")?;
+        pos("solver.av_eta2", s.av_eta2, 1.0, "")?;
+        finite(
+            "solver.artificial_stress_epsilon",
+            s.artificial_stress_epsilon,
+            0.0,
+            1.0,
+            "",
+        )?;
+        if !(1..=16).contains(&s.artificial_stress_exponent) {
+            return Err(field_err(
+                "solver.artificial_stress_exponent",
+                s.artificial_stress_exponent,
+                "1..=16",
+            ));
+        }
+        if let Some(x) = s.xsph {
+            finite("solver.xsph", x, 0.0, 1.0, "")?;
+        }
+        if let Some(c) = s.spall_cutoff_mpa {
+            finite("solver.spall_cutoff_mpa", c, -1e5, 0.0, "MPa")?;
+        }
+        if s.reorder_every == Some(0) {
+            return Err(field_err("solver.reorder_every", 0, "1 or more steps, or null"));
+        }
+        if s.damage && !s.strength {
+            return Err(message(
+                "solver.damage = true needs solver.strength = true (damage is Johnson-Cook's)",
+            ));
+        }
+        finite("solver.density_min_ratio", s.density_min_ratio, 1e-6, 0.99, "")?;
+        finite("solver.density_max_ratio", s.density_max_ratio, 1.01, 100.0, "")?;
+        Ok(())
+    }
+
+    fn check_vec(&self, field: &str, v: &[Real], lo: Real, hi: Real, unit: &str) -> Result<()> {
+        let n = self.dimension.coords();
+        if v.len() != n {
+            return Err(message(format!(
+                "{field} has {} values; a {} scene needs {n}",
+                v.len(),
+                self.dimension.name()
+            )));
+        }
+        for (i, c) in v.iter().enumerate() {
+            finite(&format!("{field}[{i}]"), *c, lo, hi, unit)?;
+        }
+        Ok(())
+    }
+
+    fn check_body(&self, at: &str, b: &Body) -> Result<()> {
+        let dim = self.dimension;
+        match b {
+            Body::Projectile(p) => {
+                pos(&format!("{at}.diameter_mm"), p.diameter_mm, 100.0, "mm")?;
+                pos(
+                    &format!("{at}.speed_km_s"),
+                    p.speed_km_s,
+                    MAX_VELOCITY_KM_S,
+                    "km/s (toward the shield)",
+                )?;
+                finite(&format!("{at}.angle_deg"), p.angle_deg, 0.0, 85.0, "deg")?;
+                finite(&format!("{at}.azimuth_deg"), p.azimuth_deg, -360.0, 360.0, "deg")?;
+                finite(&format!("{at}.offset_mm"), p.offset_mm, -MAX_MM, MAX_MM, "mm")?;
+                finite(&format!("{at}.offset_y_mm"), p.offset_y_mm, -MAX_MM, MAX_MM, "mm")?;
+                if let Some(s) = p.standoff_mm {
+                    pos(&format!("{at}.standoff_mm"), s, MAX_MM, "mm")?;
+                }
+                if p.diameter_mm < 3.0 * p.particle_spacing_mm {
+                    return Err(message(format!(
+                        "{at}.diameter_mm = {} mm is fewer than 3 particle spacings ({} mm); give \
+                         particle_spacing_mm <= {}",
+                        p.diameter_mm,
+                        p.particle_spacing_mm,
+                        p.diameter_mm / 3.0
+                    )));
+                }
+                match dim {
+                    Dimension::Axi if p.angle_deg != 0.0 || p.offset_mm != 0.0 => {
+                        return Err(message(format!(
+                            "{at}: an axisymmetric scene represents only a normal impact on the \
+                             axis (angle_deg = {}, offset_mm = {}; both must be 0): use \
+                             dimension 2d or 3d",
+                            p.angle_deg, p.offset_mm
+                        )))
+                    }
+                    Dimension::Plane | Dimension::Axi
+                        if p.angle_deg != 0.0
+                            && (p.azimuth_deg.rem_euclid(180.0)).abs() > 1e-9 =>
+                    {
+                        return Err(message(format!(
+                            "{at}.azimuth_deg = {}: a 2-D scene holds only impacts in its \
+                             section plane (0 or 180 deg); use dimension 3d",
+                            p.azimuth_deg
+                        )))
+                    }
+                    Dimension::Plane | Dimension::Axi if p.offset_y_mm != 0.0 => {
+                        return Err(message(format!(
+                            "{at}.offset_y_mm = {}: only 3-D scenes have a y axis",
+                            p.offset_y_mm
+                        )))
+                    }
+                    _ => {}
+                }
+            }
+            Body::Box(x) => {
+                self.check_vec(&format!("{at}.min_mm"), &x.min_mm, -MAX_MM, MAX_MM, "mm")?;
+                self.check_vec(&format!("{at}.max_mm"), &x.max_mm, -MAX_MM, MAX_MM, "mm")?;
+                for k in 0..x.min_mm.len() {
+                    if x.max_mm[k] <= x.min_mm[k] {
+                        return Err(message(format!(
+                            "{at}.max_mm[{k}] = {} is not above min_mm[{k}] = {}",
+                            x.max_mm[k], x.min_mm[k]
+                        )));
+                    }
+                }
+                if dim == Dimension::Axi && x.min_mm[0] < 0.0 {
+                    return Err(field_err(
+                        &format!("{at}.min_mm[0] (radius)"),
+                        x.min_mm[0],
+                        "[0, 1000] mm in an axisymmetric scene",
+                    ));
+                }
+                if let Some(v) = &x.velocity_km_s {
+                    self.check_vec(
+                        &format!("{at}.velocity_km_s"),
+                        v,
+                        -MAX_VELOCITY_KM_S,
+                        MAX_VELOCITY_KM_S,
+                        "km/s",
+                    )?;
+                    if dim == Dimension::Axi && v[0] != 0.0 {
+                        return Err(message(format!(
+                            "{at}.velocity_km_s[0] = {}: a body of an axisymmetric scene moves \
+                             along the axis only",
+                            v[0]
+                        )));
+                    }
+                }
+            }
+            Body::Annulus(a) => {
+                if dim != Dimension::Plane {
+                    return Err(message(format!(
+                        "{at}: an annulus is a 2-D body (dimension 2d), not {}",
+                        dim.name()
+                    )));
+                }
+                self.check_vec(&format!("{at}.centre_mm"), &a.centre_mm, -MAX_MM, MAX_MM, "mm")?;
+                pos(&format!("{at}.outer_radius_mm"), a.outer_radius_mm, MAX_MM, "mm")?;
+                finite(
+                    &format!("{at}.inner_radius_mm"),
+                    a.inner_radius_mm,
+                    0.0,
+                    a.outer_radius_mm,
+                    "mm (below outer_radius_mm)",
+                )?;
+                if let Some(v) = &a.velocity_km_s {
+                    self.check_vec(
+                        &format!("{at}.velocity_km_s"),
+                        v,
+                        -MAX_VELOCITY_KM_S,
+                        MAX_VELOCITY_KM_S,
+                        "km/s",
+                    )?;
+                }
+            }
+            Body::Lattice(_) => {}
+            Body::Whipple(w) => {
+                pos(&format!("{at}.bumper_thickness_mm"), w.bumper_thickness_mm, 100.0, "mm")?;
+                pos(&format!("{at}.wall_thickness_mm"), w.wall_thickness_mm, 100.0, "mm")?;
+                pos(&format!("{at}.spacing_mm"), w.spacing_mm, MAX_MM, "mm")?;
+                pos(&format!("{at}.radius_mm"), w.radius_mm, MAX_MM, "mm")?;
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,593 @@
+//! `sph run`, `sph lattice`, `sph whipple`: a scene (from a file, or built from a lattice or a
+//! Whipple shield and an impact) run with the debris diagnostics, written as `scene.json`,
+//! `history.csv`, `clouds.csv`, frames and `summary.json` with the rear-wall verdict.
+
+use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
+
+use ricochet_materials::MaterialLibrary;
+use ricochet_sph::output::{read_checkpoint, FrameEncoding};
+use ricochet_sph::run::{run_observed, RunControl, Summary};
+use ricochet_sph::Simulation;
+use ricochet_units::Real;
+use serde::{Deserialize, Serialize};
+
+use crate::debris::{CloudTotals, Debris, RearWall, CLOUDS_HEADER};
+use crate::error::{message, Context, Result};
+use crate::inputs::lattice_file;
+use crate::scene::{
+    Body, Dimension, LatticeBody, LatticeCells, ProjectileBody, Scene, Solver, WhippleBody,
+    SCENE_FORMAT,
+};
+use crate::scene_build::{Built, BuiltScene, Part};
+
+/// A scene run: where it writes, whether it continues a checkpoint, and its size limit.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SceneRun {
+    pub scene: Scene,
+    pub out_dir: PathBuf,
+    /// Continue from `out_dir/checkpoint.bin` (the same scene; a later end time may be given).
+    pub restart: bool,
+    /// Runs with more particles are refused before they start (`--max-particles`).
+    pub max_particles: usize,
+}
+
+/// The default size limit: 3 million particles (about 3 GB in 3-D).
+pub const MAX_PARTICLES: usize = 3_000_000;
+
+/// One debris cloud at the end (`summary.json`'s `clouds`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CloudReport {
+    pub name: String,
+    pub particles: usize,
+    pub mass_g: Real,
+    pub kinetic_energy_j: Real,
+    pub direction_deg: Real,
+}
+
+/// A debris path between two damage sites, its angle to the second plate's normal, and the ray
+/// tracer's impact angle on that plate when its main path reaches it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MeasuredAngle {
+    pub from: String,
+    pub to: String,
+    pub angle_deg: Real,
+    pub traced_deg: Option<Real>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Hole {
+    pub major: Real,
+    pub minor: Option<Real>,
+}
+
+/// `summary.json` of a checked scene.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CheckReport {
+    pub scene: String,
+    pub dimension: &'static str,
+    /// J/m in 2-D plane strain (masses g/m), J in r-z and 3-D.
+    pub energy_unit: &'static str,
+    /// `pass`, `critical`, `fail`, or `none` when the scene has no rear wall.
+    pub verdict: &'static str,
+    pub rear_wall: Option<RearWall>,
+    pub initial_kinetic_energy_j: Real,
+    pub peak_pressure_gpa: Real,
+    pub bumper_hole_mm: Option<Hole>,
+    pub clouds: Vec<CloudReport>,
+    pub measured_angles_deg: Vec<MeasuredAngle>,
+    /// What was left out of the scene and why (trace-driven pruning; empty for now).
+    pub pruned: Vec<String>,
+    pub parts: Vec<Part>,
+    pub particles: usize,
+    pub steps: u64,
+    pub time_us: Real,
+    pub wall_time_s: Real,
+    pub stop_reason: &'static str,
+    pub error: Option<String>,
+    pub energy_error_relative: Real,
+    pub kinetic_energy_final_j: Real,
+    pub internal_energy_final_j: Real,
+    /// Where the solver's wall time went (s): search, pack, pairs, gradients, update.
+    pub solver_time_s: [Real; 5],
+    pub mean_neighbours: Real,
+}
+
+impl CheckReport {
+    pub fn text(&self) -> String {
+        let mut s = format!(
+            "{} ({}): {} after {:.2} us, {} particles, {} steps, {:.1} s\n",
+            self.scene,
+            self.dimension,
+            self.stop_reason,
+            self.time_us,
+            self.particles,
+            self.steps,
+            self.wall_time_s
+        );
+        if let Some(e) = &self.error {
+            s += &format!("  error: {e}\n");
+        }
+        let u = self.energy_unit;
+        s += &format!(
+            "  initial kinetic energy {:.4} {u}; final kinetic {:.4} {u}, internal {:.4} {u}; \
+             energy budget error {:.2e}\n",
+            self.initial_kinetic_energy_j,
+            self.kinetic_energy_final_j,
+            self.internal_energy_final_j,
+            self.energy_error_relative
+        );
+        s += &format!(
+            "  first-contact peak pressure {:.1} GPa\n",
+            self.peak_pressure_gpa
+        );
+        if let Some(h) = &self.bumper_hole_mm {
+            match h.minor {
+                Some(m) => s += &format!("  bumper hole {:.2} x {:.2} mm\n", h.major, m),
+                None => s += &format!("  bumper hole {:.2} mm wide (section)\n", h.major),
+            }
+        }
+        for c in &self.clouds {
+            s += &format!(
+                "  cloud {:<24} {:>6} particles {:>10.4} g {:>10.4} {u} direction {:>6.1} deg\n",
+                c.name, c.particles, c.mass_g, c.kinetic_energy_j, c.direction_deg
+            );
+        }
+        for a in &self.measured_angles_deg {
+            s += &format!(
+                "  path {} -> {}: {:.1} deg to {}'s normal{}\n",
+                a.from,
+                a.to,
+                a.angle_deg,
+                a.to,
+                a.traced_deg
+                    .map(|t| format!(" (ray tracer {t:.1} deg)"))
+                    .unwrap_or_default()
+            );
+        }
+        match &self.rear_wall {
+            Some(r) => {
+                s += &format!(
+                    "  rear wall: {} (perforated {}, max bulge {:.3} mm, max damage {:.2}, mass \
+                     through {:.4} g, spall {:.4} g)\n",
+                    r.verdict.to_uppercase(),
+                    r.perforated,
+                    r.max_bulge_mm,
+                    r.max_damage,
+                    r.mass_through_g,
+                    r.spall_mass_g
+                )
+            }
+            None => s += "  no rear wall in the scene: no verdict\n",
+        }
+        s
+    }
+}
+
+/// Runs a scene with the diagnostics. `stop` (Ctrl-C) ends it after the current step with a
+/// checkpoint and the summary; `progress` gets (time, end time, steps, particles).
+pub fn run_scene<'a>(
+    r: &'a SceneRun,
+    stop: Option<&'a AtomicBool>,
+    progress: Option<&'a mut dyn FnMut(Real, Real, u64)>,
+) -> Result<CheckReport> {
+    r.scene.check()?;
+    let scene = r.scene.resolved();
+    let lib = MaterialLibrary::embedded()?;
+    let built = scene.build(&lib)?;
+    let n = match &built.sim {
+        Built::Two(s) => s.particles.len(),
+        Built::Three(s) => s.particles.len(),
+    };
+    if n > r.max_particles {
+        return Err(message(format!(
+            "the scene has {n} particles, above --max-particles {} (raise it, or give a larger \
+             particle_spacing_mm)",
+            r.max_particles
+        )));
+    }
+    let json = serde_json::to_string_pretty(&scene)?;
+    crate::write_json(&r.out_dir.join("scene.json"), &scene)
+        .context(format!("writing {}", r.out_dir.display()))?;
+    let traced = traced_angles(&scene);
+    let BuiltScene {
+        sim,
+        parts,
+        aim,
+        direction: _,
+        projectile_mass,
+        initial_kinetic,
+        contact_time,
+    } = built;
+    let p = scene.projectile().cloned();
+    let (diam, speed) = p.map_or((1e-3, 1.0), |p| (p.diameter_mm * 1e-3, p.speed_km_s * 1e3));
+    let ctx = Ctx {
+        run: r,
+        scene,
+        json,
+        parts,
+        aim,
+        contact_time,
+        diam,
+        speed,
+        projectile_mass,
+        initial_kinetic,
+        traced,
+    };
+    match sim {
+        Built::Two(s) => ctx.go(s, stop, progress),
+        Built::Three(s) => ctx.go(s, stop, progress),
+    }
+}
+
+struct Ctx<'a> {
+    run: &'a SceneRun,
+    scene: Scene,
+    json: String,
+    parts: Vec<Part>,
+    aim: [Real; 3],
+    contact_time: Real,
+    diam: Real,
+    speed: Real,
+    projectile_mass: Real,
+    initial_kinetic: Real,
+    traced: Vec<(String, Real)>,
+}
+
+impl<'a> Ctx<'a> {
+    fn go<const D: usize>(
+        self,
+        mut sim: Simulation<D>,
+        stop: Option<&'a AtomicBool>,
+        progress: Option<&'a mut dyn FnMut(Real, Real, u64)>,
+    ) -> Result<CheckReport> {
+        let dir: &'a std::path::Path = &self.run.out_dir;
+        let mut obs = Debris::new(
+            &sim,
+            self.parts.clone(),
+            self.aim,
+            self.contact_time,
+            self.diam,
+            self.speed,
+            self.projectile_mass,
+        );
+        let t_end = self.scene.end_time_us * 1e-6;
+        if self.run.restart {
+            let file = dir.join("checkpoint.bin");
+            let flag = format!("--restart ({})", file.display());
+            let then = read_checkpoint(&mut sim, &file).context(&flag)?;
+            let mut a: Scene = serde_json::from_str(&then)
+                .map_err(|_| message(format!("{flag}: the checkpoint records no scene")))?;
+            a.end_time_us = self.scene.end_time_us;
+            a.frame_interval_us = self.scene.frame_interval_us;
+            if a != self.scene {
+                return Err(message(format!(
+                    "{flag}: the checkpoint was written by another scene; only end_time_us and \
+                     frame_interval_us may change on a restart"
+                )));
+            }
+            let state = std::fs::read_to_string(dir.join("observer.json"))
+                .map_err(|e| message(format!("{flag}: observer.json: {e}")))?;
+            obs.restore(&state)
+                .map_err(|e| message(format!("{flag}: observer.json: {e}")))?;
+            if sim.time >= t_end * (1.0 - 1e-12) {
+                return Err(message(format!(
+                    "end_time_us = {} is not after the checkpoint's time {} us: nothing to run",
+                    self.scene.end_time_us,
+                    sim.time * 1e6
+                )));
+            }
+        }
+        let fi = self.scene.frame_interval();
+        let summary: Summary = run_observed(
+            &mut sim,
+            RunControl {
+                t_end,
+                out_dir: Some(dir),
+                frame_interval: (fi > 0.0).then_some(fi * 1e-6),
+                history_interval: self.scene.history_interval() * 1e-6,
+                checkpoint_interval: Some(t_end / 10.0),
+                stop,
+                progress,
+                inputs: self.json.to_string(),
+                frame_encoding: if self.scene.ascii_frames {
+                    FrameEncoding::Ascii
+                } else {
+                    FrameEncoding::Binary
+                },
+            },
+            Some(&mut obs),
+        )?;
+        ricochet_io::write_atomic(
+            &dir.join("clouds.csv"),
+            format!("{CLOUDS_HEADER}{}", obs.state.rows).as_bytes(),
+        )?;
+        let axi = self.scene.dimension == Dimension::Axi;
+        let rear = obs.rear_wall(&sim);
+        let hole = obs
+            .state
+            .hole_mm
+            .or_else(|| obs.bumper_hole(&sim, self.diam, axi))
+            .filter(|_| obs.parts.iter().any(|p| p.role == crate::scene_build::PartRole::Bumper))
+            .map(|(major, minor)| Hole { major, minor });
+        let mut angles = Vec::new();
+        for (a, b) in obs.damage_paths(&sim) {
+            let d = [b.1[0] - a.1[0], b.1[1] - a.1[1], b.1[2] - a.1[2]];
+            let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+            if len == 0.0 {
+                continue;
+            }
+            let nrm = obs.parts[b.0].normal;
+            let c = ((d[0] * nrm[0] + d[1] * nrm[1] + d[2] * nrm[2]) / len).abs();
+            let to = obs.parts[b.0].name.clone();
+            angles.push(MeasuredAngle {
+                from: obs.parts[a.0].name.clone(),
+                traced_deg: self.traced.iter().find(|(n, _)| *n == to).map(|x| x.1),
+                to,
+                angle_deg: c.min(1.0).acos().to_degrees(),
+            });
+        }
+        let clouds = obs
+            .cloud_totals(&sim)
+            .into_iter()
+            .filter(|c: &CloudTotals| c.particles > 0)
+            .map(|c| CloudReport {
+                name: c.name,
+                particles: c.particles,
+                mass_g: c.mass_kg * 1e3,
+                kinetic_energy_j: c.kinetic_j,
+                direction_deg: c.direction_deg,
+            })
+            .collect();
+        let report = CheckReport {
+            scene: self.scene.name.clone(),
+            dimension: self.scene.dimension.name(),
+            energy_unit: self.scene.dimension.energy_unit(),
+            verdict: rear.as_ref().map_or("none", |r| r.verdict),
+            rear_wall: rear,
+            initial_kinetic_energy_j: self.initial_kinetic,
+            peak_pressure_gpa: obs.state.peak_pressure_pa / 1e9,
+            bumper_hole_mm: hole,
+            clouds,
+            measured_angles_deg: angles,
+            pruned: Vec::new(),
+            parts: obs.parts.clone(),
+            particles: summary.particles,
+            steps: summary.steps,
+            time_us: summary.time * 1e6,
+            wall_time_s: summary.wall_time_s,
+            stop_reason: summary.stop.name(),
+            error: match &summary.stop {
+                ricochet_sph::run::StopReason::Failed(m) => Some(m.clone()),
+                _ => None,
+            },
+            energy_error_relative: summary.energy_error(),
+            kinetic_energy_final_j: summary.kinetic_final,
+            internal_energy_final_j: summary.internal_final,
+            solver_time_s: [
+                summary.timings.search,
+                summary.timings.pack,
+                summary.timings.pairs,
+                summary.timings.gradients,
+                summary.timings.update,
+            ],
+            mean_neighbours: summary.mean_neighbours,
+        };
+        crate::write_json(&dir.join("summary.json"), &report)?;
+        Ok(report)
+    }
+}
+
+/// The ray tracer's main-path impact angles (plate name, deg) for the scene's lattice shot.
+fn traced_angles(scene: &Scene) -> Vec<(String, Real)> {
+    let (Some(p), Some(l)) = (
+        scene.projectile(),
+        scene.bodies.iter().find_map(|b| match b {
+            Body::Lattice(l) => Some(l),
+            _ => None,
+        }),
+    ) else {
+        return Vec::new();
+    };
+    let Ok(file) = lattice_file(&l.lattice) else {
+        return Vec::new();
+    };
+    let study = crate::trace::TraceStudy {
+        lattice_name: l.lattice.clone(),
+        lattice: file,
+        angle_deg: p.angle_deg,
+        azimuth_deg: p.azimuth_deg,
+        offset_mm: p.offset_mm,
+        offset_y_mm: p.offset_y_mm,
+        physics: crate::trace::Physics {
+            velocity_km_s: p.speed_km_s,
+            diameter_mm: p.diameter_mm,
+            projectile_material: p.material.clone(),
+            ..crate::trace::Physics::default()
+        },
+        svg: None,
+        png: None,
+        limits: Default::default(),
+    };
+    match crate::trace::run_trace(&study) {
+        Ok(t) => t
+            .report
+            .main_path
+            .plates
+            .iter()
+            .cloned()
+            .zip(t.report.main_path.impact_angles_deg.iter().copied())
+            .collect(),
+        Err(_) => Vec::new(),
+    }
+}
+
+/// The thinnest plate of a lattice file (mm).
+fn thinnest_plate_mm(lattice: &str) -> Result<Real> {
+    let f = lattice_file(lattice)?;
+    Ok(f.plates
+        .iter()
+        .map(|p| p.thickness_mm)
+        .fold(Real::INFINITY, Real::min))
+}
+
+/// Three particles through the thinnest plate, rounded down to 0.001 mm: the coarsest spacing
+/// the thin-plate rule accepts (docs/lattice-check.md, the convergence study).
+pub fn default_spacing_mm(thinnest_mm: Real) -> Real {
+    (thinnest_mm / 3.0 * 1e3).floor() / 1e3
+}
+
+/// `sph lattice`: a lattice and an impact, in the engineer's units.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LatticeShot {
+    pub lattice: String,
+    pub angle_deg: Real,
+    pub velocity_km_s: Real,
+    pub diameter_mm: Real,
+    pub offset_mm: Real,
+    pub projectile_material: String,
+    pub dimension: Dimension,
+    /// `None`: three particles through the thinnest plate.
+    pub particle_spacing_mm: Option<Real>,
+    /// `None`: 30 us (the paper's kinetic energy is nearly gone by 27-33 us at 0 deg).
+    pub end_time_us: Option<Real>,
+    pub cells: LatticeCells,
+}
+
+impl LatticeShot {
+    pub fn scene(&self) -> Result<Scene> {
+        let lattice = if self.dimension == Dimension::Axi && self.lattice == "zheng2025" {
+            "zheng2025-revolved".to_string()
+        } else {
+            self.lattice.clone()
+        };
+        let dx = match self.particle_spacing_mm {
+            Some(d) => d,
+            None => default_spacing_mm(thinnest_plate_mm(&lattice).context("the lattice")?),
+        };
+        let s = Scene {
+            format: SCENE_FORMAT.into(),
+            name: format!(
+                "{lattice} {} deg {} km/s {} mm offset {} mm ({})",
+                self.angle_deg,
+                self.velocity_km_s,
+                self.diameter_mm,
+                self.offset_mm,
+                self.dimension.name()
+            ),
+            dimension: self.dimension,
+            end_time_us: self.end_time_us.unwrap_or(30.0),
+            frame_interval_us: None,
+            history_interval_us: None,
+            allow_thin: false,
+            ascii_frames: false,
+            solver: Solver::default(),
+            bodies: vec![
+                Body::Projectile(ProjectileBody {
+                    name: "projectile".into(),
+                    material: self.projectile_material.clone(),
+                    diameter_mm: self.diameter_mm,
+                    speed_km_s: self.velocity_km_s,
+                    angle_deg: self.angle_deg,
+                    azimuth_deg: 0.0,
+                    offset_mm: self.offset_mm,
+                    offset_y_mm: 0.0,
+                    standoff_mm: None,
+                    particle_spacing_mm: dx,
+                }),
+                Body::Lattice(LatticeBody {
+                    name: "lattice".into(),
+                    lattice,
+                    cells: self.cells,
+                    particle_spacing_mm: dx,
+                }),
+            ],
+        };
+        s.check()?;
+        Ok(s)
+    }
+}
+
+/// `sph whipple`: a Whipple shield and an impact.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WhippleShot {
+    pub bumper_thickness_mm: Real,
+    pub spacing_mm: Real,
+    pub wall_thickness_mm: Real,
+    pub bumper_material: String,
+    pub wall_material: String,
+    pub projectile_material: String,
+    pub diameter_mm: Real,
+    pub velocity_km_s: Real,
+    pub angle_deg: Real,
+    pub dimension: Dimension,
+    pub particle_spacing_mm: Option<Real>,
+    pub end_time_us: Option<Real>,
+    /// `None`: four projectile diameters plus the stand-off (the debris cloud's spread).
+    pub radius_mm: Option<Real>,
+}
+
+impl WhippleShot {
+    pub fn scene(&self) -> Result<Scene> {
+        let thin = self.bumper_thickness_mm.min(self.wall_thickness_mm);
+        let dx = match self.particle_spacing_mm {
+            Some(d) => d,
+            None => default_spacing_mm(thin),
+        };
+        // The debris crosses the stand-off at about the impact speed; then the wall responds
+        // for a few of its own wave transits.
+        let v = self.velocity_km_s.max(0.1);
+        let end = self.end_time_us.unwrap_or(
+            (1.5 * (self.spacing_mm + self.bumper_thickness_mm) / v + 10.0 * self.diameter_mm / v
+                + 5.0)
+                .ceil(),
+        );
+        let s = Scene {
+            format: SCENE_FORMAT.into(),
+            name: format!(
+                "whipple {}/{}/{} mm, {} mm at {} km/s ({})",
+                self.bumper_thickness_mm,
+                self.spacing_mm,
+                self.wall_thickness_mm,
+                self.diameter_mm,
+                self.velocity_km_s,
+                self.dimension.name()
+            ),
+            dimension: self.dimension,
+            end_time_us: end,
+            frame_interval_us: None,
+            history_interval_us: None,
+            allow_thin: false,
+            ascii_frames: false,
+            solver: Solver::default(),
+            bodies: vec![
+                Body::Projectile(ProjectileBody {
+                    name: "projectile".into(),
+                    material: self.projectile_material.clone(),
+                    diameter_mm: self.diameter_mm,
+                    speed_km_s: self.velocity_km_s,
+                    angle_deg: self.angle_deg,
+                    azimuth_deg: 0.0,
+                    offset_mm: 0.0,
+                    offset_y_mm: 0.0,
+                    standoff_mm: None,
+                    particle_spacing_mm: dx,
+                }),
+                Body::Whipple(WhippleBody {
+                    name: "whipple".into(),
+                    bumper_material: self.bumper_material.clone(),
+                    bumper_thickness_mm: self.bumper_thickness_mm,
+                    wall_material: self.wall_material.clone(),
+                    wall_thickness_mm: self.wall_thickness_mm,
+                    spacing_mm: self.spacing_mm,
+                    radius_mm: self
+                        .radius_mm
+                        .unwrap_or(4.0 * self.diameter_mm + self.spacing_mm),
+                    particle_spacing_mm: dx,
+                }),
+            ],
+        };
+        s.check()?;
+        Ok(s)
+    }
+}
