@@ -85,7 +85,12 @@ pub struct LatticeArgs {
     #[arg(long, value_name = "MM")]
     diameter: Real,
     /// Impact offset on the front face along x in mm.
-    #[arg(long, value_name = "MM", default_value_t = 0.0, allow_negative_numbers = true)]
+    #[arg(
+        long,
+        value_name = "MM",
+        default_value_t = 0.0,
+        allow_negative_numbers = true
+    )]
     offset: Real,
     /// Projectile material key.
     #[arg(long, default_value = "al6061-paper")]
@@ -241,9 +246,6 @@ pub fn sph(c: &SphCommand) -> Result<()> {
             );
             std::process::exit(130)
         }
-        _ => bail!(
-            "the run stopped: {}",
-            r.error.clone().unwrap_or_default()
-        ),
+        _ => bail!("the run stopped: {}", r.error.clone().unwrap_or_default()),
     }
 }

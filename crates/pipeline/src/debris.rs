@@ -3,6 +3,9 @@
 //! first-contact pressure; and at the end the bumper hole, the damage sites and the verdict.
 //! The rules are stated in docs/lattice-check.md; the numbers here are those rules.
 
+// Vectors are indexed by component, as the equations are written.
+#![allow(clippy::needless_range_loop)]
+
 use std::collections::HashMap;
 use std::fmt::Write as _;
 
@@ -148,12 +151,7 @@ impl Debris {
         let p = &sim.particles;
         let n = p.len();
         // Intact shield material, hashed by cell of the largest spacing.
-        let cell = self
-            .parts
-            .iter()
-            .map(|q| q.spacing_m)
-            .fold(0.0, Real::max)
-            * 1.5;
+        let cell = self.parts.iter().map(|q| q.spacing_m).fold(0.0, Real::max) * 1.5;
         let key = |q: &[Real; 3]| {
             (
                 (q[0] / cell).floor() as i64,
@@ -209,7 +207,11 @@ impl Debris {
                     if st.contact[id] != k {
                         let xj = to3(&p.x[j]);
                         let nrm = self.parts[k as usize].normal;
-                        st.side_in[id] = if dot3(&sub3(&x, &xj), &nrm) >= 0.0 { 1 } else { -1 };
+                        st.side_in[id] = if dot3(&sub3(&x, &xj), &nrm) >= 0.0 {
+                            1
+                        } else {
+                            -1
+                        };
                         st.contact[id] = k;
                         st.contact_at[id] = xj;
                     }
@@ -384,12 +386,16 @@ impl Debris {
         if D == 2 {
             let (lo, hi) = pts
                 .iter()
-                .fold((Real::INFINITY, Real::NEG_INFINITY), |(a, b), q| (a.min(q[0]), b.max(q[0])));
+                .fold((Real::INFINITY, Real::NEG_INFINITY), |(a, b), q| {
+                    (a.min(q[0]), b.max(q[0]))
+                });
             return Some(((hi - lo + sp) * 1e3, None));
         }
         // Principal axes of the hole's points.
         let m = pts.len() as Real;
-        let c = pts.iter().fold([0.0; 2], |a, q| [a[0] + q[0] / m, a[1] + q[1] / m]);
+        let c = pts
+            .iter()
+            .fold([0.0; 2], |a, q| [a[0] + q[0] / m, a[1] + q[1] / m]);
         let (mut sxx, mut syy, mut sxy) = (0.0, 0.0, 0.0);
         for q in &pts {
             let (dx, dy) = (q[0] - c[0], q[1] - c[1]);
@@ -400,10 +406,12 @@ impl Debris {
         let th = 0.5 * (2.0 * sxy).atan2(sxx - syy);
         let (u, w) = ([th.cos(), th.sin()], [-th.sin(), th.cos()]);
         let ext = |a: [Real; 2]| {
-            let (lo, hi) = pts.iter().fold((Real::INFINITY, Real::NEG_INFINITY), |(l, h), q| {
-                let s = q[0] * a[0] + q[1] * a[1];
-                (l.min(s), h.max(s))
-            });
+            let (lo, hi) = pts
+                .iter()
+                .fold((Real::INFINITY, Real::NEG_INFINITY), |(l, h), q| {
+                    let s = q[0] * a[0] + q[1] * a[1];
+                    (l.min(s), h.max(s))
+                });
             (hi - lo + sp) * 1e3
         };
         let (a, b) = (ext(u), ext(w));
@@ -415,10 +423,7 @@ impl Debris {
     /// damaged, paired with its predecessor: the latest part damaged before it whose site is
     /// not across the aim point from its own (a symmetric shot splits left and right; each
     /// side is one path). Returns (predecessor, part) with their sites.
-    pub fn damage_paths<const D: usize>(
-        &self,
-        sim: &Simulation<D>,
-    ) -> Vec<((usize, [Real; 3]), (usize, [Real; 3]))> {
+    pub fn damage_paths<const D: usize>(&self, sim: &Simulation<D>) -> Vec<(Site, Site)> {
         let sites = self.damage_sites(sim);
         let side = |x: &[Real; 3]| {
             let d = x[0] - self.aim[0];
@@ -481,6 +486,9 @@ impl Debris {
         self.body0[id]
     }
 }
+
+/// A damage site: the part and the centre of its damage (m, scene coordinates).
+pub type Site = (usize, [Real; 3]);
 
 /// One cloud's totals at a time (SI; per metre of depth in 2-D).
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]

@@ -436,15 +436,31 @@ impl Scene {
             finite("solver.spall_cutoff_mpa", c, -1e5, 0.0, "MPa")?;
         }
         if s.reorder_every == Some(0) {
-            return Err(field_err("solver.reorder_every", 0, "1 or more steps, or null"));
+            return Err(field_err(
+                "solver.reorder_every",
+                0,
+                "1 or more steps, or null",
+            ));
         }
         if s.damage && !s.strength {
             return Err(message(
                 "solver.damage = true needs solver.strength = true (damage is Johnson-Cook's)",
             ));
         }
-        finite("solver.density_min_ratio", s.density_min_ratio, 1e-6, 0.99, "")?;
-        finite("solver.density_max_ratio", s.density_max_ratio, 1.01, 100.0, "")?;
+        finite(
+            "solver.density_min_ratio",
+            s.density_min_ratio,
+            1e-6,
+            0.99,
+            "",
+        )?;
+        finite(
+            "solver.density_max_ratio",
+            s.density_max_ratio,
+            1.01,
+            100.0,
+            "",
+        )?;
         Ok(())
     }
 
@@ -475,9 +491,27 @@ impl Scene {
                     "km/s (toward the shield)",
                 )?;
                 finite(&format!("{at}.angle_deg"), p.angle_deg, 0.0, 85.0, "deg")?;
-                finite(&format!("{at}.azimuth_deg"), p.azimuth_deg, -360.0, 360.0, "deg")?;
-                finite(&format!("{at}.offset_mm"), p.offset_mm, -MAX_MM, MAX_MM, "mm")?;
-                finite(&format!("{at}.offset_y_mm"), p.offset_y_mm, -MAX_MM, MAX_MM, "mm")?;
+                finite(
+                    &format!("{at}.azimuth_deg"),
+                    p.azimuth_deg,
+                    -360.0,
+                    360.0,
+                    "deg",
+                )?;
+                finite(
+                    &format!("{at}.offset_mm"),
+                    p.offset_mm,
+                    -MAX_MM,
+                    MAX_MM,
+                    "mm",
+                )?;
+                finite(
+                    &format!("{at}.offset_y_mm"),
+                    p.offset_y_mm,
+                    -MAX_MM,
+                    MAX_MM,
+                    "mm",
+                )?;
                 if let Some(s) = p.standoff_mm {
                     pos(&format!("{at}.standoff_mm"), s, MAX_MM, "mm")?;
                 }
@@ -500,8 +534,7 @@ impl Scene {
                         )))
                     }
                     Dimension::Plane | Dimension::Axi
-                        if p.angle_deg != 0.0
-                            && (p.azimuth_deg.rem_euclid(180.0)).abs() > 1e-9 =>
+                        if p.angle_deg != 0.0 && (p.azimuth_deg.rem_euclid(180.0)).abs() > 1e-9 =>
                     {
                         return Err(message(format!(
                             "{at}.azimuth_deg = {}: a 2-D scene holds only impacts in its \
@@ -560,8 +593,19 @@ impl Scene {
                         dim.name()
                     )));
                 }
-                self.check_vec(&format!("{at}.centre_mm"), &a.centre_mm, -MAX_MM, MAX_MM, "mm")?;
-                pos(&format!("{at}.outer_radius_mm"), a.outer_radius_mm, MAX_MM, "mm")?;
+                self.check_vec(
+                    &format!("{at}.centre_mm"),
+                    &a.centre_mm,
+                    -MAX_MM,
+                    MAX_MM,
+                    "mm",
+                )?;
+                pos(
+                    &format!("{at}.outer_radius_mm"),
+                    a.outer_radius_mm,
+                    MAX_MM,
+                    "mm",
+                )?;
                 finite(
                     &format!("{at}.inner_radius_mm"),
                     a.inner_radius_mm,
@@ -581,8 +625,18 @@ impl Scene {
             }
             Body::Lattice(_) => {}
             Body::Whipple(w) => {
-                pos(&format!("{at}.bumper_thickness_mm"), w.bumper_thickness_mm, 100.0, "mm")?;
-                pos(&format!("{at}.wall_thickness_mm"), w.wall_thickness_mm, 100.0, "mm")?;
+                pos(
+                    &format!("{at}.bumper_thickness_mm"),
+                    w.bumper_thickness_mm,
+                    100.0,
+                    "mm",
+                )?;
+                pos(
+                    &format!("{at}.wall_thickness_mm"),
+                    w.wall_thickness_mm,
+                    100.0,
+                    "mm",
+                )?;
                 pos(&format!("{at}.spacing_mm"), w.spacing_mm, MAX_MM, "mm")?;
                 pos(&format!("{at}.radius_mm"), w.radius_mm, MAX_MM, "mm")?;
             }

@@ -12,8 +12,7 @@ use ricochet_lattice::{Lattice, Role};
 use ricochet_materials::MaterialLibrary;
 use ricochet_sph::setup::{ball_points, block_points, MaterialModel};
 use ricochet_sph::{
-    ArtificialStress, BodyId, MaterialId, Options, ParticleInit, Particles, Simulation,
-    SphMaterial,
+    ArtificialStress, BodyId, MaterialId, Options, ParticleInit, Particles, Simulation, SphMaterial,
 };
 use ricochet_units::{Real, Vec2};
 use serde::Serialize;
@@ -102,7 +101,11 @@ fn lattice_role(r: Role) -> PartRole {
 
 /// The normal of a section plate (x, z) oriented away from `aim` (x, z).
 fn oriented(n: Vec2, centre: Vec2, aim: Vec2) -> [Real; 3] {
-    let s = if n.dot(&(centre - aim)) < 0.0 { -1.0 } else { 1.0 };
+    let s = if n.dot(&(centre - aim)) < 0.0 {
+        -1.0
+    } else {
+        1.0
+    };
     [s * n.x, 0.0, s * n.y]
 }
 
@@ -179,7 +182,15 @@ impl Scene {
                     .into_iter()
                     .map(|p| [p[0], 0.0, p[1]])
                     .collect();
-                    let p = part(&a.name, &a.name, PartRole::Other, &a.material, dx, 0.0, [0.0, 0.0, 1.0]);
+                    let p = part(
+                        &a.name,
+                        &a.name,
+                        PartRole::Other,
+                        &a.material,
+                        dx,
+                        0.0,
+                        [0.0, 0.0, 1.0],
+                    );
                     push(&mut f, p, pts, vel(&a.velocity_km_s));
                 }
                 Body::Whipple(w) => {
@@ -196,7 +207,13 @@ impl Scene {
                     self.check_thin(&at, "wall", tw, dx)?;
                     for (name, role, mat, z0, z1) in [
                         ("bumper", PartRole::Bumper, &w.bumper_material, 0.0, tb),
-                        ("rear_wall", PartRole::RearWall, &w.wall_material, tb + s, tb + s + tw),
+                        (
+                            "rear_wall",
+                            PartRole::RearWall,
+                            &w.wall_material,
+                            tb + s,
+                            tb + s + tw,
+                        ),
                     ] {
                         let pts = disc3(r, z0, z1, dx, dim);
                         let p = part(name, &w.name, role, mat, dx, z1 - z0, [0.0, 0.0, 1.0]);
@@ -331,7 +348,11 @@ impl Scene {
             }
             // Centre on the path through the aim point, `gap` above the front plane.
             let back = (r + gap) / dir[2];
-            let c = [aim[0] - dir[0] * back, aim[1] - dir[1] * back, aim[2] - dir[2] * back];
+            let c = [
+                aim[0] - dir[0] * back,
+                aim[1] - dir[1] * back,
+                aim[2] - dir[2] * back,
+            ];
             let v = pb.speed_km_s * 1e3;
             contact = gap / (v * dir[2]);
             let pts: Vec<[Real; 3]> = match dim {
@@ -367,7 +388,8 @@ impl Scene {
             };
             // The projectile is body 0: the history's first columns are its energies.
             f.parts.insert(0, p);
-            f.points.insert(0, (pts, [v * dir[0], v * dir[1], v * dir[2]]));
+            f.points
+                .insert(0, (pts, [v * dir[0], v * dir[1], v * dir[2]]));
         }
         Ok((f, aim, dir, contact))
     }

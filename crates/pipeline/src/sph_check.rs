@@ -308,7 +308,11 @@ impl<'a> Ctx<'a> {
             .state
             .hole_mm
             .or_else(|| obs.bumper_hole(&sim, self.diam, axi))
-            .filter(|_| obs.parts.iter().any(|p| p.role == crate::scene_build::PartRole::Bumper))
+            .filter(|_| {
+                obs.parts
+                    .iter()
+                    .any(|p| p.role == crate::scene_build::PartRole::Bumper)
+            })
             .map(|(major, minor)| Hole { major, minor });
         let mut angles = Vec::new();
         for (a, b) in obs.damage_paths(&sim) {
@@ -538,7 +542,8 @@ impl WhippleShot {
         // for a few of its own wave transits.
         let v = self.velocity_km_s.max(0.1);
         let end = self.end_time_us.unwrap_or(
-            (1.5 * (self.spacing_mm + self.bumper_thickness_mm) / v + 10.0 * self.diameter_mm / v
+            (1.5 * (self.spacing_mm + self.bumper_thickness_mm) / v
+                + 10.0 * self.diameter_mm / v
                 + 5.0)
                 .ceil(),
         );

@@ -11,8 +11,11 @@ fn scene(text: &str) -> Result<Scene, String> {
 }
 
 fn shipped(name: &str) -> String {
-    std::fs::read_to_string(format!("{}/../../data/scenes/{name}", env!("CARGO_MANIFEST_DIR")))
-        .unwrap()
+    std::fs::read_to_string(format!(
+        "{}/../../data/scenes/{name}",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap()
 }
 
 fn lib() -> MaterialLibrary {
@@ -21,18 +24,30 @@ fn lib() -> MaterialLibrary {
 
 /// The projectile-on-lattice scene with one field replaced (a JSON pointer and a value).
 fn lattice_with(pointer: &str, value: serde_json::Value) -> String {
-    let mut v: serde_json::Value = serde_json::from_str(&shipped("zheng2025-0deg-2d.json")).unwrap();
+    let mut v: serde_json::Value =
+        serde_json::from_str(&shipped("zheng2025-0deg-2d.json")).unwrap();
     let (parent, key) = pointer.rsplit_once('/').unwrap();
-    let obj = if parent.is_empty() { &mut v } else { v.pointer_mut(parent).unwrap() };
+    let obj = if parent.is_empty() {
+        &mut v
+    } else {
+        v.pointer_mut(parent).unwrap()
+    };
     obj[key] = value;
     v.to_string()
 }
 
 #[test]
 fn shipped_scenes_read_and_build() {
-    for f in ["plate-impact-2d.json", "whipple-axi.json", "zheng2025-0deg-2d.json"] {
+    for f in [
+        "plate-impact-2d.json",
+        "whipple-axi.json",
+        "zheng2025-0deg-2d.json",
+    ] {
         let s = scene(&shipped(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
-        let b = s.resolved().build(&lib()).unwrap_or_else(|e| panic!("{f}: {e}"));
+        let b = s
+            .resolved()
+            .build(&lib())
+            .unwrap_or_else(|e| panic!("{f}: {e}"));
         assert!(!b.parts.is_empty());
         // The resolved scene reads back to itself: every default written out.
         let r = s.resolved();
@@ -44,7 +59,10 @@ fn shipped_scenes_read_and_build() {
 #[test]
 fn bad_scenes_are_refused_by_field() {
     let cases: Vec<(String, &str)> = vec![
-        (lattice_with("/format", "ricochet-scene/9".into()), "scene.format"),
+        (
+            lattice_with("/format", "ricochet-scene/9".into()),
+            "scene.format",
+        ),
         (
             lattice_with("/bodies/0/speed_km_s", (-6.0).into()),
             "bodies[0] (projectile).speed_km_s = -6",
@@ -54,16 +72,43 @@ fn bad_scenes_are_refused_by_field() {
             lattice_with("/bodies/0/diameter_mm", serde_json::Value::from(f64::NAN)),
             "bodies[0]: invalid type: null, expected f64",
         ),
-        (lattice_with("/bodies/1/lattice", "nowhere.json".into()), "nowhere.json"),
-        (lattice_with("/bodies/0/material", "unobtainium".into()), "bodies[0] (projectile).material"),
+        (
+            lattice_with("/bodies/1/lattice", "nowhere.json".into()),
+            "nowhere.json",
+        ),
+        (
+            lattice_with("/bodies/0/material", "unobtainium".into()),
+            "bodies[0] (projectile).material",
+        ),
         (lattice_with("/dimension", "axi".into()), "axisymmetric"),
-        (lattice_with("/bodies/1/particle_spacing_mm", 0.5.into()), "at least 3"),
-        (lattice_with("/bodies/0/standoff_mm", (-1.0).into()), "standoff_mm"),
-        (lattice_with("/bodies/0/angle_deg", 90.0.into()), "angle_deg = 90"),
-        (lattice_with("/end_time_us", 0.0.into()), "scene.end_time_us = 0"),
-        (lattice_with("/solver", serde_json::json!({"cfl": 2.0})), "solver.cfl = 2"),
-        (lattice_with("/solver", serde_json::json!({"clf": 0.2})), "unknown field `clf`"),
-        (lattice_with("/bodies/0/kind", "rocket".into()), "unknown variant `rocket`"),
+        (
+            lattice_with("/bodies/1/particle_spacing_mm", 0.5.into()),
+            "at least 3",
+        ),
+        (
+            lattice_with("/bodies/0/standoff_mm", (-1.0).into()),
+            "standoff_mm",
+        ),
+        (
+            lattice_with("/bodies/0/angle_deg", 90.0.into()),
+            "angle_deg = 90",
+        ),
+        (
+            lattice_with("/end_time_us", 0.0.into()),
+            "scene.end_time_us = 0",
+        ),
+        (
+            lattice_with("/solver", serde_json::json!({"cfl": 2.0})),
+            "solver.cfl = 2",
+        ),
+        (
+            lattice_with("/solver", serde_json::json!({"clf": 0.2})),
+            "unknown field `clf`",
+        ),
+        (
+            lattice_with("/bodies/0/kind", "rocket".into()),
+            "unknown variant `rocket`",
+        ),
     ];
     for (text, want) in cases {
         let e = match scene(&text) {
@@ -94,8 +139,16 @@ fn bad_scenes_are_refused_by_field() {
 fn overlapping_bodies_and_a_projectile_inside_a_plate_are_refused() {
     let mut v: serde_json::Value = serde_json::from_str(&shipped("plate-impact-2d.json")).unwrap();
     v["bodies"][0]["max_mm"] = serde_json::json!([10.0, 1.0]);
-    let e = scene(&v.to_string()).unwrap().build(&lib()).err().unwrap().to_string();
-    assert!(e.contains("bodies overlap: flyer") && e.contains("target"), "{e}");
+    let e = scene(&v.to_string())
+        .unwrap()
+        .build(&lib())
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        e.contains("bodies overlap: flyer") && e.contains("target"),
+        "{e}"
+    );
     // A projectile whose stand-off puts it behind the bumper's front face is inside it.
     let mut v: serde_json::Value = serde_json::from_str(&shipped("whipple-axi.json")).unwrap();
     v["bodies"][1]["bumper_thickness_mm"] = 1.0.into();
@@ -144,7 +197,9 @@ fn lattice_plates_become_bodies_named_as_in_the_file() {
     // Three particles through the thinnest plate (0.958 mm) by default.
     assert!((b.parts[0].spacing_m - 0.319e-3).abs() < 1e-9);
     // The projectile flies at 30 deg toward +z and starts outside the bumper.
-    let Built::Two(sim) = &b.sim else { panic!("2-D") };
+    let Built::Two(sim) = &b.sim else {
+        panic!("2-D")
+    };
     let p = &sim.particles;
     let v = p.v[0];
     assert!((v[0].atan2(v[1]).to_degrees() - 30.0).abs() < 1e-9);
@@ -152,11 +207,17 @@ fn lattice_plates_become_bodies_named_as_in_the_file() {
         .filter(|&i| p.body[i] != 0)
         .map(|i| p.x[i][1])
         .fold(f64::INFINITY, f64::min);
-    assert!((0..p.len()).filter(|&i| p.body[i] == 0).all(|i| p.x[i][1] < front));
+    assert!((0..p.len())
+        .filter(|&i| p.body[i] == 0)
+        .all(|i| p.x[i][1] < front));
     // Each plate's particles fill its section: area / dx^2 within 10 % (rounded ends).
     let plate = &b.parts.iter().find(|q| q.name == "rear_wall").unwrap();
     let expect = 75.5 * 1.256 / 0.319f64.powi(2);
-    assert!(((plate.particles as f64) - expect).abs() < 0.1 * expect, "{} vs {expect}", plate.particles);
+    assert!(
+        ((plate.particles as f64) - expect).abs() < 0.1 * expect,
+        "{} vs {expect}",
+        plate.particles
+    );
 }
 
 /// The Whipple builder: axisymmetric by default, bumper and wall discs at the stand-off.
@@ -180,15 +241,25 @@ fn whipple_shot_builds_an_axisymmetric_scene() {
     .scene()
     .unwrap();
     let b = s.build(&lib()).unwrap();
-    let Built::Two(sim) = &b.sim else { panic!("r-z") };
+    let Built::Two(sim) = &b.sim else {
+        panic!("r-z")
+    };
     assert!(sim.options.axisymmetric);
     assert!(sim.particles.x.iter().all(|x| x[0] > 0.0));
-    let wall = b.parts.iter().find(|p| p.role == PartRole::RearWall).unwrap();
+    let wall = b
+        .parts
+        .iter()
+        .find(|p| p.role == PartRole::RearWall)
+        .unwrap();
     assert!((wall.thickness_m - 3e-3).abs() < 1e-12);
     // Ring masses: the wall's mass is rho pi R^2 t within the ring discretisation (1 %).
     let r = 62.8e-3; // the default: stand-off plus four diameters
     let m = 2703.0 * std::f64::consts::PI * r * r * 3e-3;
-    assert!((wall.mass_kg - m).abs() < 0.01 * m, "{} vs {m}", wall.mass_kg);
+    assert!(
+        (wall.mass_kg - m).abs() < 0.01 * m,
+        "{} vs {m}",
+        wall.mass_kg
+    );
 }
 
 /// Bodies of different spacings interact as bodies of one: a 2-D flyer plate (3 mm Al 6061-T6
@@ -210,7 +281,9 @@ fn bodies_of_different_spacings_interact() {
         }
         let s = scene(&v.to_string()).unwrap();
         let b = s.build(&lib()).unwrap();
-        let Built::Two(mut sim) = b.sim else { panic!("2-D") };
+        let Built::Two(mut sim) = b.sim else {
+            panic!("2-D")
+        };
         sim.run_until(0.6e-6).unwrap();
         let p = &sim.particles;
         let mut band: Vec<f64> = (0..p.len())
@@ -252,7 +325,9 @@ fn a_scene_runs_with_its_diagnostics() {
     let _ = std::fs::remove_dir_all(&dir);
     let mut s = scene(&shipped("whipple-axi.json")).unwrap();
     s.end_time_us = 3.0;
-    if let (Body::Projectile(p), Body::Whipple(w)) = (&mut s.bodies[0].clone(), &mut s.bodies[1].clone()) {
+    if let (Body::Projectile(p), Body::Whipple(w)) =
+        (&mut s.bodies[0].clone(), &mut s.bodies[1].clone())
+    {
         p.particle_spacing_mm = 0.2;
         w.particle_spacing_mm = 0.25;
         w.bumper_thickness_mm = 1.0;
@@ -269,7 +344,15 @@ fn a_scene_runs_with_its_diagnostics() {
     };
     let r = run_scene(&run, None, None).unwrap();
     assert_eq!(r.stop_reason, "completed", "{:?}", r.error);
-    for f in ["scene.json", "history.csv", "clouds.csv", "summary.json", "frames.pvd", "observer.json", "checkpoint.bin"] {
+    for f in [
+        "scene.json",
+        "history.csv",
+        "clouds.csv",
+        "summary.json",
+        "frames.pvd",
+        "observer.json",
+        "checkpoint.bin",
+    ] {
         assert!(dir.join(f).exists(), "{f}");
     }
     let summary: serde_json::Value =
@@ -291,14 +374,28 @@ fn a_scene_runs_with_its_diagnostics() {
     ] {
         assert!(summary.get(k).is_some(), "summary.json lacks {k}");
     }
-    for k in ["perforated", "max_bulge_mm", "max_damage", "mass_through_g", "spall_mass_g"] {
+    for k in [
+        "perforated",
+        "max_bulge_mm",
+        "max_damage",
+        "mass_through_g",
+        "spall_mass_g",
+    ] {
         assert!(summary["rear_wall"].get(k).is_some(), "rear_wall lacks {k}");
     }
-    assert!(r.energy_error_relative.abs() < 1e-3, "{}", r.energy_error_relative);
+    assert!(
+        r.energy_error_relative.abs() < 1e-3,
+        "{}",
+        r.energy_error_relative
+    );
     // Initial kinetic energy of a 3.2 mm Al 2017 sphere at 6.5 km/s: 1/2 rho pi d^3/6 v^2
     // (rings of 0.2 mm represent the sphere's volume within 5 %).
     let ke = 0.5 * 2790.0 * std::f64::consts::PI * 3.2e-3f64.powi(3) / 6.0 * 6500.0f64.powi(2);
-    assert!((r.initial_kinetic_energy_j - ke).abs() < 0.05 * ke, "{} vs {ke}", r.initial_kinetic_energy_j);
+    assert!(
+        (r.initial_kinetic_energy_j - ke).abs() < 0.05 * ke,
+        "{} vs {ke}",
+        r.initial_kinetic_energy_j
+    );
     // The bumper is holed, wider than the projectile.
     let hole = r.bumper_hole_mm.as_ref().unwrap();
     assert!(hole.major > 3.2, "{hole:?}");

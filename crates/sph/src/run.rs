@@ -295,15 +295,15 @@ pub fn run_observed<const D: usize>(
                        extra: &[(String, Vec<Real>)],
                        frames: &mut Vec<(Real, String)>|
      -> Result<(), SphError> {
-            if let Some(dir) = out_dir {
-                let name = format!("frames/frame_{:05}.vtu", frames.len());
-                // (Numbering continues after the frames a restarted run kept.)
-                write_atomic(&dir.join(&name), &vtu_bytes(sim, extra, encoding))?;
-                frames.push((sim.time, name));
-                write_atomic(&dir.join("frames.pvd"), pvd(frames).as_bytes())?;
-            }
-            Ok(())
-        };
+        if let Some(dir) = out_dir {
+            let name = format!("frames/frame_{:05}.vtu", frames.len());
+            // (Numbering continues after the frames a restarted run kept.)
+            write_atomic(&dir.join(&name), &vtu_bytes(sim, extra, encoding))?;
+            frames.push((sim.time, name));
+            write_atomic(&dir.join("frames.pvd"), pvd(frames).as_bytes())?;
+        }
+        Ok(())
+    };
     let mut stop = StopReason::Completed;
     let mut checkpoint = None;
     loop {
