@@ -20,6 +20,52 @@ pub enum SphCommand {
     Lattice(LatticeArgs),
     /// Check a Whipple shield with SPH (axisymmetric by default).
     Whipple(WhippleArgs),
+    /// The lattice check against its sources: the paper's shots, its offsets, and Whipple
+    /// shots of the test database beside NNO (docs/lattice-check.md). Finished cases are kept.
+    Validate(ValidateArgs),
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum WhichArg {
+    Paper,
+    Offsets,
+    Whipple,
+    All,
+}
+
+#[derive(clap::Args)]
+pub struct ValidateArgs {
+    #[arg(long, value_enum, default_value = "all")]
+    which: WhichArg,
+    /// Output folder: one folder per case, and validation.json.
+    #[arg(long = "out", value_name = "DIR", default_value = "out/sph-validation")]
+    out: PathBuf,
+    /// Print validation.json instead of the tables.
+    #[arg(long)]
+    json: bool,
+}
+
+fn validate(a: &ValidateArgs) -> Result<()> {
+    use ricochet_pipeline::sph_validation::{run, Which};
+    let which = match a.which {
+        WhichArg::Paper => Which::Paper,
+        WhichArg::Offsets => Which::Offsets,
+        WhichArg::Whipple => Which::Whipple,
+        WhichArg::All => Which::All,
+    };
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let stop = stop.clone();
+        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed));
+    }
+    let r = run(which, &a.out, Some(&stop), &mut |name, k, n| {
+        eprintln!("[{}/{n}] {name}", k + 1);
+    })?;
+    if a.json {
+        crate::emit_line(&crate::json(&r)?)
+    } else {
+        crate::emit(&r.text())
+    }
 }
 
 #[derive(clap::Args)]
@@ -106,6 +152,9 @@ pub struct LatticeArgs {
     /// Every plate of the panel instead of one cell.
     #[arg(long)]
     panel: bool,
+    /// Accept plates fewer than 3 particles thick (coarse runs; the verdict is then rough).
+    #[arg(long)]
+    allow_thin: bool,
     #[command(flatten)]
     common: Common,
 }
@@ -147,12 +196,16 @@ pub struct WhippleArgs {
     /// Radius of bumper and wall in mm (default: the stand-off plus four projectile diameters).
     #[arg(long, value_name = "MM")]
     radius: Option<Real>,
+    /// Accept plates fewer than 3 particles thick.
+    #[arg(long)]
+    allow_thin: bool,
     #[command(flatten)]
     common: Common,
 }
 
 pub fn sph(c: &SphCommand) -> Result<()> {
     let (scene, common) = match c {
+        SphCommand::Validate(a) => return validate(a),
         SphCommand::Run(a) => {
             let text = ricochet_pipeline::inputs::read_text(&a.scene, "scene")?;
             let mut s = Scene::from_json(&text)
@@ -178,6 +231,7 @@ pub fn sph(c: &SphCommand) -> Result<()> {
                 } else {
                     LatticeCells::One
                 },
+                allow_thin: a.allow_thin,
             }
             .scene()?,
             &a.common,
@@ -197,6 +251,7 @@ pub fn sph(c: &SphCommand) -> Result<()> {
                 particle_spacing_mm: a.particle_spacing,
                 end_time_us: a.end_time,
                 radius_mm: a.radius,
+                allow_thin: a.allow_thin,
             }
             .scene()?,
             &a.common,

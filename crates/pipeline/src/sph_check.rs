@@ -456,6 +456,9 @@ pub struct LatticeShot {
     /// `None`: 30 us (the paper's kinetic energy is nearly gone by 27-33 us at 0 deg).
     pub end_time_us: Option<Real>,
     pub cells: LatticeCells,
+    /// Accept plates with fewer than 3 particles through them (coarse 3-D runs).
+    #[serde(default)]
+    pub allow_thin: bool,
 }
 
 impl LatticeShot {
@@ -483,7 +486,7 @@ impl LatticeShot {
             end_time_us: self.end_time_us.unwrap_or(30.0),
             frame_interval_us: None,
             history_interval_us: None,
-            allow_thin: false,
+            allow_thin: self.allow_thin,
             ascii_frames: false,
             solver: Solver::default(),
             bodies: vec![
@@ -529,6 +532,8 @@ pub struct WhippleShot {
     pub end_time_us: Option<Real>,
     /// `None`: four projectile diameters plus the stand-off (the debris cloud's spread).
     pub radius_mm: Option<Real>,
+    #[serde(default)]
+    pub allow_thin: bool,
 }
 
 impl WhippleShot {
@@ -562,7 +567,7 @@ impl WhippleShot {
             end_time_us: end,
             frame_interval_us: None,
             history_interval_us: None,
-            allow_thin: false,
+            allow_thin: self.allow_thin,
             ascii_frames: false,
             solver: Solver::default(),
             bodies: vec![

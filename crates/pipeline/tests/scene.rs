@@ -183,6 +183,7 @@ fn lattice_plates_become_bodies_named_as_in_the_file() {
         particle_spacing_mm: None,
         end_time_us: None,
         cells: Default::default(),
+        allow_thin: false,
     }
     .scene()
     .unwrap();
@@ -237,6 +238,7 @@ fn whipple_shot_builds_an_axisymmetric_scene() {
         particle_spacing_mm: None,
         end_time_us: None,
         radius_mm: None,
+        allow_thin: false,
     }
     .scene()
     .unwrap();
@@ -415,4 +417,32 @@ fn a_scene_runs_with_its_diagnostics() {
     let r2 = run_scene(&later, None, None).unwrap();
     assert!((r2.time_us - 3.5).abs() < 1e-9);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The validation's Whipple shots: one shield family of the database with both outcomes, each
+/// a valid axisymmetric scene.
+#[test]
+fn whipple_validation_shots_straddle_the_limit() {
+    use ricochet_pipeline::sph_validation::{cases, whipple_database_shots, Which};
+    let shots = whipple_database_shots().unwrap();
+    assert!(shots.len() >= 10, "{}", shots.len());
+    let p = shots
+        .iter()
+        .filter(|s| s.outcome == ricochet_ballistic::Outcome::Perforated)
+        .count();
+    assert!(
+        p > 0 && p < shots.len(),
+        "{p} of {} perforated",
+        shots.len()
+    );
+    let c = cases(Which::Whipple).unwrap();
+    assert_eq!(c.len(), shots.len());
+    for (name, scene, _) in &c {
+        assert_eq!(
+            scene.dimension,
+            ricochet_pipeline::scene::Dimension::Axi,
+            "{name}"
+        );
+        scene.build(&lib()).unwrap();
+    }
 }

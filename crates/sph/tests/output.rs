@@ -126,7 +126,8 @@ fn a_restarted_run_writes_the_uninterrupted_runs_frames() {
     );
     let last = run(&mut resumed, control(&parts, None, None)).unwrap();
     assert_eq!(last.stop, StopReason::Completed);
-    let read = |d: &std::path::Path, f: &str| std::fs::read_to_string(d.join(f)).unwrap();
+    // Bytes: frames are binary VTU.
+    let read = |d: &std::path::Path, f: &str| std::fs::read(d.join(f)).unwrap();
     assert_eq!(read(&parts, "frames.pvd"), read(&whole, "frames.pvd"));
     assert_eq!(read(&parts, "history.csv"), read(&whole, "history.csv"));
     let names: Vec<_> = std::fs::read_dir(whole.join("frames"))

@@ -1,0 +1,359 @@
+//! The lattice check against its sources (docs/lattice-check.md): the paper's three shots on
+//! the reconstructed lattice, its impact offsets (Figure 28), and Whipple shots of the test
+//! database run axisymmetric beside NNO's prediction for the same shots. Each case runs into
+//! its own folder and is kept: a re-run reuses every case whose `summary.json` was completed
+//! for the same scene, so an interrupted validation loses nothing it had finished.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+
+use ricochet_ballistic::{
+    whipple_limit, Database, Equation, Impact, Outcome, Shot, WhippleShield, WHIPPLE_DATABASE_CSV,
+};
+use ricochet_units::Real;
+use serde::Serialize;
+
+use crate::error::{message, Result};
+use crate::scene::{Dimension, LatticeCells, Scene};
+use crate::sph_check::{run_scene, LatticeShot, SceneRun, WhippleShot, MAX_PARTICLES};
+
+/// Which cases.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Which {
+    Paper,
+    Offsets,
+    Whipple,
+    All,
+}
+
+/// One case's outcome.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CaseResult {
+    pub case: String,
+    pub dimension: &'static str,
+    pub verdict: String,
+    pub initial_kinetic_energy_j: Real,
+    /// Kinetic energy / initial at 10, 20 and 30 us (from history.csv).
+    pub kinetic_fraction_at_10_20_30_us: [Option<Real>; 3],
+    pub peak_pressure_gpa: Real,
+    pub bumper_hole_mm: Option<[Option<Real>; 2]>,
+    /// Kinetic energy of debris beyond the rear wall or leaving the cell sideways is not
+    /// separated yet: the final kinetic energy of everything (J or J/m).
+    pub kinetic_energy_final_j: Real,
+    pub particles: usize,
+    pub steps: u64,
+    pub wall_time_s: Real,
+    /// Whipple cases: the test's outcome (`P`/`NP`) and NNO's prediction for the shot.
+    pub test_outcome: Option<&'static str>,
+    pub nno_prediction: Option<&'static str>,
+    pub nno_critical_diameter_mm: Option<Real>,
+    pub reused: bool,
+}
+
+/// The validation's report.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ValidationReport {
+    pub cases: Vec<CaseResult>,
+    /// Whipple shots: [SPH P & test P, SPH P & test NP, SPH NP & test P, SPH NP & test NP],
+    /// and the same for NNO.
+    pub sph_confusion: [u32; 4],
+    pub nno_confusion: [u32; 4],
+    pub selection: &'static str,
+}
+
+/// How the Whipple shots are chosen (stated in the report and the docs).
+pub const WHIPPLE_SELECTION: &str = "pyBLOSSUM rows of Ryan 2011 at normal incidence and 6.0-7.0 \
+    km/s: one shield family (3.175 mm Al 2017-T4 sphere, 0.787 mm Al 6061-T6 bumper, 50.8 mm \
+    stand-off, Al 6061-T6 walls 1.8-4.6 mm), so the wall thickness alone moves the shot across \
+    the ballistic limit; both outcomes occur";
+
+/// The Whipple shots of [`WHIPPLE_SELECTION`].
+pub fn whipple_database_shots() -> Result<Vec<Shot>> {
+    let db = Database::parse(WHIPPLE_DATABASE_CSV)?;
+    Ok(db
+        .shots
+        .into_iter()
+        .filter(|s| {
+            s.source.trim() == "Ryan_2011"
+                && s.angle == 0.0
+                && (6000.0..=7000.0).contains(&s.velocity)
+        })
+        .collect())
+}
+
+fn lattice_case(angle: Real, v: Real, offset: Real) -> LatticeShot {
+    LatticeShot {
+        lattice: "zheng2025".into(),
+        angle_deg: angle,
+        velocity_km_s: v,
+        diameter_mm: 5.02,
+        offset_mm: offset,
+        projectile_material: "al6061-paper".into(),
+        dimension: Dimension::Plane,
+        particle_spacing_mm: None,
+        end_time_us: None,
+        cells: LatticeCells::One,
+        allow_thin: false,
+    }
+}
+
+/// The cases of `which`: (name, scene, the database shot for Whipple cases).
+pub fn cases(which: Which) -> Result<Vec<(String, Scene, Option<Shot>)>> {
+    let mut out = Vec::new();
+    if matches!(which, Which::Paper | Which::All) {
+        for (a, v) in [(0.0, 6.23), (30.0, 6.33), (60.0, 6.22)] {
+            out.push((
+                format!("paper-{a}deg-2d"),
+                lattice_case(a, v, 0.0).scene()?,
+                None,
+            ));
+        }
+    }
+    if matches!(which, Which::Offsets | Which::All) {
+        for o in [12.5, 22.0] {
+            out.push((
+                format!("offset-{o}mm-2d"),
+                lattice_case(0.0, 6.2, o).scene()?,
+                None,
+            ));
+        }
+    }
+    if matches!(which, Which::Whipple | Which::All) {
+        for s in whipple_database_shots()? {
+            let w = WhippleShot {
+                bumper_thickness_mm: s.bumper_thickness * 1e3,
+                spacing_mm: s.spacing * 1e3,
+                wall_thickness_mm: s.wall_thickness * 1e3,
+                bumper_material: s.bumper_material.trim().into(),
+                wall_material: s.wall_material.trim().into(),
+                projectile_material: s.projectile_material.trim().into(),
+                diameter_mm: s.diameter * 1e3,
+                velocity_km_s: s.velocity / 1e3,
+                angle_deg: 0.0,
+                dimension: Dimension::Axi,
+                particle_spacing_mm: None,
+                end_time_us: None,
+                radius_mm: None,
+                allow_thin: false,
+            };
+            out.push((format!("whipple-{}", s.id.trim()), w.scene()?, Some(s)));
+        }
+    }
+    Ok(out)
+}
+
+/// Kinetic energy fractions at 10, 20, 30 us from a history.csv with the observer's columns.
+fn kinetic_fractions(dir: &Path) -> [Option<Real>; 3] {
+    let Ok(text) = std::fs::read_to_string(dir.join("history.csv")) else {
+        return [None; 3];
+    };
+    let mut lines = text.lines();
+    let head: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
+    let col = |n: &str| head.iter().position(|h| *h == n);
+    let (Some(kp), Some(ks)) = (
+        col("kinetic_j_projectile_material"),
+        col("kinetic_j_shield"),
+    ) else {
+        return [None; 3];
+    };
+    let rows: Vec<(Real, Real)> = lines
+        .filter_map(|l| {
+            let c: Vec<Real> = l.split(',').filter_map(|x| x.parse().ok()).collect();
+            (c.len() > kp.max(ks)).then(|| (c[0], c[kp] + c[ks]))
+        })
+        .collect();
+    let k0 = rows.first().map_or(0.0, |r| r.1);
+    let at = |t: Real| {
+        rows.iter()
+            .find(|r| r.0 >= t - 1e-6)
+            .filter(|_| k0 > 0.0)
+            .map(|r| r.1 / k0)
+    };
+    [at(10.0), at(20.0), at(30.0)]
+}
+
+/// Runs the cases into `out/<case>/`, reusing finished ones; `progress` gets each case's name
+/// before it runs.
+pub fn run(
+    which: Which,
+    out: &Path,
+    stop: Option<&AtomicBool>,
+    progress: &mut dyn FnMut(&str, usize, usize),
+) -> Result<ValidationReport> {
+    let all = cases(which)?;
+    let mut results = Vec::new();
+    let (mut sph, mut nno) = ([0u32; 4], [0u32; 4]);
+    let n = all.len();
+    for (k, (name, scene, shot)) in all.into_iter().enumerate() {
+        progress(&name, k, n);
+        let dir: PathBuf = out.join(&name);
+        let done = previous(&dir, &scene);
+        let (report, reused) = match done {
+            Some(r) => (r, true),
+            None => {
+                let r = run_scene(
+                    &SceneRun {
+                        scene: scene.clone(),
+                        out_dir: dir.clone(),
+                        restart: false,
+                        max_particles: MAX_PARTICLES,
+                    },
+                    stop,
+                    None,
+                )?;
+                if r.stop_reason == "interrupted" {
+                    return Err(message(format!("interrupted in case {name}")));
+                }
+                (serde_json::to_value(&r)?, false)
+            }
+        };
+        let num = |k: &str| report.get(k).and_then(|v| v.as_f64()).unwrap_or(Real::NAN);
+        let verdict = report
+            .get("verdict")
+            .and_then(|v| v.as_str())
+            .unwrap_or("none")
+            .to_string();
+        let (mut test, mut pred, mut dc) = (None, None, None);
+        if let Some(s) = &shot {
+            let failed = s.outcome == Outcome::Perforated;
+            test = Some(if failed { "P" } else { "NP" });
+            let sph_p = verdict == "fail";
+            sph[idx(sph_p, failed)] += 1;
+            let shield = WhippleShield {
+                bumper_thickness: s.bumper_thickness,
+                bumper_density: s.bumper_density,
+                spacing: s.spacing,
+                wall_thickness: s.wall_thickness,
+                wall_density: s.wall_density,
+                wall_yield: s.wall_yield,
+            };
+            let impact = Impact {
+                velocity: s.velocity,
+                obliquity: 0.0,
+                projectile_density: s.projectile_density,
+            };
+            if let Ok(l) = whipple_limit(Equation::Nno, &shield, &impact) {
+                let p = s.diameter >= l.diameter;
+                pred = Some(if p { "P" } else { "NP" });
+                dc = Some(l.diameter * 1e3);
+                nno[idx(p, failed)] += 1;
+            }
+        }
+        let hole = report
+            .get("bumper_hole_mm")
+            .filter(|h| !h.is_null())
+            .map(|h| {
+                [
+                    h.get("major").and_then(|v| v.as_f64()),
+                    h.get("minor").and_then(|v| v.as_f64()),
+                ]
+            });
+        results.push(CaseResult {
+            case: name,
+            dimension: scene.dimension.name(),
+            verdict,
+            initial_kinetic_energy_j: num("initial_kinetic_energy_j"),
+            kinetic_fraction_at_10_20_30_us: kinetic_fractions(&dir),
+            peak_pressure_gpa: num("peak_pressure_gpa"),
+            bumper_hole_mm: hole,
+            kinetic_energy_final_j: num("kinetic_energy_final_j"),
+            particles: num("particles") as usize,
+            steps: num("steps") as u64,
+            wall_time_s: num("wall_time_s"),
+            test_outcome: test,
+            nno_prediction: pred,
+            nno_critical_diameter_mm: dc,
+            reused,
+        });
+    }
+    let report = ValidationReport {
+        cases: results,
+        sph_confusion: sph,
+        nno_confusion: nno,
+        selection: WHIPPLE_SELECTION,
+    };
+    crate::write_json(&out.join("validation.json"), &report)?;
+    Ok(report)
+}
+
+fn idx(predicted: bool, failed: bool) -> usize {
+    match (predicted, failed) {
+        (true, true) => 0,
+        (true, false) => 1,
+        (false, true) => 2,
+        (false, false) => 3,
+    }
+}
+
+/// A finished case's summary, when `dir` holds one for the same scene.
+fn previous(dir: &Path, scene: &Scene) -> Option<serde_json::Value> {
+    let s: Scene =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("scene.json")).ok()?).ok()?;
+    if s != scene.resolved() {
+        return None;
+    }
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).ok()?).ok()?;
+    (v.get("stop_reason")?.as_str()? == "completed").then_some(v)
+}
+
+impl ValidationReport {
+    /// A markdown table per kind of case, and the confusion tables.
+    pub fn text(&self) -> String {
+        let mut s = String::from(
+            "| case | dim | verdict | KE0 | KE left 10/20/30 us | peak GPa | hole mm | particles | wall s |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- |\n",
+        );
+        let f = |x: Option<Real>| x.map_or("-".to_string(), |v| format!("{:.2}", v));
+        for c in self.cases.iter().filter(|c| c.test_outcome.is_none()) {
+            let k = c.kinetic_fraction_at_10_20_30_us;
+            s += &format!(
+                "| {} | {} | {} | {:.4e} | {} / {} / {} | {:.1} | {} | {} | {:.0} |\n",
+                c.case,
+                c.dimension,
+                c.verdict,
+                c.initial_kinetic_energy_j,
+                f(k[0]),
+                f(k[1]),
+                f(k[2]),
+                c.peak_pressure_gpa,
+                c.bumper_hole_mm
+                    .map_or("-".into(), |h| format!("{} x {}", f(h[0]), f(h[1]))),
+                c.particles,
+                c.wall_time_s
+            );
+        }
+        let w: Vec<&CaseResult> = self
+            .cases
+            .iter()
+            .filter(|c| c.test_outcome.is_some())
+            .collect();
+        if !w.is_empty() {
+            s += "\n| shot | test | SPH verdict | NNO | NNO d_c mm | particles | wall s |\n| --- | --- | --- | --- | --- | --- | --- |\n";
+            for c in w {
+                s += &format!(
+                    "| {} | {} | {} | {} | {} | {} | {:.0} |\n",
+                    c.case,
+                    c.test_outcome.unwrap_or("-"),
+                    c.verdict,
+                    c.nno_prediction.unwrap_or("-"),
+                    f(c.nno_critical_diameter_mm),
+                    c.particles,
+                    c.wall_time_s
+                );
+            }
+            let t = |c: [u32; 4]| {
+                format!(
+                    "predicted P: {} right, {} wrong (test NP); predicted NP: {} wrong (test P), {} right",
+                    c[0], c[1], c[2], c[3]
+                )
+            };
+            s += &format!(
+                "\nSPH: {}\nNNO: {}\nSelection: {}\n",
+                t(self.sph_confusion),
+                t(self.nno_confusion),
+                self.selection
+            );
+        }
+        s
+    }
+}
