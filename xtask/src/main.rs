@@ -123,6 +123,70 @@ fn browser_check(report: &std::path::Path) -> Result<()> {
     Ok(())
 }
 
+/// Python with Debian's VTK (`python3-vtk9`), installed with apt when missing and we may.
+fn vtk_python() -> Result<bool> {
+    let has = || {
+        Command::new("/usr/bin/python3")
+            .args(["-c", "import vtk"])
+            .output()
+            .is_ok_and(|o| o.status.success())
+    };
+    if !has() {
+        eprintln!("installing Debian's python3-vtk9 for the frames' reader check");
+        let _ = Command::new("sh")
+            .args([
+                "-c",
+                "apt-get update -q >/dev/null && DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends python3-vtk9 >/dev/null",
+            ])
+            .status();
+    }
+    if has() {
+        return Ok(true);
+    }
+    if std::env::var_os("CI").is_some() {
+        bail!("could not install python3-vtk9 (apt-get), needed in CI");
+    }
+    eprintln!("no VTK for Python here: the frames' reader check is skipped");
+    Ok(false)
+}
+
+/// Runs the 2-D plate-impact scene with binary and with ASCII frames and reads every frame with
+/// VTK's own XML reader (xtask/scripts/check_frames.py): they must load, carry every array and
+/// agree.
+fn check_frames() -> Result<()> {
+    if !vtk_python()? {
+        return Ok(());
+    }
+    let root = project_root();
+    let base = root.join("target/check-frames");
+    let text = std::fs::read_to_string(root.join("data/scenes/plate-impact-2d.json"))?;
+    let mut dirs = Vec::new();
+    for (name, ascii) in [("binary", false), ("ascii", true)] {
+        let mut v: serde_json::Value = serde_json::from_str(&text)?;
+        v["end_time_us"] = 0.2.into();
+        v["frame_interval_us"] = 0.05.into();
+        v["ascii_frames"] = ascii.into();
+        let dir = base.join(name);
+        std::fs::create_dir_all(&dir)?;
+        let scene = base.join(format!("{name}.json"));
+        std::fs::write(&scene, v.to_string())?;
+        run(built_cli(&[
+            "sph",
+            "run",
+            &scene.to_string_lossy(),
+            "--out",
+            &dir.to_string_lossy(),
+            "--quiet",
+        ]))?;
+        dirs.push(dir);
+    }
+    let mut py = Command::new("/usr/bin/python3");
+    py.arg(root.join("xtask/scripts/check_frames.py"))
+        .arg(&dirs[0])
+        .arg(&dirs[1]);
+    run(py)
+}
+
 fn ci() -> Result<()> {
     let mut fmt = cargo();
     fmt.args(["fmt", "--all", "--", "--check"]);
@@ -152,6 +216,8 @@ fn ci() -> Result<()> {
         bail!("design-check failed with {status}");
     }
     browser_check(&dir.join("report.html"))?;
+    // The SPH frames read by VTK's own reader, binary and ASCII alike.
+    check_frames()?;
     // Plots must never pull in system font libraries (fontconfig via plotters' `ttf` feature).
     let out = cargo()
         .args(["tree", "--workspace", "-e", "normal", "-i", "font-kit"])
@@ -186,6 +252,7 @@ fn main() -> Result<()> {
             c.args(rest);
             run(c)
         }
+        Some("check-frames") => check_frames(),
         Some("stress") => {
             let rest: Vec<String> = std::env::args().skip(2).collect();
             let mut c = cli(&["stress"]);
@@ -208,7 +275,7 @@ fn main() -> Result<()> {
             run(c)
         }
         _ => {
-            eprintln!("usage: cargo xtask <task>\n\ntasks:\n  ci       fmt check, clippy -D warnings, release tests, dependency hygiene\n  design   the analytic design on the embedded default (until design-check exists)\n  verify   the SPH verification suite [--quick] [--json]\n  design-check  the whole pipeline on a lattice [LATTICE.json] [--out DIR]\n  stress   the numerical-stability battery [--quick] [--json] [--seed N]");
+            eprintln!("usage: cargo xtask <task>\n\ntasks:\n  ci       fmt check, clippy -D warnings, release tests, dependency hygiene\n  design   the analytic design on the embedded default (until design-check exists)\n  verify   the SPH verification suite [--quick] [--json]\n  design-check  the whole pipeline on a lattice [LATTICE.json] [--out DIR]\n  stress   the numerical-stability battery [--quick] [--json] [--seed N]\n  check-frames  SPH frames (binary and ASCII) read by VTK's reader (installs python3-vtk9)");
             bail!("unknown task {task:?}")
         }
     }

@@ -271,6 +271,24 @@ impl Default for Solver {
     }
 }
 
+/// A material defined in the scene (for problems whose materials are not in the material
+/// file: the rubber of the colliding rings, the copper of the Taylor bar): a linear elastic
+/// solid (bulk sound speed from E and nu, no Hugoniot slope), elastic or von Mises with linear
+/// hardening, no damage.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CustomMaterial {
+    pub density_g_cm3: Real,
+    pub youngs_modulus_gpa: Real,
+    pub poisson_ratio: Real,
+    /// `None`: elastic.
+    #[serde(default)]
+    pub yield_mpa: Option<Real>,
+    /// Tangent modulus of the bilinear hardening (MPa); `None`: perfectly plastic.
+    #[serde(default)]
+    pub tangent_modulus_mpa: Option<Real>,
+}
+
 /// A scene file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -293,6 +311,9 @@ pub struct Scene {
     pub ascii_frames: bool,
     #[serde(default)]
     pub solver: Solver,
+    /// Materials defined here, by name (they take precedence over the material file's keys).
+    #[serde(default)]
+    pub materials: std::collections::BTreeMap<String, CustomMaterial>,
     pub bodies: Vec<Body>,
 }
 
@@ -377,6 +398,41 @@ impl Scene {
             pos("scene.history_interval_us", h, 1e4, "us")?;
         }
         self.check_solver()?;
+        for (name, m) in &self.materials {
+            let at = format!("materials.{name}");
+            pos(
+                &format!("{at}.density_g_cm3"),
+                m.density_g_cm3,
+                30.0,
+                "g/cm3",
+            )?;
+            pos(
+                &format!("{at}.youngs_modulus_gpa"),
+                m.youngs_modulus_gpa,
+                1e4,
+                "GPa",
+            )?;
+            if !(m.poisson_ratio.is_finite() && (0.0..0.5).contains(&m.poisson_ratio)) {
+                return Err(field_err(
+                    &format!("{at}.poisson_ratio"),
+                    m.poisson_ratio,
+                    "[0, 0.5)",
+                ));
+            }
+            if let Some(y) = m.yield_mpa {
+                pos(&format!("{at}.yield_mpa"), y, 1e5, "MPa")?;
+            }
+            if let Some(t) = m.tangent_modulus_mpa {
+                let e = m.youngs_modulus_gpa * 1e3;
+                if !(t.is_finite() && t >= 0.0 && t < e) {
+                    return Err(field_err(
+                        &format!("{at}.tangent_modulus_mpa"),
+                        t,
+                        &format!("[0, {e}) MPa (below the Young's modulus)"),
+                    ));
+                }
+            }
+        }
         if self.bodies.is_empty() {
             return Err(message("scene.bodies is empty: give at least one body"));
         }

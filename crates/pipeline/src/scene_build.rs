@@ -12,7 +12,8 @@ use ricochet_lattice::{Lattice, Role};
 use ricochet_materials::MaterialLibrary;
 use ricochet_sph::setup::{ball_points, block_points, MaterialModel};
 use ricochet_sph::{
-    ArtificialStress, BodyId, MaterialId, Options, ParticleInit, Particles, Simulation, SphMaterial,
+    ArtificialStress, BodyId, Eos, MaterialId, Options, ParticleInit, Particles, Simulation,
+    SphMaterial, Strength, Yield,
 };
 use ricochet_units::{Real, Vec2};
 use serde::Serialize;
@@ -72,7 +73,8 @@ pub struct BuiltScene {
     /// The aim point on the front face (m, scene coordinates) and the flight direction.
     pub aim: [Real; 3],
     pub direction: [Real; 3],
-    /// Projectile mass (kg; per metre in 2-D) and initial kinetic energy (J, J/m in 2-D).
+    /// Projectile mass (kg; per metre in 2-D) and initial kinetic energy (J, J/m in 2-D); the
+    /// moving bodies' together in a scene without a projectile.
     pub projectile_mass: Real,
     pub initial_kinetic: Real,
     /// Time at which the projectile reaches the front face (s).
@@ -166,12 +168,12 @@ impl Scene {
                     };
                     let t = hi[2] - lo[2];
                     self.check_thin(&at, &x.name, t, dx)?;
-                    lib.get(&x.material).context(format!("{at}.material"))?;
+                    self.check_material(lib, &x.material, &format!("{at}.material"))?;
                     let p = part(&x.name, &x.name, role, &x.material, dx, t, [0.0, 0.0, 1.0]);
                     push(&mut f, p, pts, vel(&x.velocity_km_s));
                 }
                 Body::Annulus(a) => {
-                    lib.get(&a.material).context(format!("{at}.material"))?;
+                    self.check_material(lib, &a.material, &format!("{at}.material"))?;
                     let c = [mm(a.centre_mm[0]), mm(a.centre_mm[1])];
                     let pts = ricochet_sph::setup::annulus_points(
                         c,
@@ -194,8 +196,11 @@ impl Scene {
                     push(&mut f, p, pts, vel(&a.velocity_km_s));
                 }
                 Body::Whipple(w) => {
-                    for key in [&w.bumper_material, &w.wall_material] {
-                        lib.get(key).context(format!("{at}: material"))?;
+                    for (key, f) in [
+                        (&w.bumper_material, "bumper_material"),
+                        (&w.wall_material, "wall_material"),
+                    ] {
+                        self.check_material(lib, key, &format!("{at}.{f}"))?;
                     }
                     let (tb, s, tw, r) = (
                         mm(w.bumper_thickness_mm),
@@ -334,7 +339,7 @@ impl Scene {
             _ => None,
         }) {
             let at = format!("bodies[{k}] ({})", pb.name);
-            lib.get(&pb.material).context(format!("{at}.material"))?;
+            self.check_material(lib, &pb.material, &format!("{at}.material"))?;
             let dx = mm(pb.particle_spacing_mm);
             let (th, ph) = (pb.angle_deg.to_radians(), pb.azimuth_deg.to_radians());
             dir = [th.sin() * ph.cos(), th.sin() * ph.sin(), th.cos()];
@@ -394,6 +399,60 @@ impl Scene {
         Ok((f, aim, dir, contact))
     }
 
+    /// A material the scene defines or the material file has.
+    fn check_material(&self, lib: &MaterialLibrary, key: &str, field: &str) -> Result<()> {
+        if self.materials.contains_key(key) {
+            return Ok(());
+        }
+        lib.get(key).map(|_| ()).context(field.to_string())
+    }
+
+    /// The solver's material and the reference density (kg/m3) of `key`.
+    fn solver_material(
+        &self,
+        lib: &MaterialLibrary,
+        key: &str,
+        model: MaterialModel,
+    ) -> Result<(SphMaterial, Real)> {
+        if let Some(c) = self.materials.get(key) {
+            let (rho, e, nu) = (
+                c.density_g_cm3 * 1e3,
+                c.youngs_modulus_gpa * 1e9,
+                c.poisson_ratio,
+            );
+            let yield_model = match (c.yield_mpa, c.tangent_modulus_mpa) {
+                (None, _) => Yield::Elastic,
+                (Some(y), None) => Yield::VonMises(y * 1e6),
+                (Some(y), Some(t)) => {
+                    let et = t * 1e6;
+                    Yield::LinearHardening {
+                        y0: y * 1e6,
+                        modulus: e * et / (e - et),
+                    }
+                }
+            };
+            let m = SphMaterial {
+                name: key.to_string(),
+                eos: Eos::MieGruneisen {
+                    rho0: rho,
+                    c0: (e / (3.0 * (1.0 - 2.0 * nu)) / rho).sqrt(),
+                    s: 0.0,
+                    gamma0: 0.0,
+                    p_min: model.p_min,
+                },
+                density_bounds: (model.density_bounds.0 * rho, model.density_bounds.1 * rho),
+                strength: Some(Strength {
+                    shear_modulus: e / (2.0 * (1.0 + nu)),
+                    yield_model,
+                    damage: None,
+                }),
+            };
+            return Ok((m, rho));
+        }
+        let m = lib.get(key)?;
+        Ok((SphMaterial::from_record(key, m, model), m.density))
+    }
+
     fn check_thin(&self, at: &str, plate: &str, t: Real, dx: Real) -> Result<()> {
         if !self.allow_thin && t < 3.0 * dx * (1.0 - 1e-9) {
             return Err(message(format!(
@@ -422,11 +481,13 @@ impl Scene {
         };
         let mut mats: Vec<SphMaterial> = Vec::new();
         let mut ids: HashMap<String, u16> = HashMap::new();
+        let mut density: HashMap<String, Real> = HashMap::new();
         for p in &fill.parts {
             if !ids.contains_key(&p.material) {
-                let m = lib.get(&p.material)?;
+                let (m, rho) = self.solver_material(lib, &p.material, model)?;
                 ids.insert(p.material.clone(), mats.len() as u16);
-                mats.push(SphMaterial::from_record(&p.material, m, model));
+                density.insert(p.material.clone(), rho);
+                mats.push(m);
             }
         }
         let dx_min = fill
@@ -460,7 +521,7 @@ impl Scene {
         let inits = |fill: &mut Fill| -> Vec<(usize, ParticleInit<3>)> {
             let mut out = Vec::new();
             for (b, ((pts, v), part)) in fill.points.iter().zip(fill.parts.iter_mut()).enumerate() {
-                let m = lib.get(&part.material).map(|m| m.density).unwrap_or(1.0);
+                let m = density[&part.material];
                 let dx = part.spacing_m;
                 let mut total = 0.0;
                 for q in pts {
@@ -489,8 +550,10 @@ impl Scene {
             out
         };
         let all = inits(&mut fill);
+        // The projectile's kinetic energy; in a scene without one, every body's.
+        let has_projectile = fill.parts.iter().any(|p| p.role == PartRole::Projectile);
         for (b, p) in &all {
-            if fill.parts[*b].role == PartRole::Projectile {
+            if !has_projectile || fill.parts[*b].role == PartRole::Projectile {
                 m_proj += p.mass;
                 kinetic += 0.5 * p.mass * (p.v[0] * p.v[0] + p.v[1] * p.v[1] + p.v[2] * p.v[2]);
             }

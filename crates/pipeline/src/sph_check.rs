@@ -56,6 +56,12 @@ pub struct MeasuredAngle {
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Extent {
+    pub min: [Real; 3],
+    pub max: [Real; 3],
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Hole {
     pub major: Real,
     pub minor: Option<Real>,
@@ -79,6 +85,8 @@ pub struct CheckReport {
     /// What was left out of the scene and why (trace-driven pruning; empty for now).
     pub pruned: Vec<String>,
     pub parts: Vec<Part>,
+    /// Where each body's particles are at the end (mm, scene coordinates x, y, z).
+    pub extent_mm: std::collections::BTreeMap<String, Extent>,
     pub particles: usize,
     pub steps: u64,
     pub time_us: Real,
@@ -355,6 +363,7 @@ impl<'a> Ctx<'a> {
             clouds,
             measured_angles_deg: angles,
             pruned: Vec::new(),
+            extent_mm: extents(&sim, &obs.parts),
             parts: obs.parts.clone(),
             particles: summary.particles,
             steps: summary.steps,
@@ -380,6 +389,38 @@ impl<'a> Ctx<'a> {
         crate::write_json(&dir.join("summary.json"), &report)?;
         Ok(report)
     }
+}
+
+/// Each body's bounding box at the end (mm, scene coordinates).
+fn extents<const D: usize>(
+    sim: &Simulation<D>,
+    parts: &[Part],
+) -> std::collections::BTreeMap<String, Extent> {
+    let p = &sim.particles;
+    let mut out: Vec<Extent> = parts
+        .iter()
+        .map(|_| Extent {
+            min: [Real::INFINITY; 3],
+            max: [Real::NEG_INFINITY; 3],
+        })
+        .collect();
+    for i in 0..p.len() {
+        let x = if D == 3 {
+            [p.x[i][0], p.x[i][1], p.x[i][D - 1]]
+        } else {
+            [p.x[i][0], 0.0, p.x[i][D - 1]]
+        };
+        let e = &mut out[p.body[i] as usize];
+        for (k, c) in x.iter().enumerate() {
+            e.min[k] = e.min[k].min(c * 1e3);
+            e.max[k] = e.max[k].max(c * 1e3);
+        }
+    }
+    parts
+        .iter()
+        .zip(out)
+        .map(|(p, e)| (p.name.clone(), e))
+        .collect()
 }
 
 /// The ray tracer's main-path impact angles (plate name, deg) for the scene's lattice shot.
@@ -489,6 +530,7 @@ impl LatticeShot {
             allow_thin: self.allow_thin,
             ascii_frames: false,
             solver: Solver::default(),
+            materials: Default::default(),
             bodies: vec![
                 Body::Projectile(ProjectileBody {
                     name: "projectile".into(),
@@ -570,6 +612,7 @@ impl WhippleShot {
             allow_thin: self.allow_thin,
             ascii_frames: false,
             solver: Solver::default(),
+            materials: Default::default(),
             bodies: vec![
                 Body::Projectile(ProjectileBody {
                     name: "projectile".into(),

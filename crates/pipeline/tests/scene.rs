@@ -42,6 +42,8 @@ fn shipped_scenes_read_and_build() {
         "plate-impact-2d.json",
         "whipple-axi.json",
         "zheng2025-0deg-2d.json",
+        "rubber-rings-2d.json",
+        "taylor-bar-axi.json",
     ] {
         let s = scene(&shipped(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
         let b = s
@@ -445,4 +447,39 @@ fn whipple_validation_shots_straddle_the_limit() {
         );
         scene.build(&lib()).unwrap();
     }
+}
+
+/// The Taylor bar as a scene (data/scenes/taylor-bar-axi.json, r-z, 0.4 mm): the copper bar
+/// at 227 m/s on its mirror image ends near 21.4 mm (the SPH suite's reference [L]), with the
+/// energy budget closed to 1e-3 and the scene's custom material. Measured: 22.13 mm at 0.4 mm,
+/// 21.90 at 0.267 (converging toward the reference; the suite's 3-D run at 0.8 mm: 20.93).
+/// Asserted within 5 % at 0.4 mm: the coarse run's distance to the reference, not a fit.
+#[test]
+fn taylor_bar_scene_reaches_the_reference_length() {
+    let dir = std::env::temp_dir().join(format!("ricochet-taylor-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut s = scene(&shipped("taylor-bar-axi.json")).unwrap();
+    s.frame_interval_us = Some(0.0);
+    let run = SceneRun {
+        scene: s,
+        out_dir: dir.clone(),
+        restart: false,
+        max_particles: 1_000_000,
+    };
+    let r = run_scene(&run, None, None).unwrap();
+    assert_eq!(r.stop_reason, "completed", "{:?}", r.error);
+    assert!(
+        r.energy_error_relative.abs() < 1e-3,
+        "{}",
+        r.energy_error_relative
+    );
+    // The bar's length: the largest z of its particles (the impact face is z = 0).
+    let history = std::fs::read_to_string(dir.join("history.csv")).unwrap();
+    assert!(history.lines().count() > 50);
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let length = summary["extent_mm"]["bar"]["max"][2].as_f64().unwrap();
+    eprintln!("Taylor bar final length {length:.2} mm");
+    assert!((length - 21.4).abs() < 0.05 * 21.4, "{length}");
+    let _ = std::fs::remove_dir_all(&dir);
 }

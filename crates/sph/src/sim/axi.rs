@@ -174,12 +174,14 @@ pub(crate) fn axis_factor<const D: usize>(
             sum[j] -= a.m * pair * dw * dr;
         }
     }
-    // Clamped to [0, 1/r]: in a full neighbourhood G stays below 1/r (the smoothed |r| is
-    // flatter than r near the axis); a debris particle with a one-sided neighbourhood can sum
-    // to any value, and an inverted or inflated hoop term would compress it without limit.
+    // Clamped to [0, 2/r]: in a full neighbourhood G stays near or below 1/r (the smoothed |r|
+    // is flatter than r near the axis); a debris particle with a one-sided neighbourhood can
+    // sum to any value, and an inverted or inflated hoop term compresses it without limit
+    // (unclamped, a coarse Whipple shot reached 4.5 rho0). At [0, 1/r] the axis of a Taylor
+    // bar was squeezed to 2 rho0 by 49 us; at [0, 2/r] the bar runs to its end (22.1 mm).
     for i in 0..n {
         if near[i] {
-            out[i] = (rho[i] * sum[i]).clamp(0.0, out[i]);
+            out[i] = (rho[i] * sum[i]).clamp(0.0, 2.0 * out[i]);
         }
     }
 }

@@ -179,9 +179,13 @@ impl<const D: usize> Simulation<D> {
                         }
                         t[a][a] -= pe;
                     }
+                    // In r-z, not within two supports of the axis: the artificial stress has no
+                    // hoop counterpart to balance it there (as the pressure has in G), and on the
+                    // axis of a Taylor bar it pulls the material apart (density below half).
+                    let near_axis = o.axisymmetric && x[i][0] < 2.0 * kernel::SUPPORT * h[i];
                     r.r = match o.artificial_stress {
-                        Some(a) => artificial_stress(&t, rho[i], a.epsilon),
-                        None => [[0.0; D]; D],
+                        Some(a) if !near_axis => artificial_stress(&t, rho[i], a.epsilon),
+                        _ => [[0.0; D]; D],
                     };
                     let w = ring(i);
                     let r2 = rho[i] * rho[i] * w;
