@@ -239,7 +239,10 @@ pub struct Solver {
     /// XSPH epsilon; `None`: off.
     pub xsph: Option<Real>,
     pub balsara: bool,
-    /// Morton reordering every this many steps; `None`: never.
+    /// Morton reordering every this many steps; `None` (the default): never. On the paper
+    /// lattice in 2-D (0 deg, 5 us) reordering every 25 steps made the run 31 % slower (17.8 s
+    /// against 13.6 s): each reorder costs a list rebuild and the plates are already in
+    /// lattice order.
     pub reorder_every: Option<u64>,
     /// Densities outside (min, max) x the reference stop the run (failed particles are held at
     /// the minimum instead).
@@ -264,7 +267,7 @@ impl Default for Solver {
             corrected_gradient: true,
             xsph: None,
             balsara: false,
-            reorder_every: Some(25),
+            reorder_every: None,
             density_min_ratio: 0.01,
             density_max_ratio: 4.0,
         }
