@@ -137,6 +137,33 @@ pub fn verify(a: &VerifyArgs) -> Result<()> {
     Ok(())
 }
 
+/// A flag that SIGINT and SIGTERM (ctrlc's `termination` feature) set: a run stops after the
+/// current step with a checkpoint and the summary. A second signal is not caught again: the
+/// handler only sets the flag.
+pub(crate) fn stop_on_signal() -> Arc<AtomicBool> {
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = stop.clone();
+    let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
+    stop
+}
+
+/// The simulated-time progress bar (per mille of the end time, with the elapsed time and the
+/// ETA), hidden when `quiet` or when standard error is not a terminal.
+pub(crate) fn time_bar(quiet: bool) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(1000);
+    if !quiet && std::io::stderr().is_terminal() {
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{bar:40} {pos:>4}/1000  t = {msg}  [{elapsed} elapsed, ETA {eta}]",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+    } else {
+        bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
+    }
+    bar
+}
+
 pub fn impact(a: &SphImpactArgs) -> Result<()> {
     let study = ImpactStudy {
         flyer_material: a.flyer_material.clone(),
@@ -168,26 +195,8 @@ pub fn impact(a: &SphImpactArgs) -> Result<()> {
             estimate.seconds
         );
     }
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let stop = stop.clone();
-        // SIGINT and SIGTERM (ctrlc's `termination` feature) both stop after the current step
-        // with a checkpoint and the summary. A second signal is not caught again: the handler
-        // only sets the flag.
-        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed));
-    }
-    let show = !a.quiet && std::io::stderr().is_terminal();
-    let bar = indicatif::ProgressBar::new(1000);
-    if show {
-        bar.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{bar:40} {pos:>4}/1000  t = {msg}  [{elapsed} elapsed, ETA {eta}]",
-            )
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-    } else {
-        bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
-    }
+    let stop = stop_on_signal();
+    let bar = time_bar(a.quiet);
     let mut progress = |t: Real, end: Real, _steps: u64| {
         bar.set_position((1000.0 * t / end) as u64);
         bar.set_message(format!("{:.3} us", t * 1e6));

@@ -1,9 +1,6 @@
 //! `sph run`, `sph lattice`, `sph whipple`: arguments, the progress bar, Ctrl-C, printing.
 
-use std::io::IsTerminal;
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
 
 use anyhow::{bail, Result};
 use ricochet_pipeline::scene::{Dimension, LatticeCells, Scene};
@@ -53,11 +50,7 @@ fn validate(a: &ValidateArgs) -> Result<()> {
         WhichArg::Whipple => Which::Whipple,
         WhichArg::All => Which::All,
     };
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let stop = stop.clone();
-        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed));
-    }
+    let stop = crate::sph::stop_on_signal();
     let r = run(which, &a.out, Some(&stop), &mut |name, k, n| {
         eprintln!("[{}/{n}] {name}", k + 1);
     })?;
@@ -263,23 +256,8 @@ pub fn sph(c: &SphCommand) -> Result<()> {
         restart: common.restart,
         max_particles: common.max_particles,
     };
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let stop = stop.clone();
-        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed));
-    }
-    let show = !common.quiet && std::io::stderr().is_terminal();
-    let bar = indicatif::ProgressBar::new(1000);
-    if show {
-        bar.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{bar:40} {pos:>4}/1000  t = {msg}  [{elapsed} elapsed, ETA {eta}]",
-            )
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-    } else {
-        bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
-    }
+    let stop = crate::sph::stop_on_signal();
+    let bar = crate::sph::time_bar(common.quiet);
     let mut progress = |t: Real, end: Real, steps: u64| {
         bar.set_position((1000.0 * t / end) as u64);
         bar.set_message(format!("{:.3} us, step {steps}", t * 1e6));

@@ -513,48 +513,68 @@ impl LatticeShot {
             Some(d) => d,
             None => default_spacing_mm(thinnest_plate_mm(&lattice).context("the lattice")?),
         };
-        let s = Scene {
-            format: SCENE_FORMAT.into(),
-            name: format!(
-                "{lattice} {} deg {} km/s {} mm offset {} mm ({})",
-                self.angle_deg,
-                self.velocity_km_s,
-                self.diameter_mm,
-                self.offset_mm,
-                self.dimension.name()
-            ),
-            dimension: self.dimension,
-            end_time_us: self.end_time_us.unwrap_or(30.0),
-            frame_interval_us: None,
-            history_interval_us: None,
-            allow_thin: self.allow_thin,
-            ascii_frames: false,
-            solver: Solver::default(),
-            materials: Default::default(),
-            bodies: vec![
-                Body::Projectile(ProjectileBody {
-                    name: "projectile".into(),
-                    material: self.projectile_material.clone(),
-                    diameter_mm: self.diameter_mm,
-                    speed_km_s: self.velocity_km_s,
-                    angle_deg: self.angle_deg,
-                    azimuth_deg: 0.0,
-                    offset_mm: self.offset_mm,
-                    offset_y_mm: 0.0,
-                    standoff_mm: None,
-                    particle_spacing_mm: dx,
-                }),
-                Body::Lattice(LatticeBody {
-                    name: "lattice".into(),
-                    lattice,
-                    cells: self.cells,
-                    particle_spacing_mm: dx,
-                }),
-            ],
+        let name = format!(
+            "{lattice} {} deg {} km/s {} mm offset {} mm ({})",
+            self.angle_deg,
+            self.velocity_km_s,
+            self.diameter_mm,
+            self.offset_mm,
+            self.dimension.name()
+        );
+        let projectile = ProjectileBody {
+            name: "projectile".into(),
+            material: self.projectile_material.clone(),
+            diameter_mm: self.diameter_mm,
+            speed_km_s: self.velocity_km_s,
+            angle_deg: self.angle_deg,
+            azimuth_deg: 0.0,
+            offset_mm: self.offset_mm,
+            offset_y_mm: 0.0,
+            standoff_mm: None,
+            particle_spacing_mm: dx,
         };
-        s.check()?;
-        Ok(s)
+        let shield = Body::Lattice(LatticeBody {
+            name: "lattice".into(),
+            lattice,
+            cells: self.cells,
+            particle_spacing_mm: dx,
+        });
+        let end = self.end_time_us.unwrap_or(30.0);
+        shot_scene(
+            name,
+            self.dimension,
+            end,
+            self.allow_thin,
+            projectile,
+            shield,
+        )
     }
+}
+
+/// A projectile and a shield as a checked scene with the default solver settings.
+fn shot_scene(
+    name: String,
+    dimension: Dimension,
+    end_time_us: Real,
+    allow_thin: bool,
+    projectile: ProjectileBody,
+    shield: Body,
+) -> Result<Scene> {
+    let s = Scene {
+        format: SCENE_FORMAT.into(),
+        name,
+        dimension,
+        end_time_us,
+        frame_interval_us: None,
+        history_interval_us: None,
+        allow_thin,
+        ascii_frames: false,
+        solver: Solver::default(),
+        materials: Default::default(),
+        bodies: vec![Body::Projectile(projectile), shield],
+    };
+    s.check()?;
+    Ok(s)
 }
 
 /// `sph whipple`: a Whipple shield and an impact.
@@ -594,53 +614,46 @@ impl WhippleShot {
                 + 5.0)
                 .ceil(),
         );
-        let s = Scene {
-            format: SCENE_FORMAT.into(),
-            name: format!(
-                "whipple {}/{}/{} mm, {} mm at {} km/s ({})",
-                self.bumper_thickness_mm,
-                self.spacing_mm,
-                self.wall_thickness_mm,
-                self.diameter_mm,
-                self.velocity_km_s,
-                self.dimension.name()
-            ),
-            dimension: self.dimension,
-            end_time_us: end,
-            frame_interval_us: None,
-            history_interval_us: None,
-            allow_thin: self.allow_thin,
-            ascii_frames: false,
-            solver: Solver::default(),
-            materials: Default::default(),
-            bodies: vec![
-                Body::Projectile(ProjectileBody {
-                    name: "projectile".into(),
-                    material: self.projectile_material.clone(),
-                    diameter_mm: self.diameter_mm,
-                    speed_km_s: self.velocity_km_s,
-                    angle_deg: self.angle_deg,
-                    azimuth_deg: 0.0,
-                    offset_mm: 0.0,
-                    offset_y_mm: 0.0,
-                    standoff_mm: None,
-                    particle_spacing_mm: dx,
-                }),
-                Body::Whipple(WhippleBody {
-                    name: "whipple".into(),
-                    bumper_material: self.bumper_material.clone(),
-                    bumper_thickness_mm: self.bumper_thickness_mm,
-                    wall_material: self.wall_material.clone(),
-                    wall_thickness_mm: self.wall_thickness_mm,
-                    spacing_mm: self.spacing_mm,
-                    radius_mm: self
-                        .radius_mm
-                        .unwrap_or(4.0 * self.diameter_mm + self.spacing_mm),
-                    particle_spacing_mm: dx,
-                }),
-            ],
+        let name = format!(
+            "whipple {}/{}/{} mm, {} mm at {} km/s ({})",
+            self.bumper_thickness_mm,
+            self.spacing_mm,
+            self.wall_thickness_mm,
+            self.diameter_mm,
+            self.velocity_km_s,
+            self.dimension.name()
+        );
+        let projectile = ProjectileBody {
+            name: "projectile".into(),
+            material: self.projectile_material.clone(),
+            diameter_mm: self.diameter_mm,
+            speed_km_s: self.velocity_km_s,
+            angle_deg: self.angle_deg,
+            azimuth_deg: 0.0,
+            offset_mm: 0.0,
+            offset_y_mm: 0.0,
+            standoff_mm: None,
+            particle_spacing_mm: dx,
         };
-        s.check()?;
-        Ok(s)
+        let shield = Body::Whipple(WhippleBody {
+            name: "whipple".into(),
+            bumper_material: self.bumper_material.clone(),
+            bumper_thickness_mm: self.bumper_thickness_mm,
+            wall_material: self.wall_material.clone(),
+            wall_thickness_mm: self.wall_thickness_mm,
+            spacing_mm: self.spacing_mm,
+            radius_mm: self
+                .radius_mm
+                .unwrap_or(4.0 * self.diameter_mm + self.spacing_mm),
+            particle_spacing_mm: dx,
+        });
+        shot_scene(
+            name,
+            self.dimension,
+            end,
+            self.allow_thin,
+            projectile,
+            shield,
+        )
     }
 }
