@@ -41,6 +41,29 @@ pub struct Shot {
     pub outcome: Outcome,
 }
 
+impl Shot {
+    /// The shot's Whipple shield, as the equations take it.
+    pub fn shield(&self) -> crate::WhippleShield {
+        crate::WhippleShield {
+            bumper_thickness: self.bumper_thickness,
+            bumper_density: self.bumper_density,
+            spacing: self.spacing,
+            wall_thickness: self.wall_thickness,
+            wall_density: self.wall_density,
+            wall_yield: self.wall_yield,
+        }
+    }
+
+    /// The shot's impact, as the equations take it.
+    pub fn impact(&self) -> crate::Impact {
+        crate::Impact {
+            velocity: self.velocity,
+            obliquity: self.angle,
+            projectile_density: self.projectile_density,
+        }
+    }
+}
+
 /// A row that could not be used, with why.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Rejected {

@@ -4,9 +4,7 @@
 use ricochet_units::Real;
 
 use crate::database::{Database, MaterialTable, Outcome, Shot};
-use crate::{
-    single_wall_limit, whipple_limit, BleError, Equation, Impact, SingleWall, WhippleShield,
-};
+use crate::{single_wall_limit, whipple_limit, BleError, Equation, SingleWall};
 
 /// A confusion table.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -99,11 +97,7 @@ fn obliquity_band(deg: Real) -> usize {
 
 /// The critical diameter (m) and whether it carries warnings, for one shot.
 fn shot_limit(eq: Equation, s: &Shot, materials: &MaterialTable) -> Result<(Real, bool), String> {
-    let impact = Impact {
-        velocity: s.velocity,
-        obliquity: s.angle,
-        projectile_density: s.projectile_density,
-    };
+    let impact = s.impact();
     let r = match eq {
         Equation::CourPalais(failure) => {
             // A Whipple shot judged as one wall of the same total thickness, with the rear
@@ -125,18 +119,7 @@ fn shot_limit(eq: Equation, s: &Shot, materials: &MaterialTable) -> Result<(Real
                 &impact,
             )
         }
-        _ => whipple_limit(
-            eq,
-            &WhippleShield {
-                bumper_thickness: s.bumper_thickness,
-                bumper_density: s.bumper_density,
-                spacing: s.spacing,
-                wall_thickness: s.wall_thickness,
-                wall_density: s.wall_density,
-                wall_yield: s.wall_yield,
-            },
-            &impact,
-        ),
+        _ => whipple_limit(eq, &s.shield(), &impact),
     };
     r.map(|l| (l.diameter, !l.warnings.is_empty()))
         .map_err(|e: BleError| e.to_string())

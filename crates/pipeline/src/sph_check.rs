@@ -521,18 +521,14 @@ impl LatticeShot {
             self.offset_mm,
             self.dimension.name()
         );
-        let projectile = ProjectileBody {
-            name: "projectile".into(),
-            material: self.projectile_material.clone(),
-            diameter_mm: self.diameter_mm,
-            speed_km_s: self.velocity_km_s,
-            angle_deg: self.angle_deg,
-            azimuth_deg: 0.0,
-            offset_mm: self.offset_mm,
-            offset_y_mm: 0.0,
-            standoff_mm: None,
-            particle_spacing_mm: dx,
-        };
+        let projectile = projectile(
+            &self.projectile_material,
+            self.diameter_mm,
+            self.velocity_km_s,
+            self.angle_deg,
+            self.offset_mm,
+            dx,
+        );
         let shield = Body::Lattice(LatticeBody {
             name: "lattice".into(),
             lattice,
@@ -548,6 +544,30 @@ impl LatticeShot {
             projectile,
             shield,
         )
+    }
+}
+
+/// The projectile of a shot: in the x-z plane, aimed `offset_mm` along x, at the default
+/// stand-off, at the shield's particle spacing.
+fn projectile(
+    material: &str,
+    diameter_mm: Real,
+    speed_km_s: Real,
+    angle_deg: Real,
+    offset_mm: Real,
+    dx: Real,
+) -> ProjectileBody {
+    ProjectileBody {
+        name: "projectile".into(),
+        material: material.into(),
+        diameter_mm,
+        speed_km_s,
+        angle_deg,
+        azimuth_deg: 0.0,
+        offset_mm,
+        offset_y_mm: 0.0,
+        standoff_mm: None,
+        particle_spacing_mm: dx,
     }
 }
 
@@ -623,18 +643,14 @@ impl WhippleShot {
             self.velocity_km_s,
             self.dimension.name()
         );
-        let projectile = ProjectileBody {
-            name: "projectile".into(),
-            material: self.projectile_material.clone(),
-            diameter_mm: self.diameter_mm,
-            speed_km_s: self.velocity_km_s,
-            angle_deg: self.angle_deg,
-            azimuth_deg: 0.0,
-            offset_mm: 0.0,
-            offset_y_mm: 0.0,
-            standoff_mm: None,
-            particle_spacing_mm: dx,
-        };
+        let projectile = projectile(
+            &self.projectile_material,
+            self.diameter_mm,
+            self.velocity_km_s,
+            self.angle_deg,
+            0.0,
+            dx,
+        );
         let shield = Body::Whipple(WhippleBody {
             name: "whipple".into(),
             bumper_material: self.bumper_material.clone(),

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
 use ricochet_ballistic::{
-    whipple_limit, Database, Equation, Impact, Outcome, Shot, WhippleShield, WHIPPLE_DATABASE_CSV,
+    whipple_limit, Confusion, Database, Equation, Outcome, Shot, WHIPPLE_DATABASE_CSV,
 };
 use ricochet_units::Real;
 use serde::Serialize;
@@ -50,14 +50,33 @@ pub struct CaseResult {
     pub reused: bool,
 }
 
+/// A confusion table in the report (predicted perforation against the test's).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ConfusionReport {
+    pub true_positive: u32,
+    pub false_positive: u32,
+    pub false_negative: u32,
+    pub true_negative: u32,
+}
+
+impl From<Confusion> for ConfusionReport {
+    fn from(c: Confusion) -> Self {
+        Self {
+            true_positive: c.true_positive,
+            false_positive: c.false_positive,
+            false_negative: c.false_negative,
+            true_negative: c.true_negative,
+        }
+    }
+}
+
 /// The validation's report.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ValidationReport {
     pub cases: Vec<CaseResult>,
-    /// Whipple shots: [SPH P & test P, SPH P & test NP, SPH NP & test P, SPH NP & test NP],
-    /// and the same for NNO.
-    pub sph_confusion: [u32; 4],
-    pub nno_confusion: [u32; 4],
+    /// Whipple shots: SPH's verdicts (fail = perforated) and NNO's against the tests.
+    pub sph_confusion: ConfusionReport,
+    pub nno_confusion: ConfusionReport,
     pub selection: &'static str,
 }
 
@@ -182,7 +201,7 @@ pub fn run(
 ) -> Result<ValidationReport> {
     let all = cases(which)?;
     let mut results = Vec::new();
-    let (mut sph, mut nno) = ([0u32; 4], [0u32; 4]);
+    let (mut sph, mut nno) = (Confusion::default(), Confusion::default());
     let n = all.len();
     for (k, (name, scene, shot)) in all.into_iter().enumerate() {
         progress(&name, k, n);
@@ -218,25 +237,12 @@ pub fn run(
             let failed = s.outcome == Outcome::Perforated;
             test = Some(if failed { "P" } else { "NP" });
             let sph_p = verdict == "fail";
-            sph[idx(sph_p, failed)] += 1;
-            let shield = WhippleShield {
-                bumper_thickness: s.bumper_thickness,
-                bumper_density: s.bumper_density,
-                spacing: s.spacing,
-                wall_thickness: s.wall_thickness,
-                wall_density: s.wall_density,
-                wall_yield: s.wall_yield,
-            };
-            let impact = Impact {
-                velocity: s.velocity,
-                obliquity: 0.0,
-                projectile_density: s.projectile_density,
-            };
-            if let Ok(l) = whipple_limit(Equation::Nno, &shield, &impact) {
+            sph.add(sph_p, failed);
+            if let Ok(l) = whipple_limit(Equation::Nno, &s.shield(), &s.impact()) {
                 let p = s.diameter >= l.diameter;
                 pred = Some(if p { "P" } else { "NP" });
                 dc = Some(l.diameter * 1e3);
-                nno[idx(p, failed)] += 1;
+                nno.add(p, failed);
             }
         }
         let hole = report
@@ -268,21 +274,12 @@ pub fn run(
     }
     let report = ValidationReport {
         cases: results,
-        sph_confusion: sph,
-        nno_confusion: nno,
+        sph_confusion: sph.into(),
+        nno_confusion: nno.into(),
         selection: WHIPPLE_SELECTION,
     };
     crate::write_json(&out.join("validation.json"), &report)?;
     Ok(report)
-}
-
-fn idx(predicted: bool, failed: bool) -> usize {
-    match (predicted, failed) {
-        (true, true) => 0,
-        (true, false) => 1,
-        (false, true) => 2,
-        (false, false) => 3,
-    }
 }
 
 /// A finished case's summary, when `dir` holds one for the same scene.
@@ -341,10 +338,10 @@ impl ValidationReport {
                     c.wall_time_s
                 );
             }
-            let t = |c: [u32; 4]| {
+            let t = |c: ConfusionReport| {
                 format!(
                     "predicted P: {} right, {} wrong (test NP); predicted NP: {} wrong (test P), {} right",
-                    c[0], c[1], c[2], c[3]
+                    c.true_positive, c.false_positive, c.false_negative, c.true_negative
                 )
             };
             s += &format!(

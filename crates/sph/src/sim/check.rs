@@ -13,6 +13,14 @@ impl<const D: usize> Simulation<D> {
     /// as the debris cloud spreads, and the floor keeps its equation of state in range. Intact
     /// and partly damaged material still stops the run below the bound.
     pub(super) fn floor_failed(&self, rho: &mut [Real]) {
+        // Only damage can fail a particle: runs without it skip the pass.
+        let damage = self
+            .materials
+            .iter()
+            .any(|m| m.strength.is_some_and(|s| s.damage.is_some()));
+        if !damage {
+            return;
+        }
         let (mats, mat, dmg) = (
             &self.materials,
             &self.particles.material,

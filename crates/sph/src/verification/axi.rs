@@ -143,17 +143,7 @@ pub fn axi_cylinder_impact() -> Result<Vec<Record>, SphError> {
 /// The sphere on the sheet of [`super::sphere_on_plate`] in r-z: 5 mm Al 6061-T6 sphere at
 /// 6.7 km/s onto a 1 mm sheet of radius 10 mm, strength, damage and artificial stress, 4 us.
 pub fn sphere_on_plate_axi_setup(dx: Real) -> Result<Simulation<2>, SphError> {
-    let al = material("al6061-t6")?;
-    let mat = SphMaterial::from_record(
-        "al6061-t6",
-        &al,
-        MaterialModel {
-            strength: true,
-            damage: true,
-            density_bounds: (0.01, 3.0),
-            ..MaterialModel::default()
-        },
-    );
+    let (al, mat) = impact::sphere_material()?;
     let (d, t) = (5e-3, impact::SHEET);
     let mut p = Particles::<2>::default();
     rings(

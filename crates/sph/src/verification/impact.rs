@@ -419,9 +419,9 @@ pub(super) const SPHERE_SPEED: Real = 6700.0;
 
 pub const SPHERE_END: Real = 4e-6;
 
-/// The sphere-on-sheet initial state at spacing `dx` (see [`sphere_on_plate`]), to be run to
-/// [`SPHERE_END`]; for benchmarks of the target problem.
-pub fn sphere_on_plate_setup(dx: Real) -> Result<Simulation<3>, SphError> {
+/// Al 6061-T6 of the sphere and the sheet, with strength, damage and density bounds 1-300 %
+/// (the debris cloud expands a hundredfold); shared by the 3-D and r-z runs.
+pub(super) fn sphere_material() -> Result<(ricochet_materials::Material, SphMaterial), SphError> {
     let al = material("al6061-t6")?;
     let mat = SphMaterial::from_record(
         "al6061-t6",
@@ -433,6 +433,13 @@ pub fn sphere_on_plate_setup(dx: Real) -> Result<Simulation<3>, SphError> {
             ..MaterialModel::default()
         },
     );
+    Ok((al, mat))
+}
+
+/// The sphere-on-sheet initial state at spacing `dx` (see [`sphere_on_plate`]), to be run to
+/// [`SPHERE_END`]; for benchmarks of the target problem.
+pub fn sphere_on_plate_setup(dx: Real) -> Result<Simulation<3>, SphError> {
+    let (al, mat) = sphere_material()?;
 
     let (d, t, half, v) = (5e-3, SHEET, 10e-3, SPHERE_SPEED);
     let mut p = Particles::<3>::default();
