@@ -23,6 +23,44 @@ const NONE: u32 = u32::MAX;
 /// wall, and detached spall fails it.
 pub const PERFORATION_FRACTION: Real = 1e-3;
 
+/// Which points are joined to a seed by a chain of points each within `link` of the next
+/// (a flood fill over a grid of cell size `link`).
+fn joined_to(points: &[[Real; 3]], seeds: &[bool], link: Real) -> Vec<bool> {
+    let cell = |x: &[Real; 3]| {
+        let c = |v: Real| (v / link).floor() as i64;
+        (c(x[0]), c(x[1]), c(x[2]))
+    };
+    let mut grid: HashMap<(i64, i64, i64), Vec<usize>> = HashMap::new();
+    for (k, x) in points.iter().enumerate() {
+        grid.entry(cell(x)).or_default().push(k);
+    }
+    let mut joined = seeds.to_vec();
+    let mut todo: Vec<usize> = (0..points.len()).filter(|&k| seeds[k]).collect();
+    let link2 = link * link;
+    while let Some(k) = todo.pop() {
+        let (cx, cy, cz) = cell(&points[k]);
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                for dz in -1..=1 {
+                    let Some(list) = grid.get(&(cx + dx, cy + dy, cz + dz)) else {
+                        continue;
+                    };
+                    for &j in list {
+                        if !joined[j] {
+                            let d = sub3(&points[j], &points[k]);
+                            if dot3(&d, &d) <= link2 {
+                                joined[j] = true;
+                                todo.push(j);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    joined
+}
+
 /// The state the observer keeps per particle (by particle id) and per cloud, saved beside
 /// checkpoints so a restarted run continues it.
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
@@ -293,25 +331,47 @@ impl Debris {
         out
     }
 
-    /// Mass (kg) beyond the rear wall's rear face, of other bodies and of the wall's own failed
-    /// material (spall).
+    /// Mass (kg) beyond the rear wall's rear face: of other bodies, and of the wall's own failed
+    /// material that has come off (detached spall: no chain of wall particles, each within a
+    /// support of the next, joins it to the wall's intact material). Failed material still
+    /// joined to the wall is a crack or attached spall: critical, not fail.
     fn through<const D: usize>(&self, sim: &Simulation<D>) -> (Real, Real) {
         let p = &sim.particles;
         let (mut other, mut spall) = (0.0, 0.0);
         if !self.rear_z.is_finite() {
             return (0.0, 0.0);
         }
+        let mut candidates = Vec::new();
         for i in 0..p.len() {
             let part = &self.parts[p.body[i] as usize];
             let z = to3(&p.x[i])[2];
             if z > self.rear_z + part.spacing_m {
                 if part.role == PartRole::RearWall {
                     if p.damage[i] >= 1.0 {
-                        spall += p.mass[i];
+                        candidates.push(i);
                     }
                 } else {
                     other += p.mass[i];
                 }
+            }
+        }
+        if candidates.is_empty() {
+            return (other, 0.0);
+        }
+        let wall: Vec<usize> = (0..p.len())
+            .filter(|&i| self.parts[p.body[i] as usize].role == PartRole::RearWall)
+            .collect();
+        let link = wall
+            .iter()
+            .map(|&i| ricochet_sph::kernel::SUPPORT * p.h[i])
+            .fold(0.0, Real::max);
+        let points: Vec<[Real; 3]> = wall.iter().map(|&i| to3(&p.x[i])).collect();
+        let intact: Vec<bool> = wall.iter().map(|&i| p.damage[i] < 1.0).collect();
+        let joined = joined_to(&points, &intact, link);
+        let at: HashMap<usize, usize> = wall.iter().enumerate().map(|(k, &i)| (i, k)).collect();
+        for i in candidates {
+            if !joined[at[&i]] {
+                spall += p.mass[i];
             }
         }
         (other, spall)
@@ -611,3 +671,29 @@ impl<const D: usize> Observer<D> for Debris {
 
 /// The header of clouds.csv (2-D: mass, momentum and energy per metre of depth).
 pub const CLOUDS_HEADER: &str = "time_us,cloud,particles,mass_g,momentum_x_kg_m_s,momentum_z_kg_m_s,kinetic_energy_j,direction_deg,representative_speed_km_s\n";
+
+#[cfg(test)]
+mod tests {
+    use super::joined_to;
+
+    /// A wall (intact), a failed layer touching it (attached) and a failed layer beyond a gap
+    /// wider than the link (detached): only the last is not joined.
+    #[test]
+    fn spall_is_detached_only_across_a_gap() {
+        let mut pts = Vec::new();
+        let mut seeds = Vec::new();
+        for (z0, n, intact) in [(0.0, 5, true), (5.0, 2, false), (9.5, 2, false)] {
+            for k in 0..n {
+                for x in 0..10 {
+                    pts.push([x as f64, 0.0, z0 + k as f64]);
+                    seeds.push(intact);
+                }
+            }
+        }
+        let j = joined_to(&pts, &seeds, 2.6);
+        assert!(j[..70].iter().all(|&b| b), "wall and attached layer");
+        assert!(j[70..].iter().all(|&b| !b), "the layer beyond a 3.5 gap");
+        // A gap below the link keeps the layer attached.
+        assert!(joined_to(&pts, &seeds, 3.6).iter().all(|&b| b));
+    }
+}

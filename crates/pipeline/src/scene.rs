@@ -216,6 +216,14 @@ impl Body {
     }
 }
 
+/// The solver's time integrator, as a scene names it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum IntegratorName {
+    Heun,
+    Leapfrog,
+}
+
 /// The solver's settings, with the defaults a lattice check uses (docs/scene-format.md).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -244,6 +252,10 @@ pub struct Solver {
     /// against 13.6 s): each reorder costs a list rebuild and the plates are already in
     /// lattice order.
     pub reorder_every: Option<u64>,
+    /// The time integrator: `leapfrog` (the default: one right-hand side a step) or `heun`
+    /// (two). On the 2-D paper lattice at 0 deg the leapfrog took 56 s of solver time against
+    /// 86 s, with the same verdict and kinetic energy within 1 % at 10-30 us.
+    pub integrator: IntegratorName,
     /// Densities outside (min, max) x the reference stop the run (failed particles are held at
     /// the minimum instead).
     pub density_min_ratio: Real,
@@ -268,6 +280,7 @@ impl Default for Solver {
             xsph: None,
             balsara: false,
             reorder_every: None,
+            integrator: IntegratorName::Leapfrog,
             density_min_ratio: 0.01,
             density_max_ratio: 4.0,
         }

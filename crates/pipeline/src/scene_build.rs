@@ -512,6 +512,10 @@ impl Scene {
             xsph: s.xsph,
             balsara: s.balsara,
             reorder_every: s.reorder_every,
+            integrator: match s.integrator {
+                crate::scene::IntegratorName::Heun => ricochet_sph::Integrator::Heun,
+                crate::scene::IntegratorName::Leapfrog => ricochet_sph::Integrator::Leapfrog,
+            },
             axisymmetric: self.dimension == Dimension::Axi,
             ..Options::default()
         };

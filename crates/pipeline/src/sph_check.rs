@@ -482,6 +482,22 @@ pub fn default_spacing_mm(thinnest_mm: Real) -> Real {
     (thinnest_mm / 3.0 * 1e3).floor() / 1e3
 }
 
+/// Particles across the projectile's diameter in an r-z run, at least. Near the axis the ring
+/// masses are light and a coarse projectile jets: the Whipple shot of docs/lattice-check.md
+/// (3.175 mm sphere at 6.9 km/s on 0.787 mm) left the bumper with a 1.16-1.28 V axial jet at 12
+/// particles across, 0.98 V at 24 and 0.975 V at 36 (3-D: 1.005 V).
+pub const AXI_PROJECTILE_PARTICLES: Real = 24.0;
+
+/// The projectile's spacing (mm) for a shield at `dx` mm: the same in 2-D and 3-D; in r-z at
+/// most its diameter over [`AXI_PROJECTILE_PARTICLES`], rounded down to 0.001 mm.
+pub fn projectile_spacing_mm(diameter_mm: Real, dx: Real, dimension: Dimension) -> Real {
+    if dimension == Dimension::Axi {
+        dx.min((diameter_mm / AXI_PROJECTILE_PARTICLES * 1e3).floor() / 1e3)
+    } else {
+        dx
+    }
+}
+
 /// `sph lattice`: a lattice and an impact, in the engineer's units.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LatticeShot {
@@ -527,7 +543,7 @@ impl LatticeShot {
             self.velocity_km_s,
             self.angle_deg,
             self.offset_mm,
-            dx,
+            projectile_spacing_mm(self.diameter_mm, dx, self.dimension),
         );
         let shield = Body::Lattice(LatticeBody {
             name: "lattice".into(),
@@ -548,7 +564,7 @@ impl LatticeShot {
 }
 
 /// The projectile of a shot: in the x-z plane, aimed `offset_mm` along x, at the default
-/// stand-off, at the shield's particle spacing.
+/// stand-off, at particle spacing `dx` (mm).
 fn projectile(
     material: &str,
     diameter_mm: Real,
@@ -649,7 +665,7 @@ impl WhippleShot {
             self.velocity_km_s,
             self.angle_deg,
             0.0,
-            dx,
+            projectile_spacing_mm(self.diameter_mm, dx, self.dimension),
         );
         let shield = Body::Whipple(WhippleBody {
             name: "whipple".into(),

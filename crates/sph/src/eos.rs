@@ -12,8 +12,13 @@ pub enum Eos {
     IdealGas { gamma: Real },
     /// Mie-Grueneisen on the linear U_s-u_p Hugoniot (rho0, c0, s) with Gamma rho = Gamma0 rho0.
     /// With eta = 1 - rho0/rho: on compression p_H = rho0 c0^2 eta / (1 - s eta)^2 and
-    /// e_H = p_H eta / (2 rho0); on expansion the branch is linear, p_H = rho0 c0^2 eta, e_H = 0.
-    /// Then p = p_H + Gamma0 rho0 (e - e_H), cut off below `p_min` (spall pressure, <= 0).
+    /// e_H = p_H eta / (2 rho0), continued along its tangent past eta = 0.8 / s (3.2 TPa for
+    /// Al 6061, far beyond the fit's data; it removes the pole at 1/s); on expansion the branch
+    /// is linear in mu = rho/rho0 - 1 (as PySPH's `MieGruneisenEOS`), p_H = rho0 c0^2 mu, e_H = 0.
+    /// Then p = p_H + Gamma0 rho0 (e - e_H) on compression (Gamma rho = Gamma0 rho0) and
+    /// p = p_H + Gamma0 rho e on expansion (Gamma = Gamma0, the thermal term of PySPH's
+    /// `MieGruneisenEOS` and, for vapour, of Tillotson's expanded branch); continuous at rho0;
+    /// cut off below `p_min` (spall pressure, <= 0).
     MieGruneisen {
         rho0: Real,
         c0: Real,
@@ -22,6 +27,9 @@ pub enum Eos {
         p_min: Real,
     },
 }
+
+/// Where the compression branch leaves the Hugoniot for its tangent, as a fraction of 1/s.
+const ETA_TANGENT: Real = 0.8;
 
 impl Eos {
     /// Mie-Grueneisen from a material record, with a tension cut-off `p_min` (Pa, <= 0).
@@ -55,21 +63,36 @@ impl Eos {
             } => {
                 let eta = 1.0 - rho0 / rho;
                 let k = rho0 * c0 * c0;
-                let (ph, eh, dph, deh) = if eta >= 0.0 {
-                    let d = 1.0 - s * eta;
-                    let ph = k * eta / (d * d);
-                    let dph = k * (1.0 + s * eta) / (d * d * d);
+                let (p, dp_drho, dp_de) = if eta >= 0.0 {
+                    // Past ETA_TANGENT / s the Hugoniot goes on along its tangent: no pole at
+                    // eta = 1/s (rho = 3.9 rho0 for s = 1.34, inside the density bounds).
+                    let et = ETA_TANGENT / s.max(1e-12);
+                    let hug = |eta: Real| {
+                        let d = 1.0 - s * eta;
+                        (k * eta / (d * d), k * (1.0 + s * eta) / (d * d * d))
+                    };
+                    let (ph, dph) = if eta <= et {
+                        hug(eta)
+                    } else {
+                        let (pt, dpt) = hug(et);
+                        (pt + dpt * (eta - et), dpt)
+                    };
                     let eh = ph * eta / (2.0 * rho0);
                     let deh = (ph + eta * dph) / (2.0 * rho0);
-                    (ph, eh, dph, deh)
+                    let g = gamma0 * rho0;
+                    // d/drho = (rho0 / rho^2) d/deta.
+                    (ph + g * (e - eh), (dph - g * deh) * rho0 / (rho * rho), g)
                 } else {
-                    (k * eta, 0.0, k, 0.0)
+                    // Linear in mu = rho/rho0 - 1, bounded by -rho0 c0^2 as the material
+                    // expands, and thermal pressure Gamma0 rho e: with Gamma rho = Gamma0 rho0
+                    // also here, hot debris at 1 % density kept the solid's thermal pressure and
+                    // signalled at 1900 km/s (linear in eta, the cold branch reached -7400 GPa).
+                    let mu = eta / (1.0 - eta);
+                    let g = gamma0 * rho;
+                    (k * mu + g * e, c0 * c0 + gamma0 * e, g)
                 };
-                let g = gamma0 * rho0;
-                let p = ph + g * (e - eh);
-                // c^2 = dp/drho|_e + (p / rho^2) dp/de|_rho, with deta/drho = rho0 / rho^2.
-                let dp_drho = (dph - g * deh) * rho0 / (rho * rho);
-                let c2 = (dp_drho + p * g / (rho * rho)).max((1e-4 * c0).powi(2));
+                // c^2 = dp/drho|_e + (p / rho^2) dp/de|_rho.
+                let c2 = (dp_drho + p * dp_de / (rho * rho)).max((1e-4 * c0).powi(2));
                 (p.max(p_min), c2.sqrt())
             }
         }
@@ -104,6 +127,29 @@ mod tests {
         assert!((c_rest - c0).abs() < 1e-9);
         let (_, c_exp) = eos.pressure_sound(rho0 * 0.999_999_999, 0.0);
         assert!((c_exp - c0).abs() / c0 < 1e-6);
+        // Expansion is linear in mu: bounded by -rho0 c0^2, dp/drho = c0^2 at e = 0.
+        let (p_half, _) = eos.pressure_sound(0.5 * rho0, 0.0);
+        assert!((p_half + 0.5 * rho0 * c0 * c0).abs() < 1e-6 * rho0 * c0 * c0);
+        let (p_gone, _) = eos.pressure_sound(0.01 * rho0, 0.0);
+        assert!(p_gone > -rho0 * c0 * c0);
+        // Compression: continuous and monotonic through the tangent point and past the pole
+        // of the Hugoniot (eta = 1/s), with a finite sound speed.
+        let rho_at = |eta: Real| rho0 / (1.0 - eta);
+        let et = 0.8 / s;
+        let (below, _) = eos.pressure_sound(rho_at(et * (1.0 - 1e-9)), 0.0);
+        let (above, _) = eos.pressure_sound(rho_at(et * (1.0 + 1e-9)), 0.0);
+        assert!((above - below).abs() < 1e-6 * below);
+        let mut last = 0.0;
+        for k in 1..=40 {
+            let eta = k as Real / 40.0 * 0.9;
+            let (p, c) = eos.pressure_sound(rho_at(eta), 0.0);
+            assert!(p.is_finite() && c.is_finite() && c > 0.0, "eta {eta}");
+            // (At e = 0 the Grueneisen term -Gamma0 rho0 e_H bends p down at large eta.)
+            if eta <= et {
+                assert!(p > last, "eta {eta}");
+            }
+            last = p;
+        }
     }
 
     #[test]

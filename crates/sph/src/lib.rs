@@ -29,7 +29,9 @@ pub mod verification;
 pub use eos::Eos;
 pub use neighbours::CellList;
 pub use setup::{BodyFill, BodyId, MaterialId, MaterialModel, ParticleInit};
-pub use sim::{ArtificialStress, Options, Particles, Simulation, SphMaterial, Timings, Totals};
+pub use sim::{
+    ArtificialStress, Integrator, Options, Particles, Simulation, SphMaterial, Timings, Totals,
+};
 pub use strength::{Strength, Yield};
 
 use ricochet_units::{RangeError, Real};

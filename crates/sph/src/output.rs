@@ -271,7 +271,7 @@ pub fn history_row<const D: usize>(sim: &Simulation<D>, bodies: usize) -> String
     s
 }
 
-const MAGIC: &[u8; 8] = b"RICSPH04";
+const MAGIC: &[u8; 8] = b"RICSPH05";
 
 /// FNV-1a over the checkpoint's bytes: a flipped byte anywhere is refused on reading.
 fn checksum(bytes: &[u8]) -> u64 {
@@ -334,6 +334,36 @@ pub fn checkpoint<const D: usize>(sim: &Simulation<D>, inputs: &str) -> Vec<u8> 
     b.extend_from_slice(&(balsara.len() as u64).to_le_bytes());
     for &f in balsara {
         put(&mut b, f);
+    }
+    // The leapfrog's rates for the next step's first kick (four empty blocks otherwise).
+    let empty = crate::sim::Rates::<D>::default();
+    let r = sim.cached_rates().unwrap_or(&empty);
+    b.extend_from_slice(&(r.sums.acc.len() as u64).to_le_bytes());
+    for a in &r.sums.acc {
+        for &c in &a.a {
+            put(&mut b, c);
+        }
+        for v in [a.drho, a.de, a.mu_max, a.neighbours as Real] {
+            put(&mut b, v);
+        }
+    }
+    b.extend_from_slice(&(r.sums.xsph.len() as u64).to_le_bytes());
+    for x in &r.sums.xsph {
+        for &c in x {
+            put(&mut b, c);
+        }
+    }
+    b.extend_from_slice(&(r.ds.len() as u64).to_le_bytes());
+    for t in &r.ds {
+        for row in t {
+            for &c in row {
+                put(&mut b, c);
+            }
+        }
+    }
+    b.extend_from_slice(&(r.strain_rate.len() as u64).to_le_bytes());
+    for &v in &r.strain_rate {
+        put(&mut b, v);
     }
     let sum = checksum(&b);
     b.extend_from_slice(&sum.to_le_bytes());
@@ -404,8 +434,8 @@ pub fn restore<const D: usize>(sim: &mut Simulation<D>, bytes: &[u8]) -> Result<
     if bytes.len() < 16 || &bytes[..8] != MAGIC {
         return Err(crate::input(
             "checkpoint",
-            "not a version-4 checkpoint",
-            "a Ricochet SPH checkpoint (RICSPH04)",
+            "not a version-5 checkpoint",
+            "a Ricochet SPH checkpoint (RICSPH05)",
         ));
     }
     let (body, sum) = bytes.split_at(bytes.len() - 8);
@@ -473,6 +503,33 @@ pub fn restore<const D: usize>(sim: &mut Simulation<D>, bytes: &[u8]) -> Result<
         Ok(x)
     })?;
     let balsara = r.per_particle("checkpoint Balsara factors", n, |r| r.f())?;
+    let mut cached = crate::sim::Rates::<D>::default();
+    cached.sums.acc = r.per_particle("checkpoint cached accelerations", n, |r| {
+        let mut a = crate::forces::Acc::<D>::default();
+        for c in a.a.iter_mut() {
+            *c = r.f()?;
+        }
+        (a.drho, a.de, a.mu_max) = (r.f()?, r.f()?, r.f()?);
+        a.neighbours = r.f()? as u32;
+        Ok(a)
+    })?;
+    cached.sums.xsph = r.per_particle("checkpoint cached XSPH sums", n, |r| {
+        let mut x = [0.0; D];
+        for c in x.iter_mut() {
+            *c = r.f()?;
+        }
+        Ok(x)
+    })?;
+    cached.ds = r.per_particle("checkpoint cached deviator rates", n, |r| {
+        let mut t = [[0.0; D]; D];
+        for row in t.iter_mut() {
+            for c in row.iter_mut() {
+                *c = r.f()?;
+            }
+        }
+        Ok(t)
+    })?;
+    cached.strain_rate = r.per_particle("checkpoint cached strain rates", n, |r| r.f())?;
     if r.at != bytes.len() {
         return Err(crate::input(
             "checkpoint",
@@ -507,6 +564,10 @@ pub fn restore<const D: usize>(sim: &mut Simulation<D>, bytes: &[u8]) -> Result<
     // The state's pressures, as the run that wrote it had them after its last step (frames
     // written before the next step show them).
     sim.refresh_pressure();
+    if !cached.sums.acc.is_empty() {
+        cached.xsph_eps = sim.options.xsph.unwrap_or(0.0);
+        sim.set_cached_rates(cached);
+    }
     Ok(inputs)
 }
 

@@ -8,7 +8,8 @@ use ricochet_sph::output::{
     checkpoint, history_header, history_row, pvd, read_checkpoint, restore, vtu, write_checkpoint,
 };
 use ricochet_sph::{
-    BodyId, Eos, MaterialId, Options, ParticleInit, Particles, Simulation, SphMaterial,
+    BodyId, Eos, Integrator, MaterialId, Options, ParticleInit, Particles, Simulation,
+    SphMaterial,
 };
 
 fn tube() -> Simulation<1> {
@@ -148,13 +149,20 @@ fn a_restarted_run_writes_the_uninterrupted_runs_frames() {
 /// neighbour list is kept across steps: the checkpoint carries the list's build positions and
 /// the Balsara factors, so the continued run sums in the same order and ends on the same bits,
 /// on one thread and on two.
+/// With the leapfrog, the checkpoint also carries the rates of the next step's first kick.
 #[test]
 fn restart_matches_in_3d_with_the_list_kept() {
-    for threads in [1, 2] {
+    for (threads, integrator) in [
+        (1, Integrator::Heun),
+        (2, Integrator::Heun),
+        (1, Integrator::Leapfrog),
+        (2, Integrator::Leapfrog),
+    ] {
         on_threads(threads, || {
             let block = || {
                 let mut s = ricochet_sph::fixtures::block::<3>(14, true).unwrap();
                 s.options.balsara = true;
+                s.options.integrator = integrator;
                 s
             };
             let mut whole = block();
@@ -174,8 +182,31 @@ fn restart_matches_in_3d_with_the_list_kept() {
             assert_eq!(resumed.time, whole.time, "{threads} threads");
             assert_eq!(resumed.list_builds, whole.list_builds);
             assert_eq!(resumed.particles, whole.particles, "{threads} threads");
+            assert_eq!(resumed.evaluations, whole.evaluations, "{integrator:?}");
         });
     }
+}
+
+/// The leapfrog evaluates the rates once a step, and afresh (twice) in a step whose start state
+/// a caller changed, so a changed particle never moves on stale rates.
+#[test]
+fn the_leapfrog_reuses_rates_only_for_the_state_they_belong_to() {
+    let mut s = ricochet_sph::fixtures::block::<2>(12, true).unwrap();
+    s.options.integrator = Integrator::Leapfrog;
+    s.step().unwrap();
+    assert_eq!(s.evaluations, 2, "the first step has no rates to reuse");
+    s.step().unwrap();
+    assert_eq!(s.evaluations, 3, "one evaluation a step after the first");
+    s.particles.v[5][0] += 1.0;
+    s.step().unwrap();
+    assert_eq!(s.evaluations, 5, "a changed state is evaluated afresh");
+    s.step().unwrap();
+    assert_eq!(s.evaluations, 6);
+    let mut h = ricochet_sph::fixtures::block::<2>(12, true).unwrap();
+    h.options.integrator = Integrator::Heun;
+    h.step().unwrap();
+    h.step().unwrap();
+    assert_eq!(h.evaluations, 4, "Heun: two a step");
 }
 
 #[test]

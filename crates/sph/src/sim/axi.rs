@@ -112,14 +112,17 @@ pub(crate) fn hoop_terms<const D: usize>(
     });
 }
 
-/// Reflects particles that crossed the axis in a step: r -> -r, v_r -> -v_r.
-pub(crate) fn reflect<const D: usize>(x: &mut [[Real; D]], v: &mut [[Real; D]]) {
+/// Reflects particles that crossed the axis in a step: r -> -r, v_r -> -v_r; returns how many.
+pub(crate) fn reflect<const D: usize>(x: &mut [[Real; D]], v: &mut [[Real; D]]) -> usize {
+    let mut count = 0;
     for (x, v) in x.iter_mut().zip(v.iter_mut()) {
         if x[0] < 0.0 {
             x[0] = -x[0];
             v[0] = -v[0];
+            count += 1;
         }
     }
+    count
 }
 
 /// The factor G_i (see the module's doc) of the `n` particles: summed over the list for those

@@ -8,11 +8,14 @@ use super::Simulation;
 use crate::SphError;
 
 impl<const D: usize> Simulation<D> {
-    /// Holds fully failed particles (damage 1) at their material's lower density bound instead
+    /// Holds fully failed particles (damage 1) within their material's density bounds instead
     /// of stopping there: a fragment carries no tension, so its volume may grow without limit
-    /// as the debris cloud spreads, and the floor keeps its equation of state in range. Intact
-    /// and partly damaged material still stops the run below the bound.
-    pub(super) fn floor_failed(&self, rho: &mut [Real]) {
+    /// as the debris cloud spreads, and the floor keeps its equation of state in range; and
+    /// such a particle, hit by the cloud behind it, is compressed at its neighbours' rate
+    /// (measured: a failed particle on a Whipple wall went from 2200 to beyond 4 rho0 in
+    /// 40 ns), so it is held at the upper bound too, where its pressure pushes the cloud off.
+    /// Intact and partly damaged material still stops the run outside the bounds.
+    pub(super) fn hold_failed(&self, rho: &mut [Real]) {
         // Only damage can fail a particle: runs without it skip the pass.
         let damage = self
             .materials
@@ -28,10 +31,8 @@ impl<const D: usize> Simulation<D> {
         );
         rho.par_iter_mut().enumerate().for_each(|(i, r)| {
             if dmg[i] >= 1.0 {
-                let lo = mats[mat[i] as usize].density_bounds.0;
-                if *r < lo {
-                    *r = lo;
-                }
+                let (lo, hi) = mats[mat[i] as usize].density_bounds;
+                *r = r.clamp(lo, hi);
             }
         });
     }

@@ -28,12 +28,13 @@ use rayon::prelude::*;
 use ricochet_units::Real;
 
 pub use material::{ArtificialStress, SphMaterial};
-pub use options::Options;
+pub use options::{Integrator, Options};
 pub use particles::Particles;
 
 use crate::math::dot;
 use crate::neighbours::CellList;
 use crate::SphError;
+pub(crate) use rates::Rates;
 use rates::PassBuffers;
 use step::StepBuffers;
 
@@ -211,6 +212,18 @@ impl<const D: usize> Simulation<D> {
         (self.cells_support, &self.x_at_build, &self.balsara)
     }
 
+    /// The leapfrog's rates for the next step's first kick, if they are current (checkpoints
+    /// keep them so a continued run matches the uninterrupted one to the bit).
+    pub(crate) fn cached_rates(&self) -> Option<&rates::Rates<D>> {
+        self.step_buf.cached()
+    }
+
+    /// Installs rates read from a checkpoint as the next step's first kick, for the current
+    /// state (call after the particles are restored).
+    pub(crate) fn set_cached_rates(&mut self, r: rates::Rates<D>) {
+        self.step_buf.set_cached(r, step::fingerprint(&self.particles));
+    }
+
     /// Restores [`Self::resume_state`]: rebuilds the neighbour list from the same positions and
     /// support.
     pub(crate) fn set_resume_state(
@@ -283,6 +296,7 @@ impl<const D: usize> Simulation<D> {
     pub(super) fn update_eos(&mut self, rho: &[Real], e: &[Real]) {
         let mats = &self.materials;
         let mat = &self.particles.material;
+        let dmg = &self.particles.damage;
         self.p
             .par_iter_mut()
             .zip(self.c.par_iter_mut())
@@ -291,9 +305,15 @@ impl<const D: usize> Simulation<D> {
                 let m = &mats[mat[i] as usize];
                 let (pp, cc) = m.eos.pressure_sound(rho[i], e[i]);
                 *p = pp;
-                // Solids signal at the longitudinal speed: c^2 + 4G / (3 rho).
+                // Solids signal at the longitudinal speed: c^2 + 4G / (3 rho), with the
+                // damaged shear modulus (1 - D) G that the stress carries. (Failed debris at the
+                // density floor signalled at 36 km/s on G alone and set the time step of a
+                // whole Whipple shot.)
                 *c = match m.strength {
-                    Some(st) => (cc * cc + 4.0 * st.shear_modulus / (3.0 * rho[i])).sqrt(),
+                    Some(st) => {
+                        let g = (1.0 - dmg[i].clamp(0.0, 1.0)) * st.shear_modulus;
+                        (cc * cc + 4.0 * g / (3.0 * rho[i])).sqrt()
+                    }
                     None => cc,
                 };
             });

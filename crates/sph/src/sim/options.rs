@@ -42,6 +42,22 @@ pub struct Options {
     /// masses are ring masses 2 pi r rho dA. Hoop terms after Petschek & Libersky (1993) in the
     /// area-density form of Brookshaw (2003); the axis is a mirror (ghost particles).
     pub axisymmetric: bool,
+    /// The time integrator (`Integrator::Heun` by default).
+    pub integrator: Integrator,
+}
+
+/// How a step advances the state; both are second order and take the same time step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Integrator {
+    /// Predictor-corrector (Heun): two right-hand sides per step, the first at the step's
+    /// start state.
+    Heun,
+    /// Kick-drift-kick leapfrog with predicted velocities (velocity Verlet as SPH codes use
+    /// it): one right-hand side per step. The positions are the final ones,
+    /// x + dt v + dt^2/2 a; the rates are evaluated there with the velocity, density, energy
+    /// and deviator predicted to the step's end, and serve as the next step's first kick.
+    #[default]
+    Leapfrog,
 }
 
 impl Options {
@@ -157,6 +173,7 @@ impl Default for Options {
             balsara: false,
             reorder_every: None,
             axisymmetric: false,
+            integrator: Integrator::Leapfrog,
         }
     }
 }

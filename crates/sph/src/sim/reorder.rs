@@ -86,6 +86,17 @@ impl<const D: usize> Simulation<D> {
         permute(&mut self.p, &order);
         permute(&mut self.c, &order);
         permute(&mut self.balsara, &order);
+        // The leapfrog's cached rates follow their particles (they stay the rates of the same,
+        // reordered state).
+        if self.step_buf.r0_for.is_some() {
+            let r = self.step_buf.cached_mut();
+            permute(&mut r.sums.acc, &order);
+            permute(&mut r.sums.grad, &order);
+            permute(&mut r.sums.xsph, &order);
+            permute(&mut r.ds, &order);
+            permute(&mut r.strain_rate, &order);
+            self.step_buf.r0_for = Some(super::step::fingerprint(&self.particles));
+        }
         self.cells_support = 0.0;
     }
 }

@@ -5,7 +5,7 @@ use rayon::prelude::*;
 use ricochet_units::Real;
 
 use super::rates::Rates;
-use super::Simulation;
+use super::{Integrator, Simulation};
 use crate::math::{dot, sub, Tensor};
 use crate::SphError;
 
@@ -25,6 +25,51 @@ pub(crate) struct StepBuffers<const D: usize> {
     rate: Vec<Real>,
     r0: Rates<D>,
     r1: Rates<D>,
+    /// Leapfrog: the fingerprint of the state that `r0` serves as the first kick of (the end
+    /// state of the last step); `None` when `r0` must be evaluated afresh.
+    pub(crate) r0_for: Option<u64>,
+}
+
+impl<const D: usize> StepBuffers<D> {
+    /// The leapfrog's cached rates, for a checkpoint: acceleration, density and energy rates,
+    /// viscous signal and neighbour count, XSPH sums, deviator rates and strain rates.
+    pub(crate) fn cached(&self) -> Option<&Rates<D>> {
+        self.r0_for.map(|_| &self.r0)
+    }
+
+    pub(crate) fn cached_mut(&mut self) -> &mut Rates<D> {
+        &mut self.r0
+    }
+
+    pub(crate) fn set_cached(&mut self, r: Rates<D>, fingerprint: u64) {
+        self.r0 = r;
+        self.r0_for = Some(fingerprint);
+    }
+}
+
+/// An order-sensitive fingerprint of the state a step starts from: a leapfrog step reuses the
+/// last step's rates only for the very state they were evaluated for, so a caller that changed
+/// a particle gets a fresh evaluation instead of stale rates (a reordering permutes them along).
+pub(crate) fn fingerprint<const D: usize>(p: &super::Particles<D>) -> u64 {
+    const K: u64 = 0x9e37_79b9_7f4a_7c15;
+    let mix = |h: u64, v: u64| (h ^ v).wrapping_mul(K).rotate_left(29);
+    (0..p.len())
+        .into_par_iter()
+        .map(|i| {
+            let mut h = mix(i as u64, p.id[i] as u64);
+            for k in 0..D {
+                h = mix(h, p.x[i][k].to_bits());
+                h = mix(h, p.v[i][k].to_bits());
+                for c in 0..D {
+                    h = mix(h, p.s[i][k][c].to_bits());
+                }
+            }
+            for v in [p.rho[i], p.e[i], p.h[i], p.mass[i], p.damage[i], p.eps_p[i]] {
+                h = mix(h, v.to_bits());
+            }
+            mix(h, p.fixed[i] as u64 | (p.material[i] as u64) << 1)
+        })
+        .reduce(|| 0, u64::wrapping_add)
 }
 
 /// The velocity a particle moves with: its own, plus the XSPH correction when on.
@@ -149,8 +194,16 @@ impl<const D: usize> Simulation<D> {
         b.rho0.clone_from(&self.particles.rho);
         b.e0.clone_from(&self.particles.e);
         b.s0.clone_from(&self.particles.s);
-        self.update_eos(&b.rho0, &b.e0);
-        self.rates(&b.x0, &b.v0, &b.rho0, &b.s0, &mut b.r0);
+        let leapfrog = self.options.integrator == Integrator::Leapfrog;
+        let n = b.x0.len();
+        let cached = leapfrog
+            && b.r0.sums.acc.len() == n
+            && b.r0_for.is_some_and(|f| f == fingerprint(&self.particles));
+        b.r0_for = None;
+        if !cached {
+            self.update_eos(&b.rho0, &b.e0);
+            self.rates(&b.x0, &b.v0, &b.rho0, &b.s0, &mut b.r0);
+        }
         let (dt, who) = self.time_step(&b.r0);
         if dt == Real::INFINITY {
             return Err(SphError::UnboundedTimeStep {
@@ -168,8 +221,8 @@ impl<const D: usize> Simulation<D> {
                 body: self.particles.body[i],
             });
         }
-        let n = b.x0.len();
-        // Predictor: state 1 = state 0 + dt rates 0, written in one pass.
+        // Predictor: state 1 = state 0 + dt rates 0, written in one pass; the leapfrog's
+        // positions are already the step's final ones.
         b.x1.resize(n, [0.0; D]);
         b.v1.resize(n, [0.0; D]);
         b.rho1.resize(n, 0.0);
@@ -185,7 +238,8 @@ impl<const D: usize> Simulation<D> {
             .for_each(|(i, (((x1, v1), rho1), e1))| {
                 let acc = &r0.sums.acc[i];
                 for k in 0..D {
-                    x1[k] = x0[i][k] + dt * drift(r0, v0, i, k);
+                    let kick = if leapfrog { 0.5 * dt * acc.a[k] } else { 0.0 };
+                    x1[k] = x0[i][k] + dt * (drift(r0, v0, i, k) + kick);
                     v1[k] = v0[i][k] + dt * acc.a[k];
                 }
                 *rho1 = rho0[i] + dt * acc.drho;
@@ -205,14 +259,15 @@ impl<const D: usize> Simulation<D> {
         } else {
             b.s1.clone_from(&b.s0);
         }
-        self.floor_failed(&mut b.rho1);
+        self.hold_failed(&mut b.rho1);
         self.check(&b.rho1, &b.e1, &b.x1, &b.v1)?;
         self.update_eos(&b.rho1, &b.e1);
         self.rates(&b.x1, &b.v1, &b.rho1, &b.s1, &mut b.r1);
         // Corrector: the trapezoidal average of the two rates.
         let (r0, r1) = (&b.r0, &b.r1);
         let p = &mut self.particles;
-        let (x0, v0, v1, rho0, e0, s0) = (&b.x0, &b.v0, &b.v1, &b.rho0, &b.e0, &b.s0);
+        let (x0, x1, v0, v1, rho0, e0, s0) =
+            (&b.x0, &b.x1, &b.v0, &b.v1, &b.rho0, &b.e0, &b.s0);
         p.x.par_iter_mut()
             .zip(p.v.par_iter_mut())
             .zip(p.rho.par_iter_mut())
@@ -221,15 +276,18 @@ impl<const D: usize> Simulation<D> {
             .for_each(|(i, (((x, v), rho), e))| {
                 let (a0, a1) = (&r0.sums.acc[i], &r1.sums.acc[i]);
                 for k in 0..D {
-                    x[k] = x0[i][k] + 0.5 * dt * (drift(r0, v0, i, k) + drift(r1, v1, i, k));
+                    x[k] = if leapfrog {
+                        x1[i][k]
+                    } else {
+                        x0[i][k] + 0.5 * dt * (drift(r0, v0, i, k) + drift(r1, v1, i, k))
+                    };
                     v[k] = v0[i][k] + 0.5 * dt * (a0.a[k] + a1.a[k]);
                 }
                 *rho = rho0[i] + 0.5 * dt * (a0.drho + a1.drho);
                 *e = e0[i] + 0.5 * dt * (a0.de + a1.de);
             });
-        if self.options.axisymmetric {
-            super::axi::reflect(&mut p.x, &mut p.v);
-        }
+        // A reflected particle's cached rates belong to its unreflected position.
+        let reflected = self.options.axisymmetric && super::axi::reflect(&mut p.x, &mut p.v) > 0;
         if strength {
             p.s.par_iter_mut().enumerate().for_each(|(i, s)| {
                 for a in 0..D {
@@ -253,7 +311,7 @@ impl<const D: usize> Simulation<D> {
         self.dt_range = (self.dt_range.0.min(dt), self.dt_range.1.max(dt));
         {
             let mut rho = std::mem::take(&mut self.particles.rho);
-            self.floor_failed(&mut rho);
+            self.hold_failed(&mut rho);
             self.particles.rho = rho;
         }
         {
@@ -267,6 +325,11 @@ impl<const D: usize> Simulation<D> {
         );
         self.update_eos(&rho, &e);
         (self.particles.rho, self.particles.e) = (rho, e);
+        if leapfrog && !reflected {
+            // The second evaluation's rates are the next step's first kick.
+            std::mem::swap(&mut b.r0, &mut b.r1);
+            b.r0_for = Some(fingerprint(&self.particles));
+        }
         Ok(dt)
     }
 
