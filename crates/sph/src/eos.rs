@@ -43,6 +43,14 @@ impl Eos {
         }
     }
 
+    /// The solid's reference density (kg/m3); `None` for a gas.
+    pub fn reference_density(&self) -> Option<Real> {
+        match *self {
+            Eos::IdealGas { .. } => None,
+            Eos::MieGruneisen { rho0, .. } => Some(rho0),
+        }
+    }
+
     /// Pressure (Pa) and sound speed (m/s) at density `rho` and specific internal energy `e`.
     /// The sound speed is floored (1e-4 of the reference speed for Mie-Grueneisen, zero
     /// pressure gas gives zero) so it is never imaginary.

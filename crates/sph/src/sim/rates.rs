@@ -148,9 +148,22 @@ impl<const D: usize> Simulation<D> {
         };
         let ng = if o.axisymmetric { self.ghosts.len() } else { 0 };
         buf.core.resize(n + ng, Core::default());
+        let (dmg, mats, mat) = (
+            &self.particles.damage,
+            &self.materials,
+            &self.particles.material,
+        );
         buf.core[..n].par_iter_mut().enumerate().for_each(|(i, r)| {
             let w = ring(i);
             let eta = rho[i] * w;
+            // A failed particle is a fragment: in the gradient sums it weighs its material's
+            // volume m / rho0, not the volume its density has spread over (the void between
+            // fragments). Weighted by the spread volume, debris at 1 % density compressed the
+            // Whipple wall it hit a hundred times too fast (to 4 rho0 in r-z).
+            let rho_vol = match mats[mat[i] as usize].eos.reference_density() {
+                Some(r0) if strength && dmg[i] >= 1.0 => rho[i].max(r0),
+                _ => rho[i],
+            };
             *r = Core {
                 x: x[i],
                 v: v[i],
@@ -158,7 +171,7 @@ impl<const D: usize> Simulation<D> {
                 rho: eta,
                 c: c[i],
                 h: h[i],
-                vol: m[i] / eta,
+                vol: m[i] / (rho_vol * w),
                 bal: if o.balsara { bal[i] } else { 1.0 },
                 pr: p[i] / (rho[i] * eta),
             }
