@@ -259,6 +259,12 @@ fn main() -> Result<()> {
             c.args(rest);
             run(c)
         }
+        Some("bench-check") => {
+            // Run time against error of the lattice check (docs/perf/lattice-check-bench.md).
+            let mut c = cli(&["sph", "bench"]);
+            c.args(std::env::args().skip(2));
+            run(c)
+        }
         Some("verify") => {
             // The suite is numerical: it runs in the optimised build of the CLI.
             let mut c = cargo();
@@ -275,7 +281,7 @@ fn main() -> Result<()> {
             run(c)
         }
         _ => {
-            eprintln!("usage: cargo xtask <task>\n\ntasks:\n  ci       fmt check, clippy -D warnings, release tests, dependency hygiene\n  design   the analytic design on the embedded default (until design-check exists)\n  verify   the SPH verification suite [--quick] [--json]\n  design-check  the whole pipeline on a lattice [LATTICE.json] [--out DIR]\n  stress   the numerical-stability battery [--quick] [--json] [--seed N]\n  check-frames  SPH frames (binary and ASCII) read by VTK's reader (installs python3-vtk9)");
+            eprintln!("usage: cargo xtask <task>\n\ntasks:\n  ci       fmt check, clippy -D warnings, release tests, dependency hygiene\n  design   the analytic design on the embedded default (until design-check exists)\n  verify   the SPH verification suite [--quick] [--json]\n  design-check  the whole pipeline on a lattice [LATTICE.json] [--out DIR]\n  stress   the numerical-stability battery [--quick] [--json] [--seed N]\n  check-frames  SPH frames (binary and ASCII) read by VTK's reader (installs python3-vtk9)\n  bench-check  run time against error of the lattice check: bench.csv and a Pareto plot [--quick]");
             bail!("unknown task {task:?}")
         }
     }

@@ -1,4 +1,4 @@
-//! `sph run`, `sph lattice`, `sph whipple`: arguments, the progress bar, Ctrl-C, printing.
+//! `sph run`, `sph lattice`, `sph whipple`, `sph validate`, `sph bench`: arguments, the progress bar, Ctrl-C, printing.
 
 use std::path::PathBuf;
 
@@ -20,6 +20,65 @@ pub enum SphCommand {
     /// The lattice check against its sources: the paper's shots, its offsets, and Whipple
     /// shots of the test database beside NNO (docs/lattice-check.md). Finished cases are kept.
     Validate(ValidateArgs),
+    /// Run time against error of the lattice check: the 2-D paper lattice and an r-z Whipple
+    /// shot at several spacings and both integrators; bench.csv and a Pareto plot. Finished
+    /// runs are kept.
+    Bench(BenchArgs),
+}
+
+#[derive(clap::Args)]
+pub struct BenchArgs {
+    /// Two spacings per family instead of five.
+    #[arg(long)]
+    quick: bool,
+    /// Output folder of the runs (one folder each).
+    #[arg(long = "out", value_name = "DIR", default_value = "out/bench-check")]
+    out: PathBuf,
+    /// Where bench.csv, pareto.png and pareto.svg go.
+    #[arg(long = "report", value_name = "DIR", default_value = "docs/perf/lattice-check-bench")]
+    report: PathBuf,
+    /// Print the rows as JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+fn bench(a: &BenchArgs) -> Result<()> {
+    let stop = crate::sph::stop_on_signal();
+    let rows = ricochet_pipeline::check_bench::run(
+        a.quick,
+        &a.out,
+        &a.report,
+        Some(&stop),
+        &mut |name, k, n| eprintln!("[{}/{n}] {name}", k + 1),
+    )?;
+    if a.json {
+        return crate::emit_line(&crate::json(&rows)?);
+    }
+    let mut t = String::new();
+    for r in &rows {
+        t.push_str(&format!(
+            "{} {} {} mm: {} particles, {} steps, {:.1} s, {}, KE {:.1} / {:.1} %, hole {:.2} mm; \
+             error {:.2} / {:.2} pp, {:.2} mm\n",
+            r.family,
+            r.integrator,
+            r.spacing_mm,
+            r.particles,
+            r.steps,
+            r.wall_time_s,
+            r.verdict,
+            r.kinetic_early_pct,
+            r.kinetic_late_pct,
+            r.bumper_hole_mm,
+            r.error_kinetic_early_pp,
+            r.error_kinetic_late_pp,
+            r.error_hole_mm
+        ));
+    }
+    t.push_str(&format!(
+        "wrote {0}/bench.csv, {0}/pareto.png, {0}/pareto.svg\n",
+        a.report.display()
+    ));
+    crate::emit(&t)
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -201,6 +260,7 @@ pub struct WhippleArgs {
 pub fn sph(c: &SphCommand) -> Result<()> {
     let (scene, common) = match c {
         SphCommand::Validate(a) => return validate(a),
+        SphCommand::Bench(a) => return bench(a),
         SphCommand::Run(a) => {
             let text = ricochet_pipeline::inputs::read_text(&a.scene, "scene")?;
             let mut s = Scene::from_json(&text)

@@ -12,6 +12,7 @@
 
 pub mod angles;
 pub mod ballistic;
+pub mod check_bench;
 pub mod debris;
 pub mod design;
 pub mod design_check;

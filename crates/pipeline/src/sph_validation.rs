@@ -162,7 +162,7 @@ pub fn cases(which: Which) -> Result<Vec<(String, Scene, Option<Shot>)>> {
 }
 
 /// Kinetic energy fractions at 10, 20, 30 us from a history.csv with the observer's columns.
-fn kinetic_fractions(dir: &Path) -> [Option<Real>; 3] {
+pub(crate) fn kinetic_fractions(dir: &Path) -> [Option<Real>; 3] {
     let Ok(text) = std::fs::read_to_string(dir.join("history.csv")) else {
         return [None; 3];
     };
@@ -283,7 +283,7 @@ pub fn run(
 }
 
 /// A finished case's summary, when `dir` holds one for the same scene.
-fn previous(dir: &Path, scene: &Scene) -> Option<serde_json::Value> {
+pub(crate) fn previous(dir: &Path, scene: &Scene) -> Option<serde_json::Value> {
     let s: Scene =
         serde_json::from_str(&std::fs::read_to_string(dir.join("scene.json")).ok()?).ok()?;
     if s != scene.resolved() {

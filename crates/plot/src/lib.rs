@@ -146,10 +146,14 @@ where
         } else {
             color.stroke_width(2)
         };
-        c.draw_series(m.points.iter().map(|&p| Circle::new(p, 4, style)))
-            .map_err(|e| e.to_string())?
-            .label(m.label.clone())
-            .legend(move |(x, y)| Circle::new((x + 10, y), 4, style));
+        let anno = c
+            .draw_series(m.points.iter().map(|&p| Circle::new(p, 4, style)))
+            .map_err(|e| e.to_string())?;
+        // An empty label draws no legend entry (markers on a labelled curve).
+        if !m.label.is_empty() {
+            anno.label(m.label.clone())
+                .legend(move |(x, y)| Circle::new((x + 10, y), 4, style));
+        }
     }
     for s in &chart.series {
         let color = RGBColor(s.color.0, s.color.1, s.color.2);
@@ -167,9 +171,11 @@ where
                 .draw_series(DashedLineSeries::new(pts, 8, 5, style))
                 .map_err(|e| e.to_string())?,
         };
-        anno.label(s.label.clone()).legend(move |(x, y)| {
-            PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-        });
+        if !s.label.is_empty() {
+            anno.label(s.label.clone()).legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+            });
+        }
     }
     c.configure_series_labels()
         .background_style(WHITE.mix(0.85))

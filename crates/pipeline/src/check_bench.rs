@@ -1,0 +1,351 @@
+//! Run time against error of the lattice check: the 2-D paper lattice at 0 deg and the r-z
+//! Whipple shot of the test database (HD9920116), each at several particle spacings and with
+//! both time integrators; errors against the finest leapfrog run of the same family. Writes
+//! `bench.csv` and a Pareto plot (PNG and SVG) of wall time against error
+//! (docs/perf/lattice-check-bench.md). Finished runs are kept and reused, so an interrupted
+//! bench continues where it stopped.
+
+use std::path::Path;
+use std::sync::atomic::AtomicBool;
+
+use ricochet_plot::{palette, Dash, LineChart, Markers, Series};
+use ricochet_units::Real;
+use serde::Serialize;
+
+use crate::error::{message, Result};
+use crate::figures::write_line_chart;
+use crate::scene::{Dimension, IntegratorName, LatticeCells, Scene};
+use crate::sph_check::{run_scene, LatticeShot, SceneRun, WhippleShot, MAX_PARTICLES};
+use crate::sph_validation::{kinetic_fractions, previous};
+
+/// One run of the bench.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BenchRow {
+    pub family: &'static str,
+    pub integrator: &'static str,
+    pub spacing_mm: Real,
+    pub particles: usize,
+    pub steps: u64,
+    pub wall_time_s: Real,
+    pub verdict: String,
+    /// Kinetic energy left, % of the initial: at 10 us and at 20 us (Whipple: near its end) or
+    /// 30 us (lattice).
+    pub kinetic_early_pct: Real,
+    pub kinetic_late_pct: Real,
+    pub bumper_hole_mm: Real,
+    /// Against the finest leapfrog run of the family: kinetic energy in percentage points of
+    /// the initial, hole in mm, and whether the verdict is the same.
+    pub error_kinetic_early_pp: Real,
+    pub error_kinetic_late_pp: Real,
+    pub error_hole_mm: Real,
+    pub same_verdict: bool,
+}
+
+/// The bench's cases: (family, integrator, shield spacing mm).
+pub fn plan(quick: bool) -> Vec<(&'static str, IntegratorName, Real)> {
+    use IntegratorName::{Heun, Leapfrog};
+    let mut v = Vec::new();
+    let lattice: &[Real] = if quick {
+        &[0.45, 0.319]
+    } else {
+        &[0.45, 0.38, 0.319, 0.25, 0.2]
+    };
+    let whipple: &[Real] = if quick {
+        &[0.39, 0.262]
+    } else {
+        &[0.39, 0.33, 0.262, 0.197, 0.131]
+    };
+    for &dx in lattice {
+        v.push(("lattice-2d", Leapfrog, dx));
+    }
+    v.push(("lattice-2d", Heun, 0.319));
+    for &dx in whipple {
+        v.push(("whipple-axi", Leapfrog, dx));
+    }
+    v.push(("whipple-axi", Heun, 0.262));
+    v
+}
+
+fn scene(family: &str, integrator: IntegratorName, dx: Real) -> Result<Scene> {
+    let mut s = if family == "lattice-2d" {
+        LatticeShot {
+            lattice: "zheng2025".into(),
+            angle_deg: 0.0,
+            velocity_km_s: 6.23,
+            diameter_mm: 5.02,
+            offset_mm: 0.0,
+            projectile_material: "al6061-paper".into(),
+            dimension: Dimension::Plane,
+            particle_spacing_mm: Some(dx),
+            end_time_us: Some(30.0),
+            cells: LatticeCells::One,
+            allow_thin: true,
+        }
+        .scene()?
+    } else {
+        // HD9920116 of the Whipple validation: held in the test, near the limit.
+        WhippleShot {
+            bumper_thickness_mm: 0.787,
+            spacing_mm: 50.8,
+            wall_thickness_mm: 4.57,
+            bumper_material: "al6061-t6".into(),
+            wall_material: "al6061-t6".into(),
+            projectile_material: "al2017-t4".into(),
+            diameter_mm: 3.175,
+            velocity_km_s: 6.9,
+            angle_deg: 0.0,
+            dimension: Dimension::Axi,
+            particle_spacing_mm: Some(dx),
+            end_time_us: None,
+            radius_mm: None,
+            allow_thin: true,
+        }
+        .scene()?
+    };
+    s.solver.integrator = integrator;
+    Ok(s)
+}
+
+fn name(i: IntegratorName) -> &'static str {
+    match i {
+        IntegratorName::Heun => "heun",
+        IntegratorName::Leapfrog => "leapfrog",
+    }
+}
+
+/// Runs the plan into `out/<family>-<integrator>-<spacing>/` (reusing finished runs) and
+/// writes `report/bench.csv`, `report/pareto.png` and `report/pareto.svg`.
+pub fn run(
+    quick: bool,
+    out: &Path,
+    report: &Path,
+    stop: Option<&AtomicBool>,
+    progress: &mut dyn FnMut(&str, usize, usize),
+) -> Result<Vec<BenchRow>> {
+    let plan = plan(quick);
+    let mut rows = Vec::new();
+    for (k, &(family, integrator, dx)) in plan.iter().enumerate() {
+        let case = format!("{family}-{}-{dx:.3}", name(integrator));
+        progress(&case, k, plan.len());
+        let sc = scene(family, integrator, dx)?;
+        let dir = out.join(&case);
+        let summary = match previous(&dir, &sc) {
+            Some(v) => v,
+            None => {
+                let r = run_scene(
+                    &SceneRun {
+                        scene: sc,
+                        out_dir: dir.clone(),
+                        restart: false,
+                        max_particles: MAX_PARTICLES,
+                    },
+                    stop,
+                    None,
+                )?;
+                if r.stop_reason != "completed" {
+                    return Err(message(format!(
+                        "bench case {case} ended {}: {}",
+                        r.stop_reason,
+                        r.error.clone().unwrap_or_default()
+                    )));
+                }
+                serde_json::to_value(&r)?
+            }
+        };
+        let num = |k: &str| summary.get(k).and_then(|v| v.as_f64()).unwrap_or(Real::NAN);
+        let ke = kinetic_fractions(&dir);
+        let late = if family == "lattice-2d" { ke[2] } else { ke[1] };
+        rows.push(BenchRow {
+            family,
+            integrator: name(integrator),
+            spacing_mm: dx,
+            particles: num("particles") as usize,
+            steps: num("steps") as u64,
+            wall_time_s: num("wall_time_s"),
+            verdict: summary
+                .get("verdict")
+                .and_then(|v| v.as_str())
+                .unwrap_or("none")
+                .into(),
+            kinetic_early_pct: 100.0 * ke[0].unwrap_or(Real::NAN),
+            kinetic_late_pct: 100.0 * late.unwrap_or(Real::NAN),
+            bumper_hole_mm: summary
+                .get("bumper_hole_mm")
+                .and_then(|h| h.get("major"))
+                .and_then(|v| v.as_f64())
+                .unwrap_or(Real::NAN),
+            error_kinetic_early_pp: Real::NAN,
+            error_kinetic_late_pp: Real::NAN,
+            error_hole_mm: Real::NAN,
+            same_verdict: false,
+        });
+    }
+    // Errors against the finest leapfrog run of each family.
+    for family in ["lattice-2d", "whipple-axi"] {
+        let Some(best) = rows
+            .iter()
+            .filter(|r| r.family == family && r.integrator == "leapfrog")
+            .min_by(|a, b| a.spacing_mm.total_cmp(&b.spacing_mm))
+            .cloned()
+        else {
+            continue;
+        };
+        for r in rows.iter_mut().filter(|r| r.family == family) {
+            r.error_kinetic_early_pp = (r.kinetic_early_pct - best.kinetic_early_pct).abs();
+            r.error_kinetic_late_pp = (r.kinetic_late_pct - best.kinetic_late_pct).abs();
+            r.error_hole_mm = (r.bumper_hole_mm - best.bumper_hole_mm).abs();
+            r.same_verdict = r.verdict == best.verdict;
+        }
+    }
+    write_report(&rows, report)?;
+    Ok(rows)
+}
+
+/// The CSV header of `bench.csv`.
+pub const BENCH_HEADER: &str = "family,integrator,spacing_mm,particles,steps,wall_time_s,verdict,\
+    kinetic_10us_pct,kinetic_late_pct,bumper_hole_mm,error_kinetic_10us_pp,error_kinetic_late_pp,\
+    error_hole_mm,same_verdict_as_finest\n";
+
+fn write_report(rows: &[BenchRow], dir: &Path) -> Result<()> {
+    let mut csv = String::from(BENCH_HEADER);
+    for r in rows {
+        csv.push_str(&format!(
+            "{},{},{},{},{},{:.1},{},{:.2},{:.2},{:.2},{:.2},{:.2},{:.2},{}\n",
+            r.family,
+            r.integrator,
+            r.spacing_mm,
+            r.particles,
+            r.steps,
+            r.wall_time_s,
+            r.verdict,
+            r.kinetic_early_pct,
+            r.kinetic_late_pct,
+            r.bumper_hole_mm,
+            r.error_kinetic_early_pp,
+            r.error_kinetic_late_pp,
+            r.error_hole_mm,
+            r.same_verdict
+        ));
+    }
+    ricochet_io::write_atomic(&dir.join("bench.csv"), csv.as_bytes())?;
+    // Wall time against the kinetic-energy error at 10 us, one curve per family and
+    // integrator; the finest run of each family sits at zero error by definition.
+    let mut series = Vec::new();
+    let mut markers = Vec::new();
+    let (mut x_max, mut y_max): (Real, Real) = (1.0, 1.0);
+    let groups = [
+        ("lattice-2d", "leapfrog"),
+        ("lattice-2d", "heun"),
+        ("whipple-axi", "leapfrog"),
+        ("whipple-axi", "heun"),
+    ];
+    for (k, (family, integ)) in groups.iter().enumerate() {
+        let mut pts: Vec<(Real, Real)> = rows
+            .iter()
+            .filter(|r| r.family == *family && r.integrator == *integ)
+            .filter(|r| r.wall_time_s.is_finite() && r.error_kinetic_early_pp.is_finite())
+            .map(|r| (r.wall_time_s, r.error_kinetic_early_pp))
+            .collect();
+        if pts.is_empty() {
+            continue;
+        }
+        pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+        for p in &pts {
+            x_max = x_max.max(p.0);
+            y_max = y_max.max(p.1);
+        }
+        let color = palette(k);
+        let label = format!("{family}, {integ}");
+        if pts.len() > 1 {
+            series.push(Series {
+                label: label.clone(),
+                points: pts.clone(),
+                color,
+                dash: if *integ == "heun" {
+                    Dash::Dashed
+                } else {
+                    Dash::Solid
+                },
+            });
+        }
+        markers.push(Markers {
+            label: if pts.len() > 1 {
+                String::new()
+            } else {
+                label
+            },
+            points: pts,
+            color,
+            filled: *integ == "leapfrog",
+        });
+    }
+    let chart = LineChart {
+        title: "Lattice check: wall time against error (kinetic energy at 10 us vs the finest run)"
+            .into(),
+        x_label: "wall time (s), this 2-core machine".into(),
+        y_label: "|KE(10 us) - KE_finest(10 us)| (% of initial)".into(),
+        x_range: (0.0, 1.1 * x_max),
+        y_range: (0.0, 1.1 * y_max),
+        series,
+        markers,
+        shade_above: None,
+    };
+    write_line_chart(&chart, &dir.join("pareto.png"))?;
+    write_line_chart(&chart, &dir.join("pareto.svg"))?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(family: &'static str, integrator: &'static str, dx: Real, wall: Real) -> BenchRow {
+        BenchRow {
+            family,
+            integrator,
+            spacing_mm: dx,
+            particles: 100,
+            steps: 10,
+            wall_time_s: wall,
+            verdict: "pass".into(),
+            kinetic_early_pct: 40.0 + dx,
+            kinetic_late_pct: 20.0,
+            bumper_hole_mm: 9.0,
+            error_kinetic_early_pp: dx,
+            error_kinetic_late_pp: 0.0,
+            error_hole_mm: 0.0,
+            same_verdict: true,
+        }
+    }
+
+    /// Every family appears with both integrators, the finest spacing of each family is a
+    /// leapfrog run (the reference of the errors), and the report holds one CSV row per run
+    /// and the plot in both formats.
+    #[test]
+    fn the_plan_and_the_report() {
+        for quick in [true, false] {
+            let p = plan(quick);
+            for fam in ["lattice-2d", "whipple-axi"] {
+                let of: Vec<_> = p.iter().filter(|c| c.0 == fam).collect();
+                assert!(of.iter().any(|c| c.1 == IntegratorName::Heun));
+                let finest = of.iter().min_by(|a, b| a.2.total_cmp(&b.2)).unwrap();
+                assert_eq!(finest.1, IntegratorName::Leapfrog, "{fam}");
+            }
+        }
+        let dir = std::env::temp_dir().join(format!("ricochet-bench-{}", std::process::id()));
+        let rows = vec![
+            row("lattice-2d", "leapfrog", 0.45, 20.0),
+            row("lattice-2d", "leapfrog", 0.319, 45.0),
+            row("lattice-2d", "heun", 0.319, 70.0),
+            row("whipple-axi", "leapfrog", 0.262, 40.0),
+        ];
+        write_report(&rows, &dir).unwrap();
+        let csv = std::fs::read_to_string(dir.join("bench.csv")).unwrap();
+        assert_eq!(csv.lines().count(), 1 + rows.len());
+        assert!(csv.starts_with("family,integrator,spacing_mm"));
+        for f in ["pareto.png", "pareto.svg"] {
+            assert!(std::fs::metadata(dir.join(f)).unwrap().len() > 1000, "{f}");
+        }
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}
