@@ -228,8 +228,10 @@ fn write_report(rows: &[BenchRow], dir: &Path) -> Result<()> {
         ));
     }
     ricochet_io::write_atomic(&dir.join("bench.csv"), csv.as_bytes())?;
-    // Wall time against the kinetic-energy error at 10 us, one curve per family and
-    // integrator; the finest run of each family sits at zero error by definition.
+    // Wall time against the error of the kinetic energy left late in the run (30 us lattice,
+    // 20 us Whipple: the energy the shield did not take), one curve per family and integrator;
+    // the finest run of each family sits at zero error by definition. (At 10 us the Whipple
+    // debris is arriving at the wall and the value measures the arrival time.)
     let mut series = Vec::new();
     let mut markers = Vec::new();
     let (mut x_max, mut y_max): (Real, Real) = (1.0, 1.0);
@@ -243,8 +245,8 @@ fn write_report(rows: &[BenchRow], dir: &Path) -> Result<()> {
         let mut pts: Vec<(Real, Real)> = rows
             .iter()
             .filter(|r| r.family == *family && r.integrator == *integ)
-            .filter(|r| r.wall_time_s.is_finite() && r.error_kinetic_early_pp.is_finite())
-            .map(|r| (r.wall_time_s, r.error_kinetic_early_pp))
+            .filter(|r| r.wall_time_s.is_finite() && r.error_kinetic_late_pp.is_finite())
+            .map(|r| (r.wall_time_s, r.error_kinetic_late_pp))
             .collect();
         if pts.is_empty() {
             continue;
@@ -280,10 +282,9 @@ fn write_report(rows: &[BenchRow], dir: &Path) -> Result<()> {
         });
     }
     let chart = LineChart {
-        title: "Lattice check: wall time against error (kinetic energy at 10 us vs the finest run)"
-            .into(),
+        title: "Lattice check: wall time against error of the kinetic energy left".into(),
         x_label: "wall time (s), this 2-core machine".into(),
-        y_label: "|KE(10 us) - KE_finest(10 us)| (% of initial)".into(),
+        y_label: "|KE - KE_finest| at 30 us (lattice) / 20 us (Whipple), % of initial".into(),
         x_range: (0.0, 1.1 * x_max),
         y_range: (0.0, 1.1 * y_max),
         series,
@@ -311,8 +312,8 @@ mod tests {
             kinetic_early_pct: 40.0 + dx,
             kinetic_late_pct: 20.0,
             bumper_hole_mm: 9.0,
-            error_kinetic_early_pp: dx,
-            error_kinetic_late_pp: 0.0,
+            error_kinetic_early_pp: 0.0,
+            error_kinetic_late_pp: dx,
             error_hole_mm: 0.0,
             same_verdict: true,
         }

@@ -84,6 +84,9 @@ pub struct DebrisState {
     pub first_damage: Vec<Option<Real>>,
     /// The bumper hole (mm: major, minor) when the projectile has passed (see `hole_time`).
     pub hole_mm: Option<(Real, Option<Real>)>,
+    /// When contacts are next sampled between history rows (s).
+    #[serde(default)]
+    pub next_contact_s: Real,
 }
 
 /// The observer of a lattice-check run.
@@ -95,6 +98,8 @@ pub struct Debris {
     /// The impact point and the first-contact window (s) the peak pressure is taken in.
     pub aim: [Real; 3],
     window: (Real, Real),
+    /// How often contacts are sampled between history rows (s).
+    contact_interval: Real,
     /// When the bumper hole is measured: ten projectile transits after contact, before the
     /// debris reflected by the plates behind comes back to widen it.
     hole_time: Real,
@@ -147,6 +152,12 @@ impl Debris {
                 rear_z = rear_z.max(x0[i][2] + 0.5 * part.spacing_m);
             }
         }
+        // Half the finest spacing at the impact speed: a debris particle crossing a plate is
+        // seen in contact at least once (a 1 mm plate at 6 km/s takes 0.17 us; the history
+        // rows come every 0.5 us).
+        let contact_interval = 0.5
+            * parts.iter().map(|q| q.spacing_m).fold(Real::INFINITY, Real::min)
+            / speed.max(1.0);
         let state = DebrisState {
             contact: vec![-1; n],
             side_in: vec![0; n],
@@ -162,6 +173,7 @@ impl Debris {
             aim,
             window: (contact_time, contact_time + 2.0 * diameter / speed.max(1.0)),
             hole_time: contact_time + 10.0 * diameter / speed.max(1.0),
+            contact_interval,
             diameter,
             axi: sim.options.axisymmetric,
             rear_z,
@@ -653,11 +665,16 @@ impl<const D: usize> Observer<D> for Debris {
         serde_json::to_string(&self.state).unwrap_or_default()
     }
 
-    /// The first-contact pressure: in the window from contact to two projectile transits
+    /// Contacts, every `contact_interval` (between the history rows); and the first-contact
+    /// pressure: in the window from contact to two projectile transits
     /// after it, the k-th highest particle pressure with k one twentieth of the projectile's
     /// particles (at least 3), so the one-particle spike of the first SPH contact (up to
     /// twice the shock pressure) does not stand for the shocked state.
     fn after_step(&mut self, sim: &Simulation<D>) {
+        if sim.time >= self.state.next_contact_s {
+            self.classify(sim);
+            self.state.next_contact_s = sim.time + self.contact_interval;
+        }
         if (self.window.0..=self.window.1).contains(&sim.time) {
             let k = (self.parts.first().map_or(0, |p| p.particles) / 20).max(3);
             let mut top: Vec<Real> = sim.p.iter().copied().filter(|p| *p > 0.0).collect();

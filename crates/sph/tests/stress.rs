@@ -174,7 +174,7 @@ fn axisymmetric_cylinder_impact() {
 
 /// The sphere on the sheet in r-z at 0.25 mm against the same shot in 3-D at 0.5 mm (r-z at
 /// 0.5 mm has five rings in the sphere and jets on the axis: 1.27 V). Measured (docs/sph.md):
-/// r-z 0.25 mm: leading edge 1.069 V, hole 12.0 mm; 3-D 0.5 mm: 1.005 V, 13.9 mm (r-z
+/// r-z 0.25 mm: leading edge 1.033 V, hole 11.95 mm; 3-D 0.5 mm: 1.005 V, 13.87 mm (r-z
 /// 0.125 mm before the axis clamp: 0.93 V, 10.8 mm: neither is converged). Asserted: both
 /// leading edges inside the physics reference's sanity band 0.9-1.1 V, within 0.08 V of each
 /// other (the 99th percentile of a few hundred particles moves by a few hundredths of V with
