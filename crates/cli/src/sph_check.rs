@@ -35,7 +35,11 @@ pub struct BenchArgs {
     #[arg(long = "out", value_name = "DIR", default_value = "out/bench-check")]
     out: PathBuf,
     /// Where bench.csv, pareto.png and pareto.svg go.
-    #[arg(long = "report", value_name = "DIR", default_value = "docs/perf/lattice-check-bench")]
+    #[arg(
+        long = "report",
+        value_name = "DIR",
+        default_value = "docs/perf/lattice-check-bench"
+    )]
     report: PathBuf,
     /// Print the rows as JSON.
     #[arg(long)]

@@ -271,11 +271,7 @@ fn write_report(rows: &[BenchRow], dir: &Path) -> Result<()> {
             });
         }
         markers.push(Markers {
-            label: if pts.len() > 1 {
-                String::new()
-            } else {
-                label
-            },
+            label: if pts.len() > 1 { String::new() } else { label },
             points: pts,
             color,
             filled: *integ == "leapfrog",

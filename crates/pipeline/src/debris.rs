@@ -156,7 +156,10 @@ impl Debris {
         // seen in contact at least once (a 1 mm plate at 6 km/s takes 0.17 us; the history
         // rows come every 0.5 us).
         let contact_interval = 0.5
-            * parts.iter().map(|q| q.spacing_m).fold(Real::INFINITY, Real::min)
+            * parts
+                .iter()
+                .map(|q| q.spacing_m)
+                .fold(Real::INFINITY, Real::min)
             / speed.max(1.0);
         let state = DebrisState {
             contact: vec![-1; n],

@@ -8,8 +8,7 @@ use ricochet_sph::output::{
     checkpoint, history_header, history_row, pvd, read_checkpoint, restore, vtu, write_checkpoint,
 };
 use ricochet_sph::{
-    BodyId, Eos, Integrator, MaterialId, Options, ParticleInit, Particles, Simulation,
-    SphMaterial,
+    BodyId, Eos, Integrator, MaterialId, Options, ParticleInit, Particles, Simulation, SphMaterial,
 };
 
 fn tube() -> Simulation<1> {

@@ -34,8 +34,8 @@ pub use particles::Particles;
 use crate::math::dot;
 use crate::neighbours::CellList;
 use crate::SphError;
-pub(crate) use rates::Rates;
 use rates::PassBuffers;
+pub(crate) use rates::Rates;
 use step::StepBuffers;
 
 /// Wall time spent in each part of the step since the run began (s), for the throughput
@@ -221,7 +221,8 @@ impl<const D: usize> Simulation<D> {
     /// Installs rates read from a checkpoint as the next step's first kick, for the current
     /// state (call after the particles are restored).
     pub(crate) fn set_cached_rates(&mut self, r: rates::Rates<D>) {
-        self.step_buf.set_cached(r, step::fingerprint(&self.particles));
+        self.step_buf
+            .set_cached(r, step::fingerprint(&self.particles));
     }
 
     /// Restores [`Self::resume_state`]: rebuilds the neighbour list from the same positions and

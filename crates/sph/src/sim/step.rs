@@ -266,8 +266,7 @@ impl<const D: usize> Simulation<D> {
         // Corrector: the trapezoidal average of the two rates.
         let (r0, r1) = (&b.r0, &b.r1);
         let p = &mut self.particles;
-        let (x0, x1, v0, v1, rho0, e0, s0) =
-            (&b.x0, &b.x1, &b.v0, &b.v1, &b.rho0, &b.e0, &b.s0);
+        let (x0, x1, v0, v1, rho0, e0, s0) = (&b.x0, &b.x1, &b.v0, &b.v1, &b.rho0, &b.e0, &b.s0);
         p.x.par_iter_mut()
             .zip(p.v.par_iter_mut())
             .zip(p.rho.par_iter_mut())
