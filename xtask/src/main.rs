@@ -250,7 +250,11 @@ fn main() -> Result<()> {
             let rest: Vec<String> = std::env::args().skip(2).collect();
             let mut c = cli(&["design-check"]);
             c.args(rest);
-            run(c)
+            // The check's own exit status (0 pass, 1 a failed criterion, 2 bad input) is the
+            // answer, not an error of the task: passed through as it is.
+            eprintln!("$ {c:?}");
+            let status = c.status().context("running the design check")?;
+            std::process::exit(status.code().unwrap_or(2));
         }
         Some("check-frames") => check_frames(),
         Some("stress") => {

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use ricochet_pipeline::design::DesignStudy;
-use ricochet_pipeline::design_check::{run, Criteria, DesignCheckStudy, Status};
+use ricochet_pipeline::design_check::{run, Criteria, DesignCheckStudy, SphPlan, Status};
 use ricochet_pipeline::inputs::{lattice_file, BUILTIN_LATTICE};
 use ricochet_pipeline::trace::Physics;
 use ricochet_units::Real;
@@ -30,6 +30,17 @@ pub struct DesignCheckArgs {
     /// Projectile diameter in mm.
     #[arg(long, value_name = "MM", default_value_t = Physics::default().diameter_mm)]
     diameter: Real,
+    /// Incidence angles of the 2-D SPH checks in deg, comma-separated (the trace's worst angle
+    /// is added).
+    #[arg(long, value_name = "DEG,...", value_delimiter = ',', default_values_t = SphPlan::default().angles_deg)]
+    sph_angles: Vec<Real>,
+    /// Particle spacing of the SPH checks in mm (default: three particles through the thinnest
+    /// plate).
+    #[arg(long, value_name = "MM")]
+    particle_spacing: Option<Real>,
+    /// Skip the SPH stage (it is then reported as not run).
+    #[arg(long)]
+    no_sph: bool,
     /// Print report.json to standard output.
     #[arg(long)]
     json: bool,
@@ -52,6 +63,20 @@ pub fn design_check(a: &DesignCheckArgs) -> Result<()> {
             velocity_km_s: a.velocity,
             diameter_mm: a.diameter,
             ..Physics::default()
+        },
+        sph: if a.no_sph {
+            SphPlan {
+                angles_deg: Vec::new(),
+                worst_angle: false,
+                axisymmetric: false,
+                ..SphPlan::default()
+            }
+        } else {
+            SphPlan {
+                angles_deg: a.sph_angles.clone(),
+                particle_spacing_mm: a.particle_spacing,
+                ..SphPlan::default()
+            }
         },
     };
     let r = run(&study, &a.out, &mut |k, n, name, s, reused| {

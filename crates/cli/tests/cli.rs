@@ -521,7 +521,15 @@ fn sph_impact_runs_writes_its_files_and_restarts() {
     assert_eq!(v["energy_unit"], "J/m2");
     assert!(v["energy_error_relative"].as_f64().unwrap().abs() < 1e-3);
     // Where the time went and how often the list was built, for the engineer tuning a run.
-    assert!(v["rhs_evaluations"].as_u64().unwrap() >= 2 * v["steps"].as_u64().unwrap());
+    // (The leapfrog evaluates once a step, plus once for the first step.)
+    let (evals, steps) = (
+        v["rhs_evaluations"].as_u64().unwrap(),
+        v["steps"].as_u64().unwrap(),
+    );
+    assert!(
+        evals > steps && evals <= 2 * steps,
+        "{evals} for {steps} steps"
+    );
     assert!(v["neighbour_list_builds"].as_u64().unwrap() >= 1);
     assert!(v["time_in_s"]["pairs"].as_f64().unwrap() > 0.0);
     for f in [

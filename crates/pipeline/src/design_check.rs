@@ -1,8 +1,9 @@
 //! `design-check`: one command from a candidate lattice to a verdict, stage by stage
 //! (docs/design-check.md). Today's stages: the analytic design (trajectory angles along the
 //! design paths, the envelope), the ray-trace sweep over angle and offset (the rear-wall
-//! normal-energy map, the worst case) and the ballistic-limit comparison with the equivalent
-//! Whipple shield; the SPH stage is reported as not run until the lattice-check issue lands.
+//! normal-energy map, the worst case), the SPH lattice check (2-D at the angles that matter and
+//! the trace's worst angle; r-z at 0 deg for the embedded paper lattice) and the
+//! ballistic-limit comparison with the equivalent Whipple shield.
 //! Each finished stage is kept in `DIR/stages/` with the hash of its inputs, so a re-run after
 //! an interruption starts where it stopped.
 
@@ -14,9 +15,15 @@ use ricochet_materials::MaterialLibrary;
 use ricochet_units::Real;
 use serde::{Deserialize, Serialize};
 
+use ricochet_plot::{palette, Dash, LineChart, Series};
+
 use crate::ballistic::{run_whipple, WhippleReport, WhippleStudy};
 use crate::design::{DesignStudy, OptimisedReport};
 use crate::error::{message, Result};
+use crate::figures::write_line_chart;
+use crate::scene::{Dimension, LatticeCells};
+use crate::sph_check::{run_scene, LatticeShot, SceneRun, MAX_PARTICLES};
+use crate::sph_validation::{kinetic_fractions, previous};
 use crate::trace::{run_sweep, Physics, SweepStudy, TraceLimits};
 
 /// The design check's inputs.
@@ -29,6 +36,38 @@ pub struct DesignCheckStudy {
     pub request: Option<ricochet_design::DesignRequest>,
     pub criteria: Criteria,
     pub physics: Physics,
+    /// Which SPH checks run (docs/design-check.md).
+    #[serde(default)]
+    pub sph: SphPlan,
+}
+
+/// The SPH stage's runs: 2-D plane strain at each angle (and the trace's worst angle), at zero
+/// offset (the 2-D check at an offset is not trusted: docs/lattice-check.md), and the r-z run at
+/// 0 deg on the revolved paper lattice.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SphPlan {
+    pub angles_deg: Vec<Real>,
+    /// Add the angle of the trace's worst case.
+    pub worst_angle: bool,
+    /// The r-z run at 0 deg (the embedded paper lattice only: it has a revolved form).
+    pub axisymmetric: bool,
+    /// `None`: the lattice check's default (three particles through the thinnest plate).
+    pub particle_spacing_mm: Option<Real>,
+    /// `None`: the lattice check's 30 us.
+    pub end_time_us: Option<Real>,
+}
+
+impl Default for SphPlan {
+    fn default() -> Self {
+        Self {
+            angles_deg: vec![0.0, 30.0, 60.0],
+            worst_angle: true,
+            axisymmetric: true,
+            particle_spacing_mm: None,
+            end_time_us: None,
+        }
+    }
 }
 
 /// What the design is judged by (docs/design-check.md). The threshold is Ricochet's default,
@@ -236,23 +275,191 @@ fn trace_stage(study: &DesignCheckStudy, dir: &Path) -> Result<StageRecord> {
     })
 }
 
-fn sph_stage() -> StageRecord {
-    StageRecord {
+/// The SPH checks of the plan, each kept in `DIR/sph/<case>/` (a finished run is reused).
+fn sph_stage(study: &DesignCheckStudy, dir: &Path, done: &[StageRecord]) -> Result<StageRecord> {
+    let plan = &study.sph;
+    let sph_dir = dir.join("sph");
+    let lattice = if study.lattice_name == crate::inputs::BUILTIN_LATTICE {
+        study.lattice_name.clone()
+    } else {
+        // The run reads its lattice by path: the study's own copy, written beside the runs.
+        let path = sph_dir.join("lattice.json");
+        crate::write_json(&path, &study.lattice)?;
+        path.to_string_lossy().into_owned()
+    };
+    let mut runs: Vec<(Dimension, Real)> = plan
+        .angles_deg
+        .iter()
+        .map(|&a| (Dimension::Plane, a))
+        .collect();
+    if plan.worst_angle {
+        let worst = done
+            .iter()
+            .find(|r| r.stage == "trace")
+            .and_then(|r| r.report.get("worst"))
+            .and_then(|w| w.get("incidence_deg"))
+            .and_then(|a| a.as_f64());
+        if let Some(a) = worst {
+            let a = a.round();
+            if !runs.iter().any(|r| r.1 == a) {
+                runs.push((Dimension::Plane, a));
+            }
+        }
+    }
+    if plan.axisymmetric && study.lattice_name == crate::inputs::BUILTIN_LATTICE {
+        runs.push((Dimension::Axi, 0.0));
+    }
+    if runs.is_empty() {
+        return Ok(StageRecord {
+            stage: "sph".into(),
+            inputs_hash: String::new(),
+            wall_time_s: 0.0,
+            verdicts: vec![Verdict {
+                stage: "sph".into(),
+                criterion: "SPH rear wall: no perforation, no detached spall".into(),
+                value: None,
+                limit: None,
+                unit: String::new(),
+                status: Status::NotRun,
+                note: "no SPH checks in the plan (--no-sph)".into(),
+            }],
+            figures: Vec::new(),
+            report: serde_json::Value::Null,
+        });
+    }
+    let mut verdicts = Vec::new();
+    let mut reports = Vec::new();
+    let mut series = Vec::new();
+    for (k, &(dim, angle)) in runs.iter().enumerate() {
+        let shot = LatticeShot {
+            lattice: lattice.clone(),
+            angle_deg: angle,
+            velocity_km_s: study.physics.velocity_km_s,
+            diameter_mm: study.physics.diameter_mm,
+            offset_mm: 0.0,
+            projectile_material: study.physics.projectile_material.clone(),
+            dimension: dim,
+            particle_spacing_mm: plan.particle_spacing_mm,
+            end_time_us: plan.end_time_us,
+            cells: LatticeCells::One,
+            allow_thin: false,
+        };
+        let scene = shot.scene()?;
+        let case = format!("{}-{angle}deg", dim.name());
+        let out = sph_dir.join(&case);
+        let report = match previous(&out, &scene) {
+            Some(v) => v,
+            None => {
+                let r = run_scene(
+                    &SceneRun {
+                        scene,
+                        out_dir: out.clone(),
+                        restart: false,
+                        max_particles: MAX_PARTICLES,
+                    },
+                    None,
+                    None,
+                )?;
+                serde_json::to_value(&r)?
+            }
+        };
+        let text = |k: &str| report.get(k).and_then(|v| v.as_str()).unwrap_or("none");
+        let wall = report.get("rear_wall");
+        let num = |k: &str| wall.and_then(|w| w.get(k)).and_then(|v| v.as_f64());
+        let verdict = text("verdict");
+        let ke = kinetic_fractions(&out);
+        let ke_last = ke.iter().rev().flatten().next().copied();
+        let plane = dim == Dimension::Plane;
+        verdicts.push(Verdict {
+            stage: "sph".into(),
+            criterion: format!(
+                "SPH {} rear wall at {angle} deg, {} km/s, {} mm: no perforation, no detached \
+                 spall (mass through the rear face)",
+                if plane { "2-D" } else { "r-z" },
+                study.physics.velocity_km_s,
+                study.physics.diameter_mm
+            ),
+            value: num("mass_through_g"),
+            limit: None,
+            unit: if plane { "g/m" } else { "g" }.into(),
+            status: match (text("stop_reason"), verdict) {
+                ("completed", "pass" | "critical") => Status::Pass,
+                ("completed", "fail") => Status::Fail,
+                _ => Status::NotRun,
+            },
+            note: format!(
+                "{verdict} (bulge {:.2} mm, damage {:.2}, spall {:.4}); kinetic energy left {}; \
+                 near the ballistic limit the verdict can change with the spacing \
+                 (docs/perf/lattice-check-bench.md){}",
+                num("max_bulge_mm").unwrap_or(Real::NAN),
+                num("max_damage").unwrap_or(Real::NAN),
+                num("spall_mass_g").unwrap_or(Real::NAN),
+                ke_last.map_or("-".into(), |f| format!("{:.0} %", 100.0 * f)),
+                report
+                    .get("error")
+                    .and_then(|e| e.as_str())
+                    .map_or(String::new(), |e| format!("; stopped: {e}"))
+            ),
+        });
+        series.push(Series {
+            label: format!("{} {angle} deg", if plane { "2-D" } else { "r-z" }),
+            points: kinetic_history(&out),
+            color: palette(k),
+            dash: if plane { Dash::Solid } else { Dash::Dashed },
+        });
+        reports.push(serde_json::json!({ "case": case, "summary": report }));
+    }
+    let t_max = series
+        .iter()
+        .flat_map(|s| s.points.iter().map(|p| p.0))
+        .fold(1.0, Real::max);
+    let chart = LineChart {
+        title: "SPH: kinetic energy left (projectile and shield) against time".into(),
+        x_label: "time (us)".into(),
+        y_label: "kinetic energy (% of initial)".into(),
+        x_range: (0.0, t_max),
+        y_range: (0.0, 105.0),
+        series,
+        markers: Vec::new(),
+        shade_above: None,
+    };
+    write_line_chart(&chart, &dir.join("sph/energy.png"))?;
+    write_line_chart(&chart, &dir.join("sph/energy.svg"))?;
+    Ok(StageRecord {
         stage: "sph".into(),
         inputs_hash: String::new(),
         wall_time_s: 0.0,
-        verdicts: vec![Verdict {
-            stage: "sph".into(),
-            criterion: "rear wall: no perforation, no detached spall (SPH at 0, 30, 60 deg and the trace's worst case)".into(),
-            value: None,
-            limit: None,
-            unit: String::new(),
-            status: Status::NotRun,
-            note: "the SPH lattice check is not built yet (issue 17)".into(),
-        }],
-        figures: Vec::new(),
-        report: serde_json::Value::Null,
+        verdicts,
+        figures: vec!["sph/energy.svg".into()],
+        report: serde_json::Value::Array(reports),
+    })
+}
+
+/// (time us, kinetic energy % of the initial) from a lattice check's history.csv.
+fn kinetic_history(dir: &Path) -> Vec<(Real, Real)> {
+    let Ok(text) = std::fs::read_to_string(dir.join("history.csv")) else {
+        return Vec::new();
+    };
+    let mut lines = text.lines();
+    let head: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
+    let col = |n: &str| head.iter().position(|h| *h == n);
+    let (Some(kp), Some(ks)) = (
+        col("kinetic_j_projectile_material"),
+        col("kinetic_j_shield"),
+    ) else {
+        return Vec::new();
+    };
+    let rows: Vec<(Real, Real)> = lines
+        .filter_map(|l| {
+            let c: Vec<Real> = l.split(',').filter_map(|x| x.parse().ok()).collect();
+            (c.len() > kp.max(ks)).then(|| (c[0], c[kp] + c[ks]))
+        })
+        .collect();
+    let k0 = rows.first().map_or(0.0, |r| r.1);
+    if k0 <= 0.0 {
+        return Vec::new();
     }
+    rows.into_iter().map(|(t, k)| (t, 100.0 * k / k0)).collect()
 }
 
 /// The equivalent Whipple shield: the lattice's bumper and rear wall at its depth, NNO at
@@ -336,12 +543,16 @@ pub fn run(
 ) -> Result<DesignCheckReport> {
     let start = Instant::now();
     let inputs = hash(&serde_json::to_string(study)?);
-    type Stage<'a> = (&'a str, Box<dyn Fn() -> Result<StageRecord> + 'a>);
+    // Each stage sees the stages before it (the SPH stage takes the trace's worst angle).
+    type Stage<'a> = (
+        &'a str,
+        Box<dyn Fn(&[StageRecord]) -> Result<StageRecord> + 'a>,
+    );
     let stages: Vec<Stage> = vec![
-        ("analytic", Box::new(|| analytic(study, dir))),
-        ("trace", Box::new(|| trace_stage(study, dir))),
-        ("sph", Box::new(|| Ok(sph_stage()))),
-        ("ballistic", Box::new(|| ballistic_stage(study, dir))),
+        ("analytic", Box::new(|_| analytic(study, dir))),
+        ("trace", Box::new(|_| trace_stage(study, dir))),
+        ("sph", Box::new(|done| sph_stage(study, dir, done))),
+        ("ballistic", Box::new(|_| ballistic_stage(study, dir))),
     ];
     let n = stages.len();
     let mut done = Vec::new();
@@ -355,7 +566,7 @@ pub fn run(
         let (record, reused) = match kept {
             Some(r) => (r, true),
             None => {
-                let mut r = stage()?;
+                let mut r = stage(&done)?;
                 r.inputs_hash = inputs.clone();
                 r.wall_time_s = t0.elapsed().as_secs_f64();
                 crate::write_json(&file, &r)?;
@@ -437,6 +648,7 @@ pub fn html(r: &DesignCheckReport) -> String {
         ("analytic/trajectory-angles.svg", "Debris-cloud angles against incidence for several t/d (the paper's Figure 4)."),
         ("analytic/envelope.svg", "Rear-wall normal kinetic energy along the design chain against incidence, original and optimised."),
         ("trace/sweep.svg", "Rear-wall normal energy over incidence and impact offset from the ray trace; the worst case is marked."),
+        ("sph/energy.svg", "SPH: kinetic energy of projectile and shield against time, per check (the paper's Figures 22, 24, 26)."),
         ("ballistic/whipple.svg", "NNO ballistic limit of the equivalent Whipple shield with the database shots of that configuration."),
     ];
     for st in &r.stages {

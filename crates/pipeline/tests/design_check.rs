@@ -3,7 +3,7 @@
 //! figures that exist.
 
 use ricochet_pipeline::design::DesignStudy;
-use ricochet_pipeline::design_check::{run, Criteria, DesignCheckStudy, Status};
+use ricochet_pipeline::design_check::{run, Criteria, DesignCheckStudy, SphPlan, Status};
 use ricochet_pipeline::inputs::lattice_file;
 use ricochet_pipeline::trace::Physics;
 
@@ -16,6 +16,15 @@ fn study(limit: f64) -> DesignCheckStudy {
             max_normal_energy_fraction: limit,
         },
         physics: Physics::default(),
+        // One 2-D check, ended before the debris reaches the rear wall (8 us): the stage's
+        // plumbing, not the physics (docs/lattice-check.md has that).
+        sph: SphPlan {
+            angles_deg: vec![0.0],
+            worst_angle: false,
+            axisymmetric: false,
+            particle_spacing_mm: None,
+            end_time_us: Some(8.0),
+        },
     }
 }
 
@@ -36,10 +45,15 @@ fn the_paper_lattice_is_checked_stage_by_stage() {
     // docs/analytic-design.md).
     let a = &r.verdicts[0];
     assert!((a.value.unwrap() - 0.3003).abs() < 1e-3, "{a:?}");
-    assert!(r
-        .verdicts
-        .iter()
-        .any(|v| v.stage == "sph" && v.status == Status::NotRun));
+    let sph: Vec<_> = r.verdicts.iter().filter(|v| v.stage == "sph").collect();
+    assert_eq!(sph.len(), 1, "{sph:?}");
+    assert_eq!(sph[0].status, Status::Pass, "{sph:?}");
+    assert_eq!(
+        sph[0].value,
+        Some(0.0),
+        "nothing through the rear face by 8 us"
+    );
+    assert!(dir.join("sph/2d-0deg/summary.json").exists());
     // The HTML page names only figures that exist beside it.
     let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
     let figures: Vec<&str> = html
