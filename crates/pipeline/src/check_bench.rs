@@ -15,8 +15,8 @@ use serde::Serialize;
 use crate::error::{message, Result};
 use crate::figures::write_line_chart;
 use crate::scene::{Dimension, IntegratorName, LatticeCells, Scene};
-use crate::sph_check::{run_scene, LatticeShot, SceneRun, WhippleShot, MAX_PARTICLES};
-use crate::sph_validation::{kinetic_fractions, previous};
+use crate::sph_check::{LatticeShot, WhippleShot};
+use crate::sph_runs::{kinetic_fractions, run_kept};
 
 /// One run of the bench.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -129,29 +129,18 @@ pub fn run(
         progress(&case, k, plan.len());
         let sc = scene(family, integrator, dx)?;
         let dir = out.join(&case);
-        let summary = match previous(&dir, &sc) {
-            Some(v) => v,
-            None => {
-                let r = run_scene(
-                    &SceneRun {
-                        scene: sc,
-                        out_dir: dir.clone(),
-                        restart: false,
-                        max_particles: MAX_PARTICLES,
-                    },
-                    stop,
-                    None,
-                )?;
-                if r.stop_reason != "completed" {
-                    return Err(message(format!(
-                        "bench case {case} ended {}: {}",
-                        r.stop_reason,
-                        r.error.clone().unwrap_or_default()
-                    )));
-                }
-                serde_json::to_value(&r)?
-            }
-        };
+        let (summary, _) = run_kept(&dir, &sc, stop)?;
+        let stopped = summary.get("stop_reason").and_then(|v| v.as_str());
+        if stopped != Some("completed") {
+            return Err(message(format!(
+                "bench case {case} ended {}: {}",
+                stopped.unwrap_or("without a summary"),
+                summary
+                    .get("error")
+                    .and_then(|v| v.as_str())
+                    .unwrap_or_default()
+            )));
+        }
         let num = |k: &str| summary.get(k).and_then(|v| v.as_f64()).unwrap_or(Real::NAN);
         let ke = kinetic_fractions(&dir);
         let late = if family == "lattice-2d" { ke[2] } else { ke[1] };

@@ -22,8 +22,8 @@ use crate::design::{DesignStudy, OptimisedReport};
 use crate::error::{message, Result};
 use crate::figures::write_line_chart;
 use crate::scene::{Dimension, LatticeCells};
-use crate::sph_check::{run_scene, LatticeShot, SceneRun, MAX_PARTICLES};
-use crate::sph_validation::{kinetic_fractions, previous};
+use crate::sph_check::LatticeShot;
+use crate::sph_runs::{kinetic_fractions, kinetic_history, run_kept};
 use crate::trace::{run_sweep, Physics, SweepStudy, TraceLimits};
 
 /// The design check's inputs.
@@ -347,22 +347,7 @@ fn sph_stage(study: &DesignCheckStudy, dir: &Path, done: &[StageRecord]) -> Resu
         let scene = shot.scene()?;
         let case = format!("{}-{angle}deg", dim.name());
         let out = sph_dir.join(&case);
-        let report = match previous(&out, &scene) {
-            Some(v) => v,
-            None => {
-                let r = run_scene(
-                    &SceneRun {
-                        scene,
-                        out_dir: out.clone(),
-                        restart: false,
-                        max_particles: MAX_PARTICLES,
-                    },
-                    None,
-                    None,
-                )?;
-                serde_json::to_value(&r)?
-            }
-        };
+        let (report, _) = run_kept(&out, &scene, None)?;
         let text = |k: &str| report.get(k).and_then(|v| v.as_str()).unwrap_or("none");
         let wall = report.get("rear_wall");
         let num = |k: &str| wall.and_then(|w| w.get(k)).and_then(|v| v.as_f64());
@@ -403,7 +388,10 @@ fn sph_stage(study: &DesignCheckStudy, dir: &Path, done: &[StageRecord]) -> Resu
         });
         series.push(Series {
             label: format!("{} {angle} deg", if plane { "2-D" } else { "r-z" }),
-            points: kinetic_history(&out),
+            points: kinetic_history(&out)
+                .into_iter()
+                .map(|(t, f)| (t, 100.0 * f))
+                .collect(),
             color: palette(k),
             dash: if plane { Dash::Solid } else { Dash::Dashed },
         });
@@ -433,33 +421,6 @@ fn sph_stage(study: &DesignCheckStudy, dir: &Path, done: &[StageRecord]) -> Resu
         figures: vec!["sph/energy.svg".into()],
         report: serde_json::Value::Array(reports),
     })
-}
-
-/// (time us, kinetic energy % of the initial) from a lattice check's history.csv.
-fn kinetic_history(dir: &Path) -> Vec<(Real, Real)> {
-    let Ok(text) = std::fs::read_to_string(dir.join("history.csv")) else {
-        return Vec::new();
-    };
-    let mut lines = text.lines();
-    let head: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
-    let col = |n: &str| head.iter().position(|h| *h == n);
-    let (Some(kp), Some(ks)) = (
-        col("kinetic_j_projectile_material"),
-        col("kinetic_j_shield"),
-    ) else {
-        return Vec::new();
-    };
-    let rows: Vec<(Real, Real)> = lines
-        .filter_map(|l| {
-            let c: Vec<Real> = l.split(',').filter_map(|x| x.parse().ok()).collect();
-            (c.len() > kp.max(ks)).then(|| (c[0], c[kp] + c[ks]))
-        })
-        .collect();
-    let k0 = rows.first().map_or(0.0, |r| r.1);
-    if k0 <= 0.0 {
-        return Vec::new();
-    }
-    rows.into_iter().map(|(t, k)| (t, 100.0 * k / k0)).collect()
 }
 
 /// The equivalent Whipple shield: the lattice's bumper and rear wall at its depth, NNO at

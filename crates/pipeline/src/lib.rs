@@ -25,6 +25,7 @@ pub mod scene;
 pub mod scene_build;
 pub mod sph_check;
 pub mod sph_impact;
+pub mod sph_runs;
 pub mod sph_validation;
 pub mod stress;
 pub mod trace;

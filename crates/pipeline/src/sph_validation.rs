@@ -15,7 +15,8 @@ use serde::Serialize;
 
 use crate::error::{message, Result};
 use crate::scene::{Dimension, LatticeCells, Scene};
-use crate::sph_check::{run_scene, LatticeShot, SceneRun, WhippleShot, MAX_PARTICLES};
+use crate::sph_check::{LatticeShot, WhippleShot};
+use crate::sph_runs::{kinetic_fractions, run_kept};
 
 /// Which cases.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -161,36 +162,6 @@ pub fn cases(which: Which) -> Result<Vec<(String, Scene, Option<Shot>)>> {
     Ok(out)
 }
 
-/// Kinetic energy fractions at 10, 20, 30 us from a history.csv with the observer's columns.
-pub(crate) fn kinetic_fractions(dir: &Path) -> [Option<Real>; 3] {
-    let Ok(text) = std::fs::read_to_string(dir.join("history.csv")) else {
-        return [None; 3];
-    };
-    let mut lines = text.lines();
-    let head: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
-    let col = |n: &str| head.iter().position(|h| *h == n);
-    let (Some(kp), Some(ks)) = (
-        col("kinetic_j_projectile_material"),
-        col("kinetic_j_shield"),
-    ) else {
-        return [None; 3];
-    };
-    let rows: Vec<(Real, Real)> = lines
-        .filter_map(|l| {
-            let c: Vec<Real> = l.split(',').filter_map(|x| x.parse().ok()).collect();
-            (c.len() > kp.max(ks)).then(|| (c[0], c[kp] + c[ks]))
-        })
-        .collect();
-    let k0 = rows.first().map_or(0.0, |r| r.1);
-    let at = |t: Real| {
-        rows.iter()
-            .find(|r| r.0 >= t - 1e-6)
-            .filter(|_| k0 > 0.0)
-            .map(|r| r.1 / k0)
-    };
-    [at(10.0), at(20.0), at(30.0)]
-}
-
 /// Runs the cases into `out/<case>/`, reusing finished ones; `progress` gets each case's name
 /// before it runs.
 pub fn run(
@@ -206,26 +177,10 @@ pub fn run(
     for (k, (name, scene, shot)) in all.into_iter().enumerate() {
         progress(&name, k, n);
         let dir: PathBuf = out.join(&name);
-        let done = previous(&dir, &scene);
-        let (report, reused) = match done {
-            Some(r) => (r, true),
-            None => {
-                let r = run_scene(
-                    &SceneRun {
-                        scene: scene.clone(),
-                        out_dir: dir.clone(),
-                        restart: false,
-                        max_particles: MAX_PARTICLES,
-                    },
-                    stop,
-                    None,
-                )?;
-                if r.stop_reason == "interrupted" {
-                    return Err(message(format!("interrupted in case {name}")));
-                }
-                (serde_json::to_value(&r)?, false)
-            }
-        };
+        let (report, reused) = run_kept(&dir, &scene, stop)?;
+        if report.get("stop_reason").and_then(|v| v.as_str()) == Some("interrupted") {
+            return Err(message(format!("interrupted in case {name}")));
+        }
         let num = |k: &str| report.get(k).and_then(|v| v.as_f64()).unwrap_or(Real::NAN);
         let verdict = report
             .get("verdict")
@@ -280,18 +235,6 @@ pub fn run(
     };
     crate::write_json(&out.join("validation.json"), &report)?;
     Ok(report)
-}
-
-/// A finished case's summary, when `dir` holds one for the same scene.
-pub(crate) fn previous(dir: &Path, scene: &Scene) -> Option<serde_json::Value> {
-    let s: Scene =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("scene.json")).ok()?).ok()?;
-    if s != scene.resolved() {
-        return None;
-    }
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).ok()?).ok()?;
-    (v.get("stop_reason")?.as_str()? == "completed").then_some(v)
 }
 
 impl ValidationReport {
