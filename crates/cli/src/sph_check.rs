@@ -58,31 +58,7 @@ fn bench(a: &BenchArgs) -> Result<()> {
     if a.json {
         return crate::emit_line(&crate::json(&rows)?);
     }
-    let mut t = String::new();
-    for r in &rows {
-        t.push_str(&format!(
-            "{} {} {} mm: {} particles, {} steps, {:.1} s, {}, KE {:.1} / {:.1} %, hole {:.2} mm; \
-             error {:.2} / {:.2} pp, {:.2} mm\n",
-            r.family,
-            r.integrator,
-            r.spacing_mm,
-            r.particles,
-            r.steps,
-            r.wall_time_s,
-            r.verdict,
-            r.kinetic_early_pct,
-            r.kinetic_late_pct,
-            r.bumper_hole_mm,
-            r.error_kinetic_early_pp,
-            r.error_kinetic_late_pp,
-            r.error_hole_mm
-        ));
-    }
-    t.push_str(&format!(
-        "wrote {0}/bench.csv, {0}/pareto.png, {0}/pareto.svg\n",
-        a.report.display()
-    ));
-    crate::emit(&t)
+    crate::emit(&ricochet_pipeline::check_bench::text(&rows, &a.report))
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]

@@ -190,6 +190,35 @@ pub fn run(
     Ok(rows)
 }
 
+/// The rows as text, a line each, and where the report went.
+pub fn text(rows: &[BenchRow], report: &Path) -> String {
+    let mut t = String::new();
+    for r in rows {
+        t.push_str(&format!(
+            "{} {} {} mm: {} particles, {} steps, {:.1} s, {}, KE {:.1} / {:.1} %, hole {:.2} mm; \
+             error {:.2} / {:.2} pp, {:.2} mm\n",
+            r.family,
+            r.integrator,
+            r.spacing_mm,
+            r.particles,
+            r.steps,
+            r.wall_time_s,
+            r.verdict,
+            r.kinetic_early_pct,
+            r.kinetic_late_pct,
+            r.bumper_hole_mm,
+            r.error_kinetic_early_pp,
+            r.error_kinetic_late_pp,
+            r.error_hole_mm
+        ));
+    }
+    t.push_str(&format!(
+        "wrote {0}/bench.csv, {0}/pareto.png, {0}/pareto.svg\n",
+        report.display()
+    ));
+    t
+}
+
 /// The CSV header of `bench.csv`.
 pub const BENCH_HEADER: &str = "family,integrator,spacing_mm,particles,steps,wall_time_s,verdict,\
     kinetic_10us_pct,kinetic_late_pct,bumper_hole_mm,error_kinetic_10us_pp,error_kinetic_late_pp,\
