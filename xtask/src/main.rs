@@ -187,6 +187,83 @@ fn check_frames() -> Result<()> {
     run(py)
 }
 
+/// The ballistic-limit sweep of the 2-D Whipple template (data/scenes/whipple-2d-blc.json):
+/// a few seconds a run, 2 velocities.
+const BLC_CHECK_ARGS: &[&str] = &[
+    "blc",
+    "--scene",
+    "data/scenes/whipple-2d-blc.json",
+    "--velocities",
+    "3,6",
+    "--tolerance-mm",
+    "0.3",
+    "--critical-counts-as",
+    "pass",
+    "--min-diameter-mm",
+    "0.5",
+    "--threads-per-run",
+    "1",
+    "--quiet",
+];
+
+/// `mpirun -n 2` and `-n 4` give the single-process sweep's curve.json. Installs OpenMPI and
+/// libclang (`.ci/install-mpi`) and builds the CLI with `--features mpi`; outside CI a machine
+/// where that cannot be done skips the check with a notice.
+fn mpi_check() -> Result<()> {
+    let root = project_root();
+    let installed = Command::new("bash")
+        .arg(root.join(".ci/install-mpi"))
+        .status()
+        .is_ok_and(|s| s.success());
+    if !installed {
+        if std::env::var_os("CI").is_some() {
+            bail!("could not install OpenMPI and libclang (.ci/install-mpi), needed in CI");
+        }
+        eprintln!("no OpenMPI here (.ci/install-mpi failed): the MPI check is skipped");
+        return Ok(());
+    }
+    let mut build = cargo();
+    build.args([
+        "build",
+        "--release",
+        "-p",
+        "ricochet-cli",
+        "--features",
+        "mpi",
+    ]);
+    run(build)?;
+    let bin = root.join("target/release/ricochet");
+    let base = root.join("target/mpi-check");
+    let _ = std::fs::remove_dir_all(&base);
+    let mut curves = Vec::new();
+    for ranks in [1, 2, 4] {
+        let dir = base.join(format!("ranks-{ranks}"));
+        let mut c = if ranks == 1 {
+            let mut c = Command::new(&bin);
+            c.args(BLC_CHECK_ARGS).args(["--jobs", "2"]);
+            c
+        } else {
+            let mut c = Command::new("mpirun");
+            c.args(["-n", &ranks.to_string(), "--oversubscribe"])
+                .arg(&bin)
+                .args(BLC_CHECK_ARGS)
+                .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+                .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1");
+            c
+        };
+        c.current_dir(&root).arg("--out").arg(&dir);
+        let t = std::time::Instant::now();
+        run(c)?;
+        eprintln!("blc on {ranks} rank(s): {:.1} s", t.elapsed().as_secs_f64());
+        curves.push(std::fs::read(dir.join("curve.json")).context("curve.json")?);
+    }
+    if curves.iter().any(|c| *c != curves[0]) {
+        bail!("the MPI sweeps' curve.json differ from the single-process one (target/mpi-check)");
+    }
+    eprintln!("mpirun -n 2 and -n 4 give the single-process curve.json");
+    Ok(())
+}
+
 fn ci() -> Result<()> {
     let mut fmt = cargo();
     fmt.args(["fmt", "--all", "--", "--check"]);
@@ -225,7 +302,8 @@ fn ci() -> Result<()> {
     if out.status.success() && !String::from_utf8_lossy(&out.stdout).trim().is_empty() {
         bail!("font-kit is in the dependency tree: some crate enables plotters' default features");
     }
-    Ok(())
+    // Last: it rebuilds the CLI with the `mpi` feature.
+    mpi_check()
 }
 
 fn main() -> Result<()> {
@@ -257,6 +335,7 @@ fn main() -> Result<()> {
             std::process::exit(status.code().unwrap_or(2));
         }
         Some("check-frames") => check_frames(),
+        Some("mpi-check") => mpi_check(),
         Some("stress") => {
             let rest: Vec<String> = std::env::args().skip(2).collect();
             let mut c = cli(&["stress"]);
@@ -285,7 +364,7 @@ fn main() -> Result<()> {
             run(c)
         }
         _ => {
-            eprintln!("usage: cargo xtask <task>\n\ntasks:\n  ci       fmt check, clippy -D warnings, release tests, dependency hygiene\n  design   the analytic design on the embedded default (until design-check exists)\n  verify   the SPH verification suite [--quick] [--json]\n  design-check  the whole pipeline on a lattice [LATTICE.json] [--out DIR]\n  stress   the numerical-stability battery [--quick] [--json] [--seed N]\n  check-frames  SPH frames (binary and ASCII) read by VTK's reader (installs python3-vtk9)\n  bench-check  run time against error of the lattice check: bench.csv and a Pareto plot [--quick]");
+            eprintln!("usage: cargo xtask <task>\n\ntasks:\n  ci       fmt check, clippy -D warnings, release tests, dependency hygiene\n  design   the analytic design on the embedded default (until design-check exists)\n  verify   the SPH verification suite [--quick] [--json]\n  design-check  the whole pipeline on a lattice [LATTICE.json] [--out DIR]\n  stress   the numerical-stability battery [--quick] [--json] [--seed N]\n  check-frames  SPH frames (binary and ASCII) read by VTK's reader (installs python3-vtk9)\n  bench-check  run time against error of the lattice check: bench.csv and a Pareto plot [--quick]\n  mpi-check  the ballistic-limit sweep under mpirun -n 2 and -n 4 gives the single-process curve (installs OpenMPI)");
             bail!("unknown task {task:?}")
         }
     }

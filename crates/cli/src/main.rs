@@ -4,6 +4,7 @@
 
 mod analytic;
 mod ballistic;
+mod blc;
 mod check;
 mod rays;
 mod sph;
@@ -43,6 +44,10 @@ enum Command {
     Ble(ballistic::BleArgs),
     /// Critical diameter or ballistic-limit curve of a Whipple shield, with the BLC plot.
     Whipple(ballistic::WhippleArgs),
+    /// A shield's ballistic-limit curve from SPH verdicts: a bracket search on the projectile
+    /// diameter at each velocity and angle, resumable (DIR/runs.jsonl), on several cores or
+    /// MPI ranks; the fit and the Whipple comparison (curve.json, curve.png/svg).
+    Blc(blc::BlcArgs),
     /// Run the SPH verification suite and print one record per checked number.
     Verify(sph::VerifyArgs),
     /// SPH checks: a scene file, a lattice shot or a Whipple shot, with the rear-wall verdict.
@@ -91,6 +96,7 @@ fn main() {
         Command::Sweep(a) => rays::sweep(a),
         Command::Ble(a) => ballistic::ble(a),
         Command::Whipple(a) => ballistic::whipple(a),
+        Command::Blc(a) => blc::blc(a),
         Command::Verify(a) => sph::verify(a),
         Command::SphImpact(a) => sph::impact(a),
         Command::Sph(c) => sph_check::sph(c),

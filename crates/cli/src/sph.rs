@@ -205,7 +205,7 @@ pub fn impact(a: &SphImpactArgs) -> Result<()> {
     bar.finish_and_clear();
     crate::emit_line(&summary.to_json())?;
     match summary.stop {
-        StopReason::Completed => Ok(()),
+        StopReason::Completed | StopReason::Settled(_) => Ok(()),
         StopReason::Interrupted => {
             eprintln!(
                 "interrupted at {:.4} us; continue with --restart {}",

@@ -312,7 +312,7 @@ pub fn sph(c: &SphCommand) -> Result<()> {
         crate::emit(&r.text())?;
     }
     match r.stop_reason {
-        "completed" => Ok(()),
+        "completed" | "settled" => Ok(()),
         "interrupted" => {
             eprintln!(
                 "interrupted at {:.4} us; continue with --restart --out {}",

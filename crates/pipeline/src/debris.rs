@@ -87,6 +87,9 @@ pub struct DebrisState {
     /// When contacts are next sampled between history rows (s).
     #[serde(default)]
     pub next_contact_s: Real,
+    /// Mass beyond the rear wall's rear face at the last history row (kg, per m in 2-D).
+    #[serde(default)]
+    pub through_kg: Real,
 }
 
 /// The observer of a lattice-check run.
@@ -107,6 +110,8 @@ pub struct Debris {
     axi: bool,
     rear_z: Real,
     projectile_mass: Real,
+    /// End the run once the rear wall is perforated (the scene's `solver.stop_when_perforated`).
+    pub stop_when_perforated: bool,
     pub state: DebrisState,
 }
 
@@ -181,6 +186,7 @@ impl Debris {
             axi: sim.options.axisymmetric,
             rear_z,
             projectile_mass,
+            stop_when_perforated: false,
             state,
         }
     }
@@ -635,6 +641,7 @@ impl<const D: usize> Observer<D> for Debris {
             self.state.hole_mm = self.bumper_hole(sim, self.diameter, self.axi);
         }
         let (through, _) = self.through(sim);
+        self.state.through_kg = through;
         for c in self.cloud_totals(sim) {
             let _ = writeln!(
                 self.state.rows,
@@ -666,6 +673,22 @@ impl<const D: usize> Observer<D> for Debris {
 
     fn state(&self) -> String {
         serde_json::to_string(&self.state).unwrap_or_default()
+    }
+
+    /// Perforation is final: material beyond the rear face does not come back, so the verdict
+    /// `fail` cannot change after it (detached spall is not used: a gap in the connectivity
+    /// can close again).
+    fn settled(&self, _sim: &Simulation<D>) -> Option<String> {
+        let lim = PERFORATION_FRACTION * self.projectile_mass;
+        (self.stop_when_perforated && self.rear_z.is_finite() && self.state.through_kg > lim).then(
+            || {
+                format!(
+                    "the rear wall is perforated: {:.4} g through its rear face (the limit is {:.4} g)",
+                    self.state.through_kg * 1e3,
+                    lim * 1e3
+                )
+            },
+        )
     }
 
     /// Contacts, every `contact_interval` (between the history rows); and the first-contact

@@ -485,7 +485,7 @@ fn ballistic_stage(study: &DesignCheckStudy, dir: &Path) -> Result<StageRecord> 
             unit: "mm".into(),
             status: Status::Info,
             note: format!(
-                "the projectile is {} mm: the bumper and rear wall alone {} it; the lattice's own curve needs the SPH sweep (issue 15)",
+                "the projectile is {} mm: the bumper and rear wall alone {} it; the lattice's own curve: `ricochet blc --lattice zheng2025` (docs/ballistic-limit-sph.md)",
                 study.physics.diameter_mm,
                 if study.physics.diameter_mm < dc { "would stop" } else { "would not stop" }
             ),

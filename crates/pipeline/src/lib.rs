@@ -12,6 +12,12 @@
 
 pub mod angles;
 pub mod ballistic;
+pub mod blc;
+pub mod blc_curve;
+pub mod blc_log;
+#[cfg(feature = "mpi")]
+pub mod blc_mpi;
+pub mod blc_search;
 pub mod check_bench;
 pub mod debris;
 pub mod design;

@@ -260,6 +260,10 @@ pub struct Solver {
     /// the minimum instead).
     pub density_min_ratio: Real,
     pub density_max_ratio: Real,
+    /// End the run as soon as the rear wall is perforated (`stop_reason` `settled`): the
+    /// verdict `fail` cannot change after that. Off by default (a check reports the whole
+    /// debris history); the ballistic-limit sweep turns it on.
+    pub stop_when_perforated: bool,
 }
 
 impl Default for Solver {
@@ -283,6 +287,7 @@ impl Default for Solver {
             integrator: IntegratorName::Leapfrog,
             density_min_ratio: 0.01,
             density_max_ratio: 4.0,
+            stop_when_perforated: false,
         }
     }
 }
@@ -361,12 +366,17 @@ const MAX_MM: Real = 1000.0;
 impl Scene {
     /// Reads a scene from JSON text; unknown fields and a wrong format are errors.
     pub fn from_json(text: &str) -> Result<Self> {
-        // The path of the field at fault (bodies[0].diameter_mm), not only its line and column.
-        let de = &mut serde_json::Deserializer::from_str(text);
-        let s: Scene = serde_path_to_error::deserialize(de)
-            .map_err(|e| message(format!("scene: {}: {}", e.path(), e.inner())))?;
+        let s = Self::parse_unchecked(text)?;
         s.check()?;
         Ok(s)
+    }
+
+    /// Reads a scene without [`Scene::check`] (for a caller that changes it first).
+    pub fn parse_unchecked(text: &str) -> Result<Self> {
+        // The path of the field at fault (bodies[0].diameter_mm), not only its line and column.
+        let de = &mut serde_json::Deserializer::from_str(text);
+        serde_path_to_error::deserialize(de)
+            .map_err(|e| message(format!("scene: {}: {}", e.path(), e.inner())))
     }
 
     /// The scene with every default written out (what `scene.json` holds).

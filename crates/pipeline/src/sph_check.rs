@@ -91,8 +91,11 @@ pub struct CheckReport {
     pub steps: u64,
     pub time_us: Real,
     pub wall_time_s: Real,
+    /// `completed`, `settled` (an early stop, see `settled`), `interrupted` or `failed`.
     pub stop_reason: &'static str,
     pub error: Option<String>,
+    /// Why an early stop ended the run (`solver.stop_when_perforated`).
+    pub settled: Option<String>,
     pub energy_error_relative: Real,
     pub kinetic_energy_final_j: Real,
     pub internal_energy_final_j: Real,
@@ -115,6 +118,9 @@ impl CheckReport {
         );
         if let Some(e) = &self.error {
             s += &format!("  error: {e}\n");
+        }
+        if let Some(e) = &self.settled {
+            s += &format!("  stopped early: {e}\n");
         }
         let u = self.energy_unit;
         s += &format!(
@@ -259,6 +265,7 @@ impl<'a> Ctx<'a> {
             self.speed,
             self.projectile_mass,
         );
+        obs.stop_when_perforated = self.scene.solver.stop_when_perforated;
         let t_end = self.scene.end_time_us * 1e-6;
         if self.run.restart {
             let file = dir.join("checkpoint.bin");
@@ -372,6 +379,10 @@ impl<'a> Ctx<'a> {
             stop_reason: summary.stop.name(),
             error: match &summary.stop {
                 ricochet_sph::run::StopReason::Failed(m) => Some(m.clone()),
+                _ => None,
+            },
+            settled: match &summary.stop {
+                ricochet_sph::run::StopReason::Settled(m) => Some(m.clone()),
                 _ => None,
             },
             energy_error_relative: summary.energy_error(),

@@ -20,7 +20,7 @@ pub fn finished(dir: &Path, scene: &Scene) -> Option<serde_json::Value> {
     }
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).ok()?).ok()?;
-    (v.get("stop_reason")?.as_str()? == "completed").then_some(v)
+    matches!(v.get("stop_reason")?.as_str()?, "completed" | "settled").then_some(v)
 }
 
 /// Runs `scene` into `dir`, or reuses the run of the same scene finished there: (the summary

@@ -55,12 +55,19 @@ pub trait Observer<const D: usize> {
     fn state(&self) -> String;
     /// Called after every step (cheap work only: it runs at the step rate).
     fn after_step(&mut self, _sim: &Simulation<D>) {}
+    /// Called after every history row: `Some(reason)` ends the run there, when nothing the
+    /// rest of the run can do would change what the observer measures (an early stop).
+    fn settled(&self, _sim: &Simulation<D>) -> Option<String> {
+        None
+    }
 }
 
 /// Why the run ended.
 #[derive(Debug, Clone, PartialEq)]
 pub enum StopReason {
     Completed,
+    /// The observer found the outcome settled before the end time (the reason why).
+    Settled(String),
     Interrupted,
     Failed(String),
 }
@@ -69,6 +76,7 @@ impl StopReason {
     pub fn name(&self) -> &'static str {
         match self {
             StopReason::Completed => "completed",
+            StopReason::Settled(_) => "settled",
             StopReason::Interrupted => "interrupted",
             StopReason::Failed(_) => "failed",
         }
@@ -325,6 +333,10 @@ pub fn run_observed<const D: usize>(
             }
             history.push_str(&row);
             next_row += control.history_interval;
+            if let Some(why) = observer.as_ref().and_then(|o| o.settled(sim)) {
+                stop = StopReason::Settled(why);
+                break;
+            }
         }
         if let (Some(dir), Some(iv)) = (control.out_dir, control.checkpoint_interval) {
             if sim.time >= next_ckpt * (1.0 - 1e-12) && sim.steps > 0 {

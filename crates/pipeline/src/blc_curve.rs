@@ -1,0 +1,730 @@
+//! The ballistic-limit curve of a sweep: the points with their brackets, the Christiansen-type
+//! fit through the midpoints (`ricochet_ballistic::BallisticLimitCurve`) with a band from fits
+//! through the brackets' ends, and the paper's comparison (Figure 29): the lattice against
+//! aluminium Whipples of the same total thickness and of the same areal density, by NNO and,
+//! when swept too, by SPH. `DIR/curve.json` and `DIR/curve.png|svg`.
+
+use std::path::Path;
+
+use ricochet_ballistic::{
+    whipple_limit, BallisticLimitCurve, Equation, FitOptions, Impact, WhippleShield,
+};
+use ricochet_materials::MaterialLibrary;
+use ricochet_plot::{palette, Dash, LineChart, Markers, Series};
+use ricochet_units::Real;
+use serde::{Deserialize, Serialize};
+
+use crate::blc::PointResult;
+use crate::blc::{BlcShield, BlcStudy};
+use crate::blc_search::{bracket, Status};
+use crate::error::{message, Result};
+use crate::inputs::lattice_file;
+use crate::scene::Dimension;
+
+/// The comparison Whipples' plates (the paper: "traditional 6061 aluminum alloy Whipple").
+pub const WHIPPLE_MATERIAL: &str = "al6061-t6";
+
+/// One point of the curve.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CurvePoint {
+    pub velocity_km_s: Real,
+    pub angle_deg: Real,
+    pub status: Status,
+    /// Largest passing and smallest failing diameter (mm).
+    pub pass_mm: Option<Real>,
+    pub fail_mm: Option<Real>,
+    /// The bracket's midpoint and half-width (mm), when bracketed.
+    pub critical_diameter_mm: Option<Real>,
+    pub half_width_mm: Option<Real>,
+    pub non_monotone: bool,
+    pub runs: usize,
+    /// (diameter mm, verdict) in the search's order.
+    pub verdicts: Vec<(Real, String)>,
+    /// Why the point has no verdict (a run that could not be built or failed).
+    pub errors: Vec<String>,
+}
+
+/// A Christiansen-type fit at one angle (NNO's exponents and transitions, 3 and 7 km/s).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FitReport {
+    pub angle_deg: Real,
+    /// Diameters (mm) of the two branches at 1 km/s.
+    pub k_low_mm: Real,
+    pub k_high_mm: Real,
+    pub low_exponent: Real,
+    pub high_exponent: Real,
+    pub v_low_km_s: Real,
+    pub v_high_km_s: Real,
+    /// Relative residuals of the midpoints, in velocity order.
+    pub residuals: Vec<Real>,
+    pub relative_sd: Option<Real>,
+    /// The band: the same form fitted through the passing and through the failing ends.
+    pub band_low: Option<(Real, Real)>,
+    pub band_high: Option<(Real, Real)>,
+}
+
+/// A comparison Whipple.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ComparisonWhipple {
+    pub name: String,
+    pub material: String,
+    pub bumper_thickness_mm: Real,
+    pub spacing_mm: Real,
+    pub wall_thickness_mm: Real,
+    pub total_thickness_mm: Real,
+    pub areal_density_kg_m2: Real,
+    /// NNO critical diameter (mm) at each curve point's velocity and angle.
+    pub nno_mm: Vec<Option<Real>>,
+    /// The SPH sweep's critical diameters at the same points, when it was run.
+    pub sph_mm: Option<Vec<Option<Real>>>,
+    /// Mean over 3-8 km/s of (shield / this Whipple - 1), percent; the paper's +29.1 %.
+    pub mean_change_nno_percent: Option<Real>,
+    pub mean_change_sph_percent: Option<Real>,
+}
+
+/// The paper's comparison for a lattice.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Comparison {
+    pub lattice_total_thickness_mm: Real,
+    pub lattice_areal_density_kg_m2: Real,
+    pub whipples: Vec<ComparisonWhipple>,
+    /// 1 - lattice thickness / thickness of the same-areal-density Whipple whose mean NNO
+    /// critical diameter over 3-8 km/s (first angle) equals the lattice's (percent; paper: 25).
+    pub thickness_saving_nno_percent: Option<Real>,
+    /// Whether SPH and NNO diameters are alike: not in 2-D plane strain (a rod, not a sphere).
+    pub like_for_like_with_nno: bool,
+    pub note: String,
+}
+
+/// `DIR/curve.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BlcReport {
+    pub format: String,
+    pub shield: String,
+    pub dimension: String,
+    pub tolerance_mm: Real,
+    pub critical_counts_as: String,
+    pub points: Vec<CurvePoint>,
+    pub fits: Vec<FitReport>,
+    pub comparison: Option<Comparison>,
+    pub runs: usize,
+    pub runs_per_point: Real,
+}
+
+pub const CURVE_FORMAT: &str = "ricochet-blc-curve/1";
+
+impl BlcReport {
+    pub fn text(&self) -> String {
+        let mut s = format!(
+            "ballistic limit of {} ({}), critical counts as {}, tolerance {} mm: {} runs, {:.1} per point\n",
+            self.shield, self.dimension, self.critical_counts_as, self.tolerance_mm, self.runs,
+            self.runs_per_point
+        );
+        s += "  velocity km/s  angle deg  critical mm  bracket mm (pass .. fail)  runs  status\n";
+        for p in &self.points {
+            let f = |x: Option<Real>| x.map_or("-".to_string(), |x| format!("{x:.3}"));
+            s += &format!(
+                "  {:>13} {:>10} {:>12} {:>27} {:>5}  {:?}{}\n",
+                p.velocity_km_s,
+                p.angle_deg,
+                f(p.critical_diameter_mm),
+                format!("{} .. {}", f(p.pass_mm), f(p.fail_mm)),
+                p.runs,
+                p.status,
+                if p.non_monotone {
+                    " (non-monotone)"
+                } else {
+                    ""
+                }
+            );
+        }
+        for f in &self.fits {
+            s += &format!(
+                "  fit at {} deg: d = {:.3} mm (V/1 km/s)^{:.3} below {} km/s, {:.3} mm (V/1 km/s)^{:.3} above {} km/s; relative sd {}\n",
+                f.angle_deg, f.k_low_mm, f.low_exponent, f.v_low_km_s, f.k_high_mm,
+                f.high_exponent, f.v_high_km_s,
+                f.relative_sd.map_or("-".into(), |x| format!("{:.3}", x))
+            );
+        }
+        if let Some(c) = &self.comparison {
+            s += &format!(
+                "  lattice: {:.2} mm thick, {:.3} kg/m2\n",
+                c.lattice_total_thickness_mm, c.lattice_areal_density_kg_m2
+            );
+            for w in &c.whipples {
+                let pc = |x: Option<Real>| x.map_or("-".to_string(), |x| format!("{x:+.1} %"));
+                s += &format!(
+                    "  vs {} ({:.3}/{:.2}/{:.3} mm {}, {:.3} kg/m2): mean change of critical diameter over 3-8 km/s {} by NNO, {} by SPH\n",
+                    w.name, w.bumper_thickness_mm, w.spacing_mm, w.wall_thickness_mm, w.material,
+                    w.areal_density_kg_m2, pc(w.mean_change_nno_percent), pc(w.mean_change_sph_percent)
+                );
+            }
+            if let Some(t) = c.thickness_saving_nno_percent {
+                s += &format!("  thickness saving against the same-areal-density Whipple by NNO: {t:.1} % (paper: about 25 %)\n");
+            }
+            s += &format!("  {}\n", c.note);
+        }
+        s
+    }
+}
+
+/// A lattice's total thickness (bumper front face to rear-wall rear face, mm) and areal
+/// density (kg/m2: every plate's section area times its density over the cell width; the
+/// joints' overlaps, about t^2 each, counted twice: about 3 % on the paper lattice).
+pub fn lattice_mass(lattice: &str) -> Result<(Real, Real)> {
+    let f = lattice_file(lattice)?;
+    let lib = MaterialLibrary::embedded()?;
+    let mut mass = 0.0;
+    for p in &f.plates {
+        let (dx, dz) = (p.to_mm[0] - p.from_mm[0], p.to_mm[1] - p.from_mm[1]);
+        mass += (dx * dx + dz * dz).sqrt()
+            * 1e-3
+            * p.thickness_mm
+            * 1e-3
+            * lib.get(&p.material)?.density;
+    }
+    Ok((
+        same_thickness_whipple(lattice)?.total_thickness_mm,
+        mass / (f.cell_width_mm * 1e-3),
+    ))
+}
+
+/// The Whipple of the lattice's bumper and rear wall at its depth, in 6061.
+pub fn same_thickness_whipple(lattice: &str) -> Result<ComparisonWhipple> {
+    let f = lattice_file(lattice)?;
+    let find = |role| {
+        f.plates
+            .iter()
+            .find(|p| p.role == role)
+            .ok_or_else(|| message(format!("the lattice {lattice} has no {role:?} plate")))
+    };
+    let b = find(ricochet_lattice::Role::Bumper)?;
+    let w = find(ricochet_lattice::Role::RearWall)?;
+    let spacing = (w.from_mm[1] - 0.5 * w.thickness_mm) - (b.from_mm[1] + 0.5 * b.thickness_mm);
+    whipple(
+        "same total thickness",
+        b.thickness_mm,
+        spacing,
+        w.thickness_mm,
+    )
+}
+
+fn whipple(name: &str, tb: Real, s: Real, tw: Real) -> Result<ComparisonWhipple> {
+    let rho = MaterialLibrary::embedded()?.get(WHIPPLE_MATERIAL)?.density;
+    Ok(ComparisonWhipple {
+        name: name.into(),
+        material: WHIPPLE_MATERIAL.into(),
+        bumper_thickness_mm: tb,
+        spacing_mm: s,
+        wall_thickness_mm: tw,
+        total_thickness_mm: tb + s + tw,
+        areal_density_kg_m2: rho * (tb + tw) * 1e-3,
+        nno_mm: Vec::new(),
+        sph_mm: None,
+        mean_change_nno_percent: None,
+        mean_change_sph_percent: None,
+    })
+}
+
+/// The Whipple of the lattice's depth whose two plates (in the ratio of the lattice's bumper
+/// and rear wall) carry the lattice's whole areal density.
+pub fn same_areal_density_whipple(lattice: &str) -> Result<ComparisonWhipple> {
+    let t = same_thickness_whipple(lattice)?;
+    let (_, areal) = lattice_mass(lattice)?;
+    let k = areal / t.areal_density_kg_m2;
+    let (tb, tw) = (t.bumper_thickness_mm * k, t.wall_thickness_mm * k);
+    whipple("same areal density", tb, t.total_thickness_mm - tb - tw, tw)
+}
+
+/// The two comparison Whipples as studies of the same sweep (for `--compare-sph`).
+pub fn comparison_studies(study: &BlcStudy) -> Result<Vec<(String, BlcStudy)>> {
+    let BlcShield::Lattice { lattice, .. } = &study.shield else {
+        return Ok(Vec::new());
+    };
+    let lattice = revolved_name(lattice, study.dimension);
+    [
+        same_thickness_whipple(&lattice)?,
+        same_areal_density_whipple(&lattice)?,
+    ]
+    .into_iter()
+    .map(|w| {
+        let mut s = study.clone();
+        s.shield = BlcShield::Whipple {
+            bumper_thickness_mm: round3(w.bumper_thickness_mm),
+            spacing_mm: round3(w.spacing_mm),
+            wall_thickness_mm: round3(w.wall_thickness_mm),
+            bumper_material: w.material.clone(),
+            wall_material: w.material.clone(),
+        };
+        Ok((w.name.replace(' ', "-"), s))
+    })
+    .collect()
+}
+
+fn round3(x: Real) -> Real {
+    (x * 1e3).round() / 1e3
+}
+
+fn revolved_name(lattice: &str, d: Dimension) -> String {
+    if d == Dimension::Axi && lattice == "zheng2025" {
+        "zheng2025-revolved".into()
+    } else {
+        lattice.into()
+    }
+}
+
+fn nno(study: &BlcStudy, w: &ComparisonWhipple, v: Real, a: Real) -> Option<Real> {
+    let lib = MaterialLibrary::embedded().ok()?;
+    let m = lib.get(&w.material).ok()?;
+    let p = lib.get(&study.projectile_material).ok()?;
+    whipple_limit(
+        Equation::Nno,
+        &WhippleShield {
+            bumper_thickness: w.bumper_thickness_mm * 1e-3,
+            bumper_density: m.density,
+            spacing: w.spacing_mm * 1e-3,
+            wall_thickness: w.wall_thickness_mm * 1e-3,
+            wall_density: m.density,
+            wall_yield: m.yield_strength,
+        },
+        &Impact {
+            velocity: v * 1e3,
+            obliquity: a.to_radians(),
+            projectile_density: p.density,
+        },
+    )
+    .ok()
+    .map(|l| l.diameter * 1e3)
+}
+
+/// Mean over the points at 3-8 km/s of (mine / theirs - 1), percent.
+fn mean_change(points: &[CurvePoint], theirs: &[Option<Real>]) -> Option<Real> {
+    let r: Vec<Real> = points
+        .iter()
+        .zip(theirs)
+        .filter(|(p, _)| (3.0..=8.0).contains(&p.velocity_km_s))
+        .filter_map(|(p, t)| Some(p.critical_diameter_mm? / (*t)? - 1.0))
+        .collect();
+    (!r.is_empty()).then(|| 100.0 * r.iter().sum::<Real>() / r.len() as Real)
+}
+
+/// The report from the log and the points' statuses; writes curve.json and the plot.
+pub fn build_report(study: &BlcStudy, results: &[PointResult], out: &Path) -> Result<BlcReport> {
+    let mut points = Vec::new();
+    for r in results {
+        let b = bracket(&r.path);
+        let closed = r.status == Status::Bracketed;
+        let name = |d: Real, failed: bool| {
+            r.verdicts
+                .iter()
+                .find(|v| (v.0 - d).abs() < 5e-4)
+                .map_or(if failed { "fail" } else { "pass" }.to_string(), |v| {
+                    v.1.clone()
+                })
+        };
+        points.push(CurvePoint {
+            velocity_km_s: r.velocity_km_s,
+            angle_deg: r.angle_deg,
+            status: r.status,
+            pass_mm: b.pass_mm,
+            fail_mm: b.fail_mm,
+            critical_diameter_mm: b
+                .pass_mm
+                .zip(b.fail_mm)
+                .filter(|_| closed)
+                .map(|(p, f)| 0.5 * (p + f)),
+            half_width_mm: b
+                .pass_mm
+                .zip(b.fail_mm)
+                .filter(|_| closed)
+                .map(|(p, f)| 0.5 * (f - p)),
+            non_monotone: b.non_monotone,
+            runs: r.path.len(),
+            verdicts: r.path.iter().map(|&(d, f)| (d, name(d, f))).collect(),
+            errors: r.errors.clone(),
+        });
+    }
+    let mut fits = Vec::new();
+    for &a in &study.angles_deg {
+        let at: Vec<&CurvePoint> = points.iter().filter(|p| p.angle_deg == a).collect();
+        let pts = |f: &dyn Fn(&CurvePoint) -> Option<Real>| -> Vec<(Real, Real)> {
+            at.iter()
+                .filter_map(|p| Some((p.velocity_km_s * 1e3, f(p)? * 1e-3)))
+                .collect()
+        };
+        let o = FitOptions::default();
+        // A branch with a negative coefficient (two points that only pin the transition's
+        // line) is no curve: left out.
+        let fit = |p: Vec<(Real, Real)>| {
+            BallisticLimitCurve::new("", a.to_radians(), p)
+                .with_fit(&o)
+                .ok()
+                .and_then(|c| c.fit)
+                .filter(|f| f.k_low > 0.0 && f.k_high > 0.0)
+        };
+        let Some(mid) = fit(pts(&|p| p.critical_diameter_mm)) else {
+            continue;
+        };
+        let ends = |f: &dyn Fn(&CurvePoint) -> Option<Real>| {
+            fit(pts(&|p| p.critical_diameter_mm.and(f(p)))).map(|c| (c.k_low * 1e3, c.k_high * 1e3))
+        };
+        fits.push(FitReport {
+            angle_deg: a,
+            k_low_mm: mid.k_low * 1e3,
+            k_high_mm: mid.k_high * 1e3,
+            low_exponent: mid.low_exponent,
+            high_exponent: mid.high_exponent,
+            v_low_km_s: mid.v_low / 1e3,
+            v_high_km_s: mid.v_high / 1e3,
+            residuals: mid.residuals.clone(),
+            relative_sd: mid.relative_sd,
+            band_low: ends(&|p| p.pass_mm),
+            band_high: ends(&|p| p.fail_mm),
+        });
+    }
+    let comparison = comparison(study, &points)?;
+    let runs = points.iter().map(|p| p.runs).sum::<usize>();
+    let report = BlcReport {
+        format: CURVE_FORMAT.into(),
+        shield: shield_name(study),
+        dimension: study.run_dimension().name().into(),
+        tolerance_mm: study.tolerance_mm,
+        critical_counts_as: match study.critical_counts_as {
+            crate::blc::CriticalSide::Fail => "fail".into(),
+            crate::blc::CriticalSide::Pass => "pass".into(),
+        },
+        runs_per_point: runs as Real / points.len().max(1) as Real,
+        runs,
+        points,
+        fits,
+        comparison,
+    };
+    write(&report, out)?;
+    Ok(report)
+}
+
+/// Writes curve.json and curve.png/svg.
+pub fn write(report: &BlcReport, out: &Path) -> Result<()> {
+    crate::write_json(&out.join("curve.json"), report)?;
+    let chart = chart(report);
+    crate::figures::write_line_chart(&chart, &out.join("curve.png"))?;
+    crate::figures::write_line_chart(&chart, &out.join("curve.svg"))?;
+    Ok(())
+}
+
+fn shield_name(study: &BlcStudy) -> String {
+    match &study.shield {
+        BlcShield::Lattice {
+            lattice, offset_mm, ..
+        } => {
+            format!(
+                "{} offset {offset_mm} mm",
+                revolved_name(lattice, study.dimension)
+            )
+        }
+        BlcShield::Whipple {
+            bumper_thickness_mm,
+            spacing_mm,
+            wall_thickness_mm,
+            bumper_material,
+            ..
+        } => format!(
+            "whipple {bumper_thickness_mm}/{spacing_mm}/{wall_thickness_mm} mm {bumper_material}"
+        ),
+        BlcShield::Scene { name, .. } => name.clone(),
+    }
+}
+
+fn comparison(study: &BlcStudy, points: &[CurvePoint]) -> Result<Option<Comparison>> {
+    let BlcShield::Lattice { lattice, .. } = &study.shield else {
+        return Ok(None);
+    };
+    let lattice = revolved_name(lattice, study.dimension);
+    let (thick, areal) = lattice_mass(&lattice)?;
+    let mut whipples = vec![
+        same_thickness_whipple(&lattice)?,
+        same_areal_density_whipple(&lattice)?,
+    ];
+    for w in &mut whipples {
+        w.nno_mm = points
+            .iter()
+            .map(|p| nno(study, w, p.velocity_km_s, p.angle_deg))
+            .collect();
+        w.mean_change_nno_percent = mean_change(points, &w.nno_mm);
+    }
+    // The same-areal-density Whipple stretched (spacing only) until its mean NNO diameter over
+    // 3-8 km/s at the first angle is the lattice's.
+    let a0 = study.angles_deg[0];
+    let mine: Vec<&CurvePoint> = points
+        .iter()
+        .filter(|p| p.angle_deg == a0 && (3.0..=8.0).contains(&p.velocity_km_s))
+        .filter(|p| p.critical_diameter_mm.is_some())
+        .collect();
+    let target = mine
+        .iter()
+        .filter_map(|p| p.critical_diameter_mm)
+        .sum::<Real>()
+        / mine.len().max(1) as Real;
+    let mean_at = |s: Real| {
+        let mut w = whipples[1].clone();
+        w.spacing_mm = s;
+        let d: Vec<Real> = mine
+            .iter()
+            .filter_map(|p| nno(study, &w, p.velocity_km_s, a0))
+            .collect();
+        d.iter().sum::<Real>() / d.len().max(1) as Real
+    };
+    let saving = (!mine.is_empty()).then(|| {
+        // NNO grows with the spacing: bisection on it between 1 mm and 2 m.
+        let (mut lo, mut hi) = (1.0, 2000.0);
+        if mean_at(lo) > target || mean_at(hi) < target {
+            return None;
+        }
+        for _ in 0..60 {
+            let m = 0.5 * (lo + hi);
+            if mean_at(m) < target {
+                lo = m;
+            } else {
+                hi = m;
+            }
+        }
+        let w = &whipples[1];
+        let total = 0.5 * (lo + hi) + w.bumper_thickness_mm + w.wall_thickness_mm;
+        Some(100.0 * (1.0 - thick / total))
+    });
+    let like = study.dimension != Dimension::Plane;
+    Ok(Some(Comparison {
+        lattice_total_thickness_mm: thick,
+        lattice_areal_density_kg_m2: areal,
+        whipples,
+        thickness_saving_nno_percent: saving.flatten(),
+        like_for_like_with_nno: like,
+        note: if like {
+            "NNO is fitted to spheres on Whipple shields; the lattice's diameters are SPH's".into()
+        } else {
+            "2-D plane strain: the projectile is a rod, so its critical diameters are not a sphere's; compare with NNO only in r-z or 3-D, or with the Whipples swept in 2-D (--compare-sph)".into()
+        },
+    }))
+}
+
+/// Adds the comparison Whipples' SPH sweeps (name as in `comparison_studies`, report).
+pub fn add_sph_comparison(
+    report: &mut BlcReport,
+    others: &[(String, BlcReport)],
+    out: &Path,
+) -> Result<()> {
+    let points = report.points.clone();
+    if let Some(c) = report.comparison.as_mut() {
+        for w in &mut c.whipples {
+            let key = w.name.replace(' ', "-");
+            let Some((_, r)) = others.iter().find(|(n, _)| *n == key) else {
+                continue;
+            };
+            let d: Vec<Option<Real>> = points
+                .iter()
+                .map(|p| {
+                    r.points
+                        .iter()
+                        .find(|q| q.velocity_km_s == p.velocity_km_s && q.angle_deg == p.angle_deg)
+                        .and_then(|q| q.critical_diameter_mm)
+                })
+                .collect();
+            w.mean_change_sph_percent = mean_change(&points, &d);
+            w.sph_mm = Some(d);
+        }
+    }
+    write(report, out)
+}
+
+/// Critical diameter against velocity: per angle the bracket bars, the midpoints, the fit; the
+/// comparison Whipples by NNO (dashed) and by SPH (open circles).
+fn chart(r: &BlcReport) -> LineChart {
+    let mut series = Vec::new();
+    let mut markers = Vec::new();
+    let mut y_max: Real = 0.0;
+    let angles: Vec<Real> = r
+        .fits
+        .iter()
+        .map(|f| f.angle_deg)
+        .chain(r.points.iter().map(|p| p.angle_deg))
+        .fold(Vec::new(), |mut v, a| {
+            if !v.contains(&a) {
+                v.push(a);
+            }
+            v
+        });
+    let vs: Vec<Real> = r.points.iter().map(|p| p.velocity_km_s).collect();
+    let (v0, v1) = vs
+        .iter()
+        .fold((Real::INFINITY, Real::NEG_INFINITY), |m, &v| {
+            (m.0.min(v), m.1.max(v))
+        });
+    for (k, &a) in angles.iter().enumerate() {
+        let c = palette(k);
+        let at: Vec<&CurvePoint> = r.points.iter().filter(|p| p.angle_deg == a).collect();
+        for p in &at {
+            if let (Some(lo), Some(hi)) = (p.pass_mm, p.fail_mm) {
+                y_max = y_max.max(hi);
+                series.push(Series {
+                    label: String::new(),
+                    points: vec![(p.velocity_km_s, lo), (p.velocity_km_s, hi)],
+                    color: c,
+                    dash: Dash::Solid,
+                });
+            }
+        }
+        markers.push(Markers {
+            label: format!("SPH critical diameter, {a} deg (bar: pass .. fail)"),
+            points: at
+                .iter()
+                .filter_map(|p| Some((p.velocity_km_s, p.critical_diameter_mm?)))
+                .collect(),
+            color: c,
+            filled: true,
+        });
+        if let Some(f) = r.fits.iter().find(|f| f.angle_deg == a) {
+            let fit = ricochet_ballistic::ChristiansenFit {
+                k_low: f.k_low_mm,
+                k_high: f.k_high_mm,
+                low_exponent: f.low_exponent,
+                high_exponent: f.high_exponent,
+                v_low: f.v_low_km_s * 1e3,
+                v_high: f.v_high_km_s * 1e3,
+                residuals: Vec::new(),
+                relative_sd: None,
+            };
+            let n = 60;
+            series.push(Series {
+                label: format!("fit, {a} deg"),
+                points: (0..=n)
+                    .map(|i| {
+                        let v = v0 + (v1 - v0) * i as Real / n as Real;
+                        (v, fit.diameter(v * 1e3))
+                    })
+                    .collect(),
+                color: c,
+                dash: Dash::Solid,
+            });
+        }
+    }
+    if let Some(c) = &r.comparison {
+        for (j, w) in c.whipples.iter().enumerate() {
+            let col = palette(angles.len() + j);
+            let a0 = angles.first().copied().unwrap_or(0.0);
+            let pts: Vec<(Real, Real)> = r
+                .points
+                .iter()
+                .zip(&w.nno_mm)
+                .filter(|(p, _)| p.angle_deg == a0)
+                .filter_map(|(p, d)| Some((p.velocity_km_s, (*d)?)))
+                .collect();
+            y_max = pts.iter().fold(y_max, |m, p| m.max(p.1));
+            series.push(Series {
+                label: format!("NNO, Whipple of the {} ({a0} deg)", w.name),
+                points: pts,
+                color: col,
+                dash: Dash::Dashed,
+            });
+            if let Some(s) = &w.sph_mm {
+                let pts: Vec<(Real, Real)> = r
+                    .points
+                    .iter()
+                    .zip(s)
+                    .filter(|(p, _)| p.angle_deg == a0)
+                    .filter_map(|(p, d)| Some((p.velocity_km_s, (*d)?)))
+                    .collect();
+                y_max = pts.iter().fold(y_max, |m, p| m.max(p.1));
+                markers.push(Markers {
+                    label: format!("SPH, Whipple of the {}", w.name),
+                    points: pts,
+                    color: col,
+                    filled: false,
+                });
+            }
+        }
+    }
+    for m in &markers {
+        y_max = m.points.iter().fold(y_max, |a, p| a.max(p.1));
+    }
+    LineChart {
+        title: format!("Ballistic limit by SPH: {} ({})", r.shield, r.dimension),
+        x_label: "impact velocity (km/s)".into(),
+        y_label: "critical projectile diameter (mm)".into(),
+        x_range: (v0.min(v1) - 0.5, v1.max(v0) + 0.5),
+        y_range: (0.0, 1.15 * y_max.max(0.1)),
+        series,
+        markers,
+        shade_above: None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::blc::BlcShield;
+    use crate::scene::LatticeCells;
+
+    fn study() -> BlcStudy {
+        BlcStudy::new(
+            BlcShield::Lattice {
+                lattice: "zheng2025".into(),
+                offset_mm: 0.0,
+                cells: LatticeCells::One,
+            },
+            Dimension::Axi,
+        )
+    }
+
+    /// The comparison Whipples keep what they are named after: the lattice's depth, and its
+    /// areal density (within rounding).
+    #[test]
+    fn comparison_whipples_match_the_lattice() {
+        let (thick, areal) = lattice_mass("zheng2025").unwrap();
+        // Bumper front face at -0.479 mm, rear-wall rear face at 75.628 mm (the lattice file).
+        assert!((thick - 76.107).abs() < 1e-9, "{thick}");
+        let t = same_thickness_whipple("zheng2025").unwrap();
+        let a = same_areal_density_whipple("zheng2025").unwrap();
+        for w in [&t, &a] {
+            assert!((w.total_thickness_mm - thick).abs() < 1e-9, "{w:?}");
+        }
+        assert!((a.areal_density_kg_m2 - areal).abs() < 1e-9 * areal);
+        // The inclined and side plates weigh more than the bumper and wall together.
+        assert!(areal > 2.0 * t.areal_density_kg_m2, "{areal} {t:?}");
+    }
+
+    /// A lattice whose SPH diameters equal the same-areal-density Whipple's NNO diameters gains
+    /// nothing on it: mean change 0, thickness saving 0.
+    #[test]
+    fn a_lattice_like_its_whipple_saves_nothing() {
+        let s = study();
+        let w = same_areal_density_whipple("zheng2025-revolved").unwrap();
+        let points: Vec<CurvePoint> = (3..=8)
+            .map(|v| {
+                let d = nno(&s, &w, v as Real, 0.0).unwrap();
+                CurvePoint {
+                    velocity_km_s: v as Real,
+                    angle_deg: 0.0,
+                    status: Status::Bracketed,
+                    pass_mm: Some(d - 0.05),
+                    fail_mm: Some(d + 0.05),
+                    critical_diameter_mm: Some(d),
+                    half_width_mm: Some(0.05),
+                    non_monotone: false,
+                    runs: 4,
+                    verdicts: Vec::new(),
+                    errors: Vec::new(),
+                }
+            })
+            .collect();
+        let c = comparison(&s, &points).unwrap().unwrap();
+        assert!(c.like_for_like_with_nno);
+        let same = &c.whipples[1];
+        assert!(same.mean_change_nno_percent.unwrap().abs() < 1e-9);
+        assert!(
+            c.thickness_saving_nno_percent.unwrap().abs() < 1e-6,
+            "{c:?}"
+        );
+        // The thinner same-thickness Whipple stops less: the lattice gains on it.
+        assert!(c.whipples[0].mean_change_nno_percent.unwrap() > 0.0);
+    }
+}
