@@ -234,15 +234,17 @@ impl BlcStudy {
                 s
             }
         };
-        // At least eight particles across the projectile in 2-D and 3-D (r-z keeps its own
-        // D/24): the smallest diameters a search tries are still resolved (the paper's 5.02 mm
-        // sphere has 16 across at the lattice's 0.319 mm).
-        if s.dimension != Dimension::Axi {
+        // A scene's projectile gets the shots' rule (`sph_check::projectile_spacing_mm`): the
+        // smallest diameters a search tries stay resolved.
+        if let BlcShield::Scene { .. } = &self.shield {
+            let dim = s.dimension;
             for b in &mut s.bodies {
                 if let Body::Projectile(p) = b {
-                    p.particle_spacing_mm = p
-                        .particle_spacing_mm
-                        .min((diameter_mm / 8.0 * 1e3).floor() / 1e3);
+                    p.particle_spacing_mm = crate::sph_check::projectile_spacing_mm(
+                        diameter_mm,
+                        p.particle_spacing_mm,
+                        dim,
+                    );
                 }
             }
         }

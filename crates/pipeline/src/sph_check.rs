@@ -499,14 +499,21 @@ pub fn default_spacing_mm(thinnest_mm: Real) -> Real {
 /// particles across, 0.98 V at 24 and 0.975 V at 36 (3-D: 1.005 V).
 pub const AXI_PROJECTILE_PARTICLES: Real = 24.0;
 
-/// The projectile's spacing (mm) for a shield at `dx` mm: the same in 2-D and 3-D; in r-z at
-/// most its diameter over [`AXI_PROJECTILE_PARTICLES`], rounded down to 0.001 mm.
+/// Particles across the projectile's diameter in 2-D and 3-D, at least: a small projectile
+/// (a ballistic-limit search tries them) stays resolved. The paper's 5.02 mm sphere has 15.7
+/// across at the 2-D lattice's 0.319 mm and 6.7 at the 3-D check's 0.75 mm.
+pub const PROJECTILE_PARTICLES: [Real; 2] = [8.0, 6.0];
+
+/// The projectile's spacing (mm) for a shield at `dx` mm: at most its diameter over
+/// [`AXI_PROJECTILE_PARTICLES`] in r-z, over [`PROJECTILE_PARTICLES`] in 2-D and 3-D, rounded
+/// down to 0.001 mm.
 pub fn projectile_spacing_mm(diameter_mm: Real, dx: Real, dimension: Dimension) -> Real {
-    if dimension == Dimension::Axi {
-        dx.min((diameter_mm / AXI_PROJECTILE_PARTICLES * 1e3).floor() / 1e3)
-    } else {
-        dx
-    }
+    let across = match dimension {
+        Dimension::Axi => AXI_PROJECTILE_PARTICLES,
+        Dimension::Plane => PROJECTILE_PARTICLES[0],
+        Dimension::Three => PROJECTILE_PARTICLES[1],
+    };
+    dx.min((diameter_mm / across * 1e3).floor() / 1e3)
 }
 
 /// `sph lattice`: a lattice and an impact, in the engineer's units.
