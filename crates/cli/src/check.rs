@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use ricochet_pipeline::design::DesignStudy;
-use ricochet_pipeline::design_check::{run, Criteria, DesignCheckStudy, SphPlan, Status};
+use ricochet_pipeline::design_check::{run, BlcPlan, Criteria, DesignCheckStudy, SphPlan, Status};
 use ricochet_pipeline::inputs::{lattice_file, BUILTIN_LATTICE};
 use ricochet_pipeline::trace::Physics;
 use ricochet_units::Real;
@@ -41,6 +41,16 @@ pub struct DesignCheckArgs {
     /// Skip the SPH stage (it is then reported as not run).
     #[arg(long)]
     no_sph: bool,
+    /// Also sweep the lattice's own ballistic-limit curve by SPH in the ballistic stage (2-D,
+    /// 0 deg; about 9 minutes on 2 cores at 3:8:1; kept in DIR/ballistic/blc/, resumable).
+    #[arg(long)]
+    blc: bool,
+    /// The sweep's velocities (km/s): FROM:TO:STEP or a list.
+    #[arg(long = "blc-velocities", value_name = "KM_S", default_value = "3:8:1")]
+    blc_velocities: String,
+    /// The sweep's tolerance: half-width of each point's final bracket (mm).
+    #[arg(long = "blc-tolerance-mm", value_name = "MM", default_value_t = 0.1)]
+    blc_tolerance_mm: Real,
     /// Print report.json to standard output.
     #[arg(long)]
     json: bool,
@@ -77,6 +87,21 @@ pub fn design_check(a: &DesignCheckArgs) -> Result<()> {
                 particle_spacing_mm: a.particle_spacing,
                 ..SphPlan::default()
             }
+        },
+        blc: if a.blc {
+            let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+            Some(BlcPlan {
+                velocities_km_s: ricochet_pipeline::inputs::values(
+                    "blc-velocities",
+                    &a.blc_velocities,
+                    "km/s",
+                )?,
+                tolerance_mm: a.blc_tolerance_mm,
+                jobs: cores,
+                threads_per_run: 1,
+            })
+        } else {
+            None
         },
     };
     let r = run(&study, &a.out, &mut |k, n, name, s, reused| {

@@ -242,6 +242,14 @@ pub fn comparison_studies(study: &BlcStudy) -> Result<Vec<(String, BlcStudy)>> {
         return Ok(Vec::new());
     };
     let lattice = revolved_name(lattice, study.dimension);
+    // At the lattice's spacing, not three particles through the Whipple's own thinnest
+    // plate: the comparison is between shields, not resolutions.
+    let dx = match study.particle_spacing_mm {
+        Some(d) => d,
+        None => {
+            crate::sph_check::default_spacing_mm(crate::sph_check::thinnest_plate_mm(&lattice)?)
+        }
+    };
     [
         same_thickness_whipple(&lattice)?,
         same_areal_density_whipple(&lattice)?,
@@ -249,6 +257,7 @@ pub fn comparison_studies(study: &BlcStudy) -> Result<Vec<(String, BlcStudy)>> {
     .into_iter()
     .map(|w| {
         let mut s = study.clone();
+        s.particle_spacing_mm = Some(dx);
         s.shield = BlcShield::Whipple {
             bumper_thickness_mm: round3(w.bumper_thickness_mm),
             spacing_mm: round3(w.spacing_mm),

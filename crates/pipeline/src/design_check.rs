@@ -39,6 +39,23 @@ pub struct DesignCheckStudy {
     /// Which SPH checks run (docs/design-check.md).
     #[serde(default)]
     pub sph: SphPlan,
+    /// The lattice's own ballistic-limit curve by SPH in the ballistic stage (`--blc`);
+    /// `None`: NNO of the equivalent Whipple only.
+    #[serde(default)]
+    pub blc: Option<BlcPlan>,
+}
+
+/// The SPH ballistic-limit sweep of the ballistic stage (docs/ballistic-limit-sph.md): 2-D at
+/// 0 deg at the SPH checks' spacing, kept in `DIR/ballistic/blc/` (an interrupted sweep
+/// continues there).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BlcPlan {
+    pub velocities_km_s: Vec<Real>,
+    pub tolerance_mm: Real,
+    /// Runs at once, each on cores / jobs threads.
+    pub jobs: usize,
+    pub threads_per_run: usize,
 }
 
 /// The SPH stage's runs: 2-D plane strain at each angle (and the trace's worst angle), at zero
@@ -470,11 +487,20 @@ fn ballistic_stage(study: &DesignCheckStudy, dir: &Path) -> Result<StageRecord> 
         WhippleReport::Point(p) => p.critical_diameter_mm,
         WhippleReport::Curve { .. } => Real::NAN,
     };
-    Ok(StageRecord {
-        stage: "ballistic".into(),
-        inputs_hash: String::new(),
-        wall_time_s: 0.0,
-        verdicts: vec![Verdict {
+    let mut verdicts = Vec::new();
+    let mut figures = vec!["ballistic/whipple.svg".to_string()];
+    let mut report = serde_json::Map::new();
+    report.insert("whipple".into(), serde_json::to_value(&curve.report)?);
+    if let Some(plan) = &study.blc {
+        let (v, f, r) = blc_rows(study, plan, dir)?;
+        verdicts.extend(v);
+        figures.push(f);
+        report.insert("blc".into(), r);
+    }
+    let report = serde_json::Value::Object(report);
+    verdicts.insert(
+        0,
+        Verdict {
             stage: "ballistic".into(),
             criterion: format!(
                 "NNO critical diameter of the equivalent Whipple (bumper {} mm, wall {} mm, spacing {:.2} mm) at {} km/s, 0 deg",
@@ -489,10 +515,98 @@ fn ballistic_stage(study: &DesignCheckStudy, dir: &Path) -> Result<StageRecord> 
                 study.physics.diameter_mm,
                 if study.physics.diameter_mm < dc { "would stop" } else { "would not stop" }
             ),
-        }],
-        figures: vec!["ballistic/whipple.svg".into()],
-        report: serde_json::to_value(&curve.report)?,
+        },
+    );
+    Ok(StageRecord {
+        stage: "ballistic".into(),
+        inputs_hash: String::new(),
+        wall_time_s: 0.0,
+        verdicts,
+        figures,
+        report,
     })
+}
+
+/// The SPH ballistic-limit sweep of the lattice and its rows: the critical diameter at the
+/// study's velocity against its projectile, and the mean change against the comparison
+/// Whipples by NNO.
+fn blc_rows(
+    study: &DesignCheckStudy,
+    plan: &BlcPlan,
+    dir: &Path,
+) -> Result<(Vec<Verdict>, String, serde_json::Value)> {
+    use crate::blc::{BlcShield, BlcStudy};
+    let out = dir.join("ballistic/blc");
+    let lattice = if study.lattice_name == crate::inputs::BUILTIN_LATTICE {
+        study.lattice_name.clone()
+    } else {
+        let path = out.join("lattice.json");
+        crate::write_json(&path, &study.lattice)?;
+        path.to_string_lossy().into_owned()
+    };
+    let mut s = BlcStudy::new(
+        BlcShield::Lattice {
+            lattice,
+            offset_mm: 0.0,
+            cells: LatticeCells::One,
+        },
+        Dimension::Plane,
+    );
+    s.velocities_km_s = plan.velocities_km_s.clone();
+    s.tolerance_mm = plan.tolerance_mm;
+    s.threads_per_run = plan.threads_per_run;
+    s.particle_spacing_mm = study.sph.particle_spacing_mm;
+    s.projectile_material = study.physics.projectile_material.clone();
+    let (r, stats) = crate::blc::run_local(&s, &out, false, plan.jobs, None, None)?
+        .ok_or_else(|| message("the ballistic-limit sweep was interrupted"))?;
+    let v = study.physics.velocity_km_s;
+    let pts: Vec<(Real, Real)> = r
+        .points
+        .iter()
+        .filter_map(|p| Some((p.velocity_km_s * 1e3, p.critical_diameter_mm? * 1e-3)))
+        .collect();
+    let at = ricochet_ballistic::BallisticLimitCurve::new("", 0.0, pts)
+        .diameter(v * 1e3)
+        .map(|d| d * 1e3);
+    let mut rows = vec![Verdict {
+        stage: "ballistic".into(),
+        criterion: format!("SPH critical diameter of the lattice (2-D, 0 deg) at {v} km/s, between the swept points"),
+        value: at,
+        limit: None,
+        unit: "mm".into(),
+        status: Status::Info,
+        note: match at {
+            Some(d) => format!(
+                "the {} mm projectile is {} it; {} runs on the search paths in {:.0} s; the verdict is not monotone in the diameter at the 0.1 mm scale, so the limit is known to about 3 % (docs/ballistic-limit-sph.md)",
+                study.physics.diameter_mm,
+                if study.physics.diameter_mm < d { "below" } else { "above" },
+                stats.runs_on_paths,
+                stats.wall_time_s
+            ),
+            None => "the velocity is outside the swept points, or a point did not bracket".into(),
+        },
+    }];
+    if let Some(c) = &r.comparison {
+        for w in &c.whipples {
+            rows.push(Verdict {
+                stage: "ballistic".into(),
+                criterion: format!(
+                    "mean change of the SPH critical diameter over 3-8 km/s against NNO's 6061 Whipple of the {} ({:.3}/{:.2}/{:.3} mm)",
+                    w.name, w.bumper_thickness_mm, w.spacing_mm, w.wall_thickness_mm
+                ),
+                value: w.mean_change_nno_percent,
+                limit: None,
+                unit: "%".into(),
+                status: Status::Info,
+                note: c.note.clone(),
+            });
+        }
+    }
+    Ok((
+        rows,
+        "ballistic/blc/curve.svg".into(),
+        serde_json::to_value(&r)?,
+    ))
 }
 
 /// Runs (or reuses) every stage, writes `report.json` and `report.html`; `progress` gets
@@ -611,6 +725,7 @@ pub fn html(r: &DesignCheckReport) -> String {
         ("trace/sweep.svg", "Rear-wall normal energy over incidence and impact offset from the ray trace; the worst case is marked."),
         ("sph/energy.svg", "SPH: kinetic energy of projectile and shield against time, per check (the paper's Figures 22, 24, 26)."),
         ("ballistic/whipple.svg", "NNO ballistic limit of the equivalent Whipple shield with the database shots of that configuration."),
+        ("ballistic/blc/curve.svg", "The lattice's ballistic limit by SPH (2-D): bracket bars, midpoints and the Christiansen-type fit, with NNO's Whipples of the same total thickness and of the same areal density (the paper's Figure 29)."),
     ];
     for st in &r.stages {
         for f in &st.figures {

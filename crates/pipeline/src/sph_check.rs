@@ -479,7 +479,7 @@ fn traced_angles(scene: &Scene) -> Vec<(String, Real)> {
 }
 
 /// The thinnest plate of a lattice file (mm).
-fn thinnest_plate_mm(lattice: &str) -> Result<Real> {
+pub(crate) fn thinnest_plate_mm(lattice: &str) -> Result<Real> {
     let f = lattice_file(lattice)?;
     Ok(f.plates
         .iter()

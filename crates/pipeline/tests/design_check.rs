@@ -25,6 +25,7 @@ fn study(limit: f64) -> DesignCheckStudy {
             particle_spacing_mm: None,
             end_time_us: Some(8.0),
         },
+        blc: None,
     }
 }
 
