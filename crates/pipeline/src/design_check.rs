@@ -565,12 +565,27 @@ fn blc_rows(
         .iter()
         .filter_map(|p| Some((p.velocity_km_s * 1e3, p.critical_diameter_mm? * 1e-3)))
         .collect();
-    let at = ricochet_ballistic::BallisticLimitCurve::new("", 0.0, pts)
-        .diameter(v * 1e3)
-        .map(|d| d * 1e3);
+    // Linear between the swept points; outside them the nearest point, named.
+    let curve = ricochet_ballistic::BallisticLimitCurve::new("", 0.0, pts.clone());
+    let (at, from) = match curve.diameter(v * 1e3) {
+        Some(d) => (
+            Some(d * 1e3),
+            format!("at {v} km/s, between the swept points"),
+        ),
+        None => match pts
+            .iter()
+            .min_by(|a, b| (a.0 - v * 1e3).abs().total_cmp(&(b.0 - v * 1e3).abs()))
+        {
+            Some(p) => (
+                Some(p.1 * 1e3),
+                format!("at {} km/s, the swept point nearest {v} km/s", p.0 / 1e3),
+            ),
+            None => (None, format!("at {v} km/s")),
+        },
+    };
     let mut rows = vec![Verdict {
         stage: "ballistic".into(),
-        criterion: format!("SPH critical diameter of the lattice (2-D, 0 deg) at {v} km/s, between the swept points"),
+        criterion: format!("SPH critical diameter of the lattice (2-D, 0 deg) {from}"),
         value: at,
         limit: None,
         unit: "mm".into(),
@@ -583,7 +598,7 @@ fn blc_rows(
                 stats.runs_on_paths,
                 stats.wall_time_s
             ),
-            None => "the velocity is outside the swept points, or a point did not bracket".into(),
+            None => "no swept point bracketed".into(),
         },
     }];
     if let Some(c) = &r.comparison {
