@@ -10,7 +10,6 @@ use ricochet_ballistic::{
     whipple_limit, BallisticLimitCurve, Equation, FitOptions, Impact, WhippleShield,
 };
 use ricochet_materials::MaterialLibrary;
-use ricochet_plot::{palette, Dash, LineChart, Markers, Series};
 use ricochet_units::Real;
 use serde::{Deserialize, Serialize};
 
@@ -415,7 +414,7 @@ pub fn build_report(study: &BlcStudy, results: &[PointResult], out: &Path) -> Re
 /// Writes curve.json and curve.png/svg.
 pub fn write(report: &BlcReport, out: &Path) -> Result<()> {
     crate::write_json(&out.join("curve.json"), report)?;
-    let chart = chart(report);
+    let chart = crate::figures::blc_chart(report);
     crate::figures::write_line_chart(&chart, &out.join("curve.png"))?;
     crate::figures::write_line_chart(&chart, &out.join("curve.svg"))?;
     Ok(())
@@ -543,128 +542,6 @@ pub fn add_sph_comparison(
         }
     }
     write(report, out)
-}
-
-/// Critical diameter against velocity: per angle the bracket bars, the midpoints, the fit; the
-/// comparison Whipples by NNO (dashed) and by SPH (open circles).
-fn chart(r: &BlcReport) -> LineChart {
-    let mut series = Vec::new();
-    let mut markers = Vec::new();
-    let mut y_max: Real = 0.0;
-    let angles: Vec<Real> = r
-        .fits
-        .iter()
-        .map(|f| f.angle_deg)
-        .chain(r.points.iter().map(|p| p.angle_deg))
-        .fold(Vec::new(), |mut v, a| {
-            if !v.contains(&a) {
-                v.push(a);
-            }
-            v
-        });
-    let vs: Vec<Real> = r.points.iter().map(|p| p.velocity_km_s).collect();
-    let (v0, v1) = vs
-        .iter()
-        .fold((Real::INFINITY, Real::NEG_INFINITY), |m, &v| {
-            (m.0.min(v), m.1.max(v))
-        });
-    for (k, &a) in angles.iter().enumerate() {
-        let c = palette(k);
-        let at: Vec<&CurvePoint> = r.points.iter().filter(|p| p.angle_deg == a).collect();
-        for p in &at {
-            if let (Some(lo), Some(hi)) = (p.pass_mm, p.fail_mm) {
-                y_max = y_max.max(hi);
-                series.push(Series {
-                    label: String::new(),
-                    points: vec![(p.velocity_km_s, lo), (p.velocity_km_s, hi)],
-                    color: c,
-                    dash: Dash::Solid,
-                });
-            }
-        }
-        markers.push(Markers {
-            label: format!("SPH critical diameter, {a} deg (bar: pass .. fail)"),
-            points: at
-                .iter()
-                .filter_map(|p| Some((p.velocity_km_s, p.critical_diameter_mm?)))
-                .collect(),
-            color: c,
-            filled: true,
-        });
-        if let Some(f) = r.fits.iter().find(|f| f.angle_deg == a) {
-            let fit = ricochet_ballistic::ChristiansenFit {
-                k_low: f.k_low_mm,
-                k_high: f.k_high_mm,
-                low_exponent: f.low_exponent,
-                high_exponent: f.high_exponent,
-                v_low: f.v_low_km_s * 1e3,
-                v_high: f.v_high_km_s * 1e3,
-                residuals: Vec::new(),
-                relative_sd: None,
-            };
-            let n = 60;
-            series.push(Series {
-                label: format!("fit, {a} deg"),
-                points: (0..=n)
-                    .map(|i| {
-                        let v = v0 + (v1 - v0) * i as Real / n as Real;
-                        (v, fit.diameter(v * 1e3))
-                    })
-                    .collect(),
-                color: c,
-                dash: Dash::Solid,
-            });
-        }
-    }
-    if let Some(c) = &r.comparison {
-        for (j, w) in c.whipples.iter().enumerate() {
-            let col = palette(angles.len() + j);
-            let a0 = angles.first().copied().unwrap_or(0.0);
-            let pts: Vec<(Real, Real)> = r
-                .points
-                .iter()
-                .zip(&w.nno_mm)
-                .filter(|(p, _)| p.angle_deg == a0)
-                .filter_map(|(p, d)| Some((p.velocity_km_s, (*d)?)))
-                .collect();
-            y_max = pts.iter().fold(y_max, |m, p| m.max(p.1));
-            series.push(Series {
-                label: format!("NNO, Whipple of the {} ({a0} deg)", w.name),
-                points: pts,
-                color: col,
-                dash: Dash::Dashed,
-            });
-            if let Some(s) = &w.sph_mm {
-                let pts: Vec<(Real, Real)> = r
-                    .points
-                    .iter()
-                    .zip(s)
-                    .filter(|(p, _)| p.angle_deg == a0)
-                    .filter_map(|(p, d)| Some((p.velocity_km_s, (*d)?)))
-                    .collect();
-                y_max = pts.iter().fold(y_max, |m, p| m.max(p.1));
-                markers.push(Markers {
-                    label: format!("SPH, Whipple of the {}", w.name),
-                    points: pts,
-                    color: col,
-                    filled: false,
-                });
-            }
-        }
-    }
-    for m in &markers {
-        y_max = m.points.iter().fold(y_max, |a, p| a.max(p.1));
-    }
-    LineChart {
-        title: format!("Ballistic limit by SPH: {} ({})", r.shield, r.dimension),
-        x_label: "impact velocity (km/s)".into(),
-        y_label: "critical projectile diameter (mm)".into(),
-        x_range: (v0.min(v1) - 0.5, v1.max(v0) + 0.5),
-        y_range: (0.0, 1.15 * y_max.max(0.1)),
-        series,
-        markers,
-        shade_above: None,
-    }
 }
 
 #[cfg(test)]

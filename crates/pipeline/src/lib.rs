@@ -18,6 +18,8 @@ pub mod blc_log;
 #[cfg(feature = "mpi")]
 pub mod blc_mpi;
 pub mod blc_search;
+pub mod blc_sweep;
+pub mod blc_workers;
 pub mod check_bench;
 pub mod debris;
 pub mod design;
