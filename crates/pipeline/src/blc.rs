@@ -6,8 +6,6 @@
 
 use std::path::{Path, PathBuf};
 
-use ricochet_ballistic::{whipple_limit, Equation, Impact, WhippleShield};
-use ricochet_materials::MaterialLibrary;
 use ricochet_units::Real;
 use serde::{Deserialize, Serialize};
 
@@ -262,7 +260,6 @@ impl BlcStudy {
     /// NNO's critical diameter (mm) of the Whipple a start is taken from: the shield itself, or
     /// a lattice's bumper and rear wall at its depth; `None` for a scene without a Whipple.
     pub fn nno_guess_mm(&self, velocity_km_s: Real, angle_deg: Real) -> Option<Real> {
-        let lib = MaterialLibrary::embedded().ok()?;
         let (tb, mb, s, tw, mw) = match &self.shield {
             BlcShield::Whipple {
                 bumper_thickness_mm,
@@ -301,29 +298,13 @@ impl BlcStudy {
                 })?
             }
         };
-        let (b, w, p) = (
-            lib.get(&mb).ok()?,
-            lib.get(&mw).ok()?,
-            lib.get(&self.projectile_material).ok()?,
-        );
-        let l = whipple_limit(
-            Equation::Nno,
-            &WhippleShield {
-                bumper_thickness: tb * 1e-3,
-                bumper_density: b.density,
-                spacing: s * 1e-3,
-                wall_thickness: tw * 1e-3,
-                wall_density: w.density,
-                wall_yield: w.yield_strength,
-            },
-            &Impact {
-                velocity: velocity_km_s * 1e3,
-                obliquity: angle_deg.to_radians(),
-                projectile_density: p.density,
-            },
+        crate::blc_curve::nno_mm(
+            [(tb, &mb), (tw, &mw)],
+            s,
+            &self.projectile_material,
+            velocity_km_s,
+            angle_deg,
         )
-        .ok()?;
-        Some(l.diameter * 1e3)
     }
 
     /// The search's limits from the study.

@@ -282,18 +282,39 @@ fn revolved_name(lattice: &str, d: Dimension) -> String {
 }
 
 fn nno(study: &BlcStudy, w: &ComparisonWhipple, v: Real, a: Real) -> Option<Real> {
+    nno_mm(
+        [
+            (w.bumper_thickness_mm, &w.material),
+            (w.wall_thickness_mm, &w.material),
+        ],
+        w.spacing_mm,
+        &study.projectile_material,
+        v,
+        a,
+    )
+}
+
+/// NNO's critical diameter (mm) of a Whipple: [(bumper mm, material), (wall mm, material)],
+/// the stand-off (mm), the projectile's material, velocity (km/s) and angle (deg).
+pub(crate) fn nno_mm(
+    plates: [(Real, &str); 2],
+    spacing_mm: Real,
+    projectile: &str,
+    v: Real,
+    a: Real,
+) -> Option<Real> {
     let lib = MaterialLibrary::embedded().ok()?;
-    let m = lib.get(&w.material).ok()?;
-    let p = lib.get(&study.projectile_material).ok()?;
+    let (b, w) = (lib.get(plates[0].1).ok()?, lib.get(plates[1].1).ok()?);
+    let p = lib.get(projectile).ok()?;
     whipple_limit(
         Equation::Nno,
         &WhippleShield {
-            bumper_thickness: w.bumper_thickness_mm * 1e-3,
-            bumper_density: m.density,
-            spacing: w.spacing_mm * 1e-3,
-            wall_thickness: w.wall_thickness_mm * 1e-3,
-            wall_density: m.density,
-            wall_yield: m.yield_strength,
+            bumper_thickness: plates[0].0 * 1e-3,
+            bumper_density: b.density,
+            spacing: spacing_mm * 1e-3,
+            wall_thickness: plates[1].0 * 1e-3,
+            wall_density: w.density,
+            wall_yield: w.yield_strength,
         },
         &Impact {
             velocity: v * 1e3,

@@ -60,11 +60,7 @@ impl RunRecord {
 
 /// The hash that ties a record to its scene.
 pub fn scene_hash(scene: &Scene) -> String {
-    let text = serde_json::to_string(&scene.resolved()).unwrap_or_default();
-    let h = text.bytes().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| {
-        (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
-    });
-    format!("{h:016x}")
+    crate::fnv_hash(&serde_json::to_string(&scene.resolved()).unwrap_or_default())
 }
 
 /// The records of a sweep folder.

@@ -114,11 +114,7 @@ pub fn sweep(
                 points[i].done = Some(Status::Error);
                 continue;
             }
-            let known = |d: Real| {
-                recs.iter()
-                    .find(|r| (r.diameter_mm - d).abs() < 5e-4)
-                    .map(|r| r.counted_as == "fail")
-            };
+            let known = |d: Real| verdict_at(&recs, d);
             let (path, next) = blc_search::replay(&known, guess, step, &limits);
             match next {
                 Next::Done(s) => points[i].done = Some(s),
@@ -221,11 +217,7 @@ pub fn sweep(
         let (guess, step) = start(study, &log, &points, i).unwrap_or((1.0, 0.3));
         let p = &points[i];
         let recs = log.results(study, p.velocity_km_s, p.angle_deg);
-        let known = |d: Real| {
-            recs.iter()
-                .find(|r| (r.diameter_mm - d).abs() < 5e-4 && r.counted_as != "error")
-                .map(|r| r.counted_as == "fail")
-        };
+        let known = |d: Real| verdict_at(&recs, d);
         let (path, _) = blc_search::replay(&known, guess, step, &limits);
         let errors: Vec<String> = recs
             .iter()
@@ -262,6 +254,14 @@ pub fn sweep(
     Ok(Some((report, stats)))
 }
 
+/// Whether the run recorded at diameter `d` (on the 1 um grid) counted as a fail; `None`
+/// when none did (a run that could not be built gives no verdict).
+fn verdict_at(recs: &[&RunRecord], d: Real) -> Option<bool> {
+    recs.iter()
+        .find(|r| (r.diameter_mm - d).abs() < 5e-4 && r.counted_as != "error")
+        .map(|r| r.counted_as == "fail")
+}
+
 /// One point's search as the report takes it.
 pub struct PointResult {
     pub velocity_km_s: Real,
@@ -285,11 +285,7 @@ fn start(study: &BlcStudy, log: &RunLog, points: &[Point], i: usize) -> Option<(
     s.done?;
     let recs = log.results(study, s.velocity_km_s, s.angle_deg);
     let (sg, ss) = start(study, log, points, si)?;
-    let known = |d: Real| {
-        recs.iter()
-            .find(|r| (r.diameter_mm - d).abs() < 5e-4 && r.counted_as != "error")
-            .map(|r| r.counted_as == "fail")
-    };
+    let known = |d: Real| verdict_at(&recs, d);
     let (path, _) = blc_search::replay(&known, sg, ss, &study.limits());
     let b = crate::blc_search::bracket(&path);
     // The neighbour's own diameter, not scaled by NNO's ratio: on the 2-D paper lattice the

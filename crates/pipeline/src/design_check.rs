@@ -156,13 +156,6 @@ pub struct DesignCheckReport {
 /// The report's format tag.
 pub const REPORT_FORMAT: &str = "ricochet-design-check/1";
 
-fn hash(text: &str) -> String {
-    let h = text.bytes().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| {
-        (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
-    });
-    format!("{h:016x}")
-}
-
 fn analytic(study: &DesignCheckStudy, dir: &Path) -> Result<StageRecord> {
     let Some(request) = &study.request else {
         return Ok(StageRecord {
@@ -632,7 +625,7 @@ pub fn run(
     progress: &mut dyn FnMut(usize, usize, &str, Real, bool),
 ) -> Result<DesignCheckReport> {
     let start = Instant::now();
-    let inputs = hash(&serde_json::to_string(study)?);
+    let inputs = crate::fnv_hash(&serde_json::to_string(study)?);
     // Each stage sees the stages before it (the SPH stage takes the trace's worst angle).
     type Stage<'a> = (
         &'a str,

@@ -42,6 +42,14 @@ pub mod verify;
 pub use error::{message, Context, PipelineError, Result};
 
 /// Writes `v` as pretty JSON through the atomic writer: every report file goes through here.
+/// FNV-1a of `text`, as 16 hex digits: what ties a kept stage or run to its inputs.
+pub(crate) fn fnv_hash(text: &str) -> String {
+    let h = text.bytes().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| {
+        (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
+    });
+    format!("{h:016x}")
+}
+
 pub(crate) fn write_json(path: &std::path::Path, v: &impl serde::Serialize) -> Result<()> {
     Ok(ricochet_io::write_atomic(
         path,
