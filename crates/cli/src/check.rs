@@ -4,7 +4,9 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use ricochet_pipeline::design::DesignStudy;
-use ricochet_pipeline::design_check::{run, BlcPlan, Criteria, DesignCheckStudy, SphPlan, Status};
+use ricochet_pipeline::design_check::{
+    run, BlcPlan, Criteria, DesignCheckStudy, Event, SphPlan, Status,
+};
 use ricochet_pipeline::inputs::{lattice_file, BUILTIN_LATTICE};
 use ricochet_pipeline::trace::Physics;
 use ricochet_units::Real;
@@ -38,6 +40,15 @@ pub struct DesignCheckArgs {
     /// plate).
     #[arg(long, value_name = "MM")]
     particle_spacing: Option<Real>,
+    /// The quick plan (the default): SPH in 2-D at the angles and r-z at 0 deg, NNO for the
+    /// ballistic limit; about 2 minutes on 2 cores.
+    #[arg(long, conflicts_with = "full")]
+    quick: bool,
+    /// The full plan: the quick one plus 3-D SPH at the angles (one cell, 0.75 mm spacing),
+    /// 2-D at the paper's offsets 12.5 and 22 mm, and the lattice's own SPH ballistic-limit
+    /// curve (as --blc); about 35 minutes on 2 cores.
+    #[arg(long)]
+    full: bool,
     /// Skip the SPH stage (it is then reported as not run).
     #[arg(long)]
     no_sph: bool,
@@ -85,10 +96,14 @@ pub fn design_check(a: &DesignCheckArgs) -> Result<()> {
             SphPlan {
                 angles_deg: a.sph_angles.clone(),
                 particle_spacing_mm: a.particle_spacing,
-                ..SphPlan::default()
+                ..if a.full {
+                    SphPlan::full()
+                } else {
+                    SphPlan::default()
+                }
             }
         },
-        blc: if a.blc {
+        blc: if a.blc || a.full {
             let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
             Some(BlcPlan {
                 velocities_km_s: ricochet_pipeline::inputs::values(
@@ -104,15 +119,49 @@ pub fn design_check(a: &DesignCheckArgs) -> Result<()> {
             None
         },
     };
-    let r = run(&study, &a.out, &mut |k, n, name, s, reused| {
-        eprintln!(
-            "[{k}/{n}] {name:<10} {}",
+    let mut at = (0, 0);
+    let r = run(&study, &a.out, &mut |e| match e {
+        Event::Start { stage, of, name } => {
+            at = (stage, of);
+            eprintln!("[{stage}/{of}] {name:<10} started");
+        }
+        Event::Estimate { name, eta_s } => {
+            eprintln!(
+                "[{}/{}] {name:<10} estimated {}",
+                at.0,
+                at.1,
+                duration(eta_s)
+            );
+        }
+        Event::Step {
+            name,
+            what,
+            done,
+            total,
+            elapsed_s,
+            eta_s,
+        } => eprintln!(
+            "[{}/{}] {name:<10} {done}{} {what} ({} so far{})",
+            at.0,
+            at.1,
+            total.map_or(String::new(), |t| format!("/{t}")),
+            duration(elapsed_s),
+            eta_s.map_or(String::new(), |s| format!(", about {} left", duration(s)))
+        ),
+        Event::Done {
+            stage,
+            of,
+            name,
+            wall_time_s,
+            reused,
+        } => eprintln!(
+            "[{stage}/{of}] {name:<10} {}",
             if reused {
                 "kept from an earlier run".to_string()
             } else {
-                format!("done in {s:.1} s")
+                format!("done in {wall_time_s:.1} s")
             }
-        );
+        ),
     })?;
     if a.json {
         crate::emit_line(&crate::json(&r)?)?;
@@ -142,4 +191,14 @@ pub fn design_check(a: &DesignCheckArgs) -> Result<()> {
         std::process::exit(1);
     }
     Ok(())
+}
+
+/// Seconds as "42 s" or "3 min 05 s".
+fn duration(s: Real) -> String {
+    let s = s.max(0.0).round() as u64;
+    if s < 60 {
+        format!("{s} s")
+    } else {
+        format!("{} min {:02} s", s / 60, s % 60)
+    }
 }

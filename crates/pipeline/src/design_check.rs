@@ -73,6 +73,14 @@ pub struct SphPlan {
     pub particle_spacing_mm: Option<Real>,
     /// `None`: the lattice check's 30 us.
     pub end_time_us: Option<Real>,
+    /// 3-D runs (one cell) at `angles_deg` at this spacing (mm), `--full`; `None`: none.
+    /// The spacing is coarse (1.3 particles through the bumper at 0.75 mm): the thin-plate rule
+    /// is waived for them and their verdicts are reported, not judged (docs/design-check.md).
+    pub three_d_spacing_mm: Option<Real>,
+    /// 2-D runs at 0 deg at these impact offsets (mm; the paper's Figure 28 has 12.5 and 22),
+    /// `--full`. Reported, not judged: the 2-D check at an offset is not trusted
+    /// (docs/lattice-check.md).
+    pub offsets_mm: Vec<Real>,
 }
 
 impl Default for SphPlan {
@@ -83,6 +91,31 @@ impl Default for SphPlan {
             axisymmetric: true,
             particle_spacing_mm: None,
             end_time_us: None,
+            three_d_spacing_mm: None,
+            offsets_mm: Vec::new(),
+        }
+    }
+}
+
+impl SphPlan {
+    /// `--full`: the quick plan plus 3-D runs at its angles (0.75 mm) and the paper's offsets.
+    pub fn full() -> Self {
+        Self {
+            three_d_spacing_mm: Some(0.75),
+            offsets_mm: vec![12.5, 22.0],
+            ..Self::default()
+        }
+    }
+}
+
+impl BlcPlan {
+    /// The quick curve: 3-8 km/s by 1, 0.1 mm brackets, every core.
+    pub fn quick(cores: usize) -> Self {
+        Self {
+            velocities_km_s: (3..=8).map(Real::from).collect(),
+            tolerance_mm: 0.1,
+            jobs: cores.max(1),
+            threads_per_run: 1,
         }
     }
 }
@@ -137,6 +170,9 @@ pub struct StageRecord {
     pub wall_time_s: Real,
     pub verdicts: Vec<Verdict>,
     pub figures: Vec<String>,
+    /// Captions of figures whose text depends on the results (the rest have fixed captions).
+    #[serde(default)]
+    pub captions: std::collections::BTreeMap<String, String>,
     /// The stage's own report (analytic design, sweep, Whipple) as JSON.
     pub report: serde_json::Value,
 }
@@ -156,6 +192,37 @@ pub struct DesignCheckReport {
 /// The report's format tag.
 pub const REPORT_FORMAT: &str = "ricochet-design-check/1";
 
+/// What `run` tells its caller while it works (the command prints it).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Event<'a> {
+    /// A stage starts (`stage` of `of`).
+    Start {
+        stage: usize,
+        of: usize,
+        name: &'a str,
+    },
+    /// A stage's estimate of its own wall time, before its work starts (s).
+    Estimate { name: &'a str, eta_s: Real },
+    /// A piece of a stage finished (an SPH run, a sweep run): `done` of `total` (when known),
+    /// the stage's seconds so far and its estimate of the seconds left.
+    Step {
+        name: &'a str,
+        what: String,
+        done: usize,
+        total: Option<usize>,
+        elapsed_s: Real,
+        eta_s: Option<Real>,
+    },
+    /// A stage ended, or was kept from an earlier run of the same inputs.
+    Done {
+        stage: usize,
+        of: usize,
+        name: &'a str,
+        wall_time_s: Real,
+        reused: bool,
+    },
+}
+
 fn analytic(study: &DesignCheckStudy, dir: &Path) -> Result<StageRecord> {
     let Some(request) = &study.request else {
         return Ok(StageRecord {
@@ -172,6 +239,7 @@ fn analytic(study: &DesignCheckStudy, dir: &Path) -> Result<StageRecord> {
                 note: "no design request for this lattice (give --request)".into(),
             }],
             figures: Vec::new(),
+            captions: Default::default(),
             report: serde_json::Value::Null,
         });
     };
@@ -221,6 +289,7 @@ fn analytic(study: &DesignCheckStudy, dir: &Path) -> Result<StageRecord> {
             "analytic/trajectory-angles.svg".into(),
             "analytic/envelope.svg".into(),
         ],
+        captions: Default::default(),
         report: serde_json::to_value(&o.report)?,
     })
 }
@@ -272,7 +341,11 @@ fn trace_stage(study: &DesignCheckStudy, dir: &Path) -> Result<StageRecord> {
                 }
             ),
         }],
-        figures: vec!["trace/sweep.svg".into()],
+        figures: {
+            offset_chart(study, &o.report, dir)?;
+            vec!["trace/sweep.svg".into(), "trace/offsets.svg".into()]
+        },
+        captions: Default::default(),
         report: {
             // The (angle, offset) map stays; the per-cell list (its rows again, with the
             // deflections and segment counts) would make report.json megabytes.
@@ -285,22 +358,113 @@ fn trace_stage(study: &DesignCheckStudy, dir: &Path) -> Result<StageRecord> {
     })
 }
 
-/// The SPH checks of the plan, each kept in `DIR/sph/<case>/` (a finished run is reused).
-fn sph_stage(study: &DesignCheckStudy, dir: &Path, done: &[StageRecord]) -> Result<StageRecord> {
-    let plan = &study.sph;
-    let sph_dir = dir.join("sph");
-    let lattice = if study.lattice_name == crate::inputs::BUILTIN_LATTICE {
-        study.lattice_name.clone()
-    } else {
-        // The run reads its lattice by path: the study's own copy, written beside the runs.
-        let path = sph_dir.join("lattice.json");
-        crate::write_json(&path, &study.lattice)?;
-        path.to_string_lossy().into_owned()
+/// The trace's rear-wall normal energy against the impact offset at the SPH stage's angles
+/// (the ray-trace side of the paper's Figure 28, which has SPH at 0, 12.5 and 22 mm).
+fn offset_chart(study: &DesignCheckStudy, r: &crate::trace::SweepReport, dir: &Path) -> Result<()> {
+    let mut angles = study.sph.angles_deg.clone();
+    if angles.is_empty() {
+        angles = vec![0.0, 30.0, 60.0];
+    }
+    let series: Vec<Series> = angles
+        .iter()
+        .enumerate()
+        .filter_map(|(k, &a)| {
+            let row = r.angles_deg.iter().position(|&x| (x - a).abs() < 1e-9)?;
+            Some(Series {
+                label: format!("{a} deg"),
+                points: r
+                    .offsets_mm
+                    .iter()
+                    .zip(&r.normal_energy_fraction[row])
+                    .map(|(&x, &e)| (x, e))
+                    .collect(),
+                color: palette(k),
+                dash: Dash::Solid,
+            })
+        })
+        .collect();
+    let (x0, x1) = (
+        r.offsets_mm.first().copied().unwrap_or(-1.0),
+        r.offsets_mm.last().copied().unwrap_or(1.0),
+    );
+    let y1 = series
+        .iter()
+        .flat_map(|s| s.points.iter().map(|p| p.1))
+        .fold(study.criteria.max_normal_energy_fraction, Real::max);
+    let mut series = series;
+    series.push(Series {
+        label: "criterion".into(),
+        points: vec![
+            (x0, study.criteria.max_normal_energy_fraction),
+            (x1, study.criteria.max_normal_energy_fraction),
+        ],
+        color: (0, 0, 0),
+        dash: Dash::Dashed,
+    });
+    let chart = LineChart {
+        title: "Ray trace: rear-wall normal energy against impact offset".into(),
+        x_label: "impact offset from the cell axis (mm)".into(),
+        y_label: "normal energy (fraction of incident)".into(),
+        x_range: (x0.min(x1 - 1.0), x1),
+        y_range: (0.0, 1.05 * y1),
+        series,
+        markers: Vec::new(),
+        shade_above: None,
     };
-    let mut runs: Vec<(Dimension, Real)> = plan
+    write_line_chart(&chart, &dir.join("trace/offsets.png"))?;
+    write_line_chart(&chart, &dir.join("trace/offsets.svg"))
+}
+
+/// One SPH run of the plan.
+#[derive(Debug, Clone, PartialEq)]
+struct SphCase {
+    dim: Dimension,
+    angle: Real,
+    offset: Real,
+    spacing: Option<Real>,
+    /// Judged by the rear-wall criterion; otherwise reported (3-D at the coarse spacing, and
+    /// 2-D at an offset).
+    judged: bool,
+}
+
+impl SphCase {
+    fn name(&self) -> String {
+        if self.offset == 0.0 {
+            format!("{}-{}deg", self.dim.name(), self.angle)
+        } else {
+            format!("{}-{}deg-{}mm", self.dim.name(), self.angle, self.offset)
+        }
+    }
+    fn label(&self) -> String {
+        let d = match self.dim {
+            Dimension::Plane => "2-D",
+            Dimension::Axi => "r-z",
+            Dimension::Three => "3-D",
+        };
+        if self.offset == 0.0 {
+            format!("{d} {} deg", self.angle)
+        } else {
+            format!("{d} {} deg, offset {} mm", self.angle, self.offset)
+        }
+    }
+}
+
+/// The plan's runs: 2-D at each angle and the trace's worst, r-z at 0 deg (the paper lattice),
+/// 2-D at the offsets, 3-D at each angle.
+fn sph_cases(study: &DesignCheckStudy, done: &[StageRecord]) -> Vec<SphCase> {
+    let plan = &study.sph;
+    let case = |dim, angle, offset, spacing, judged| SphCase {
+        dim,
+        angle,
+        offset,
+        spacing,
+        judged,
+    };
+    let sp = plan.particle_spacing_mm;
+    let mut runs: Vec<SphCase> = plan
         .angles_deg
         .iter()
-        .map(|&a| (Dimension::Plane, a))
+        .map(|&a| case(Dimension::Plane, a, 0.0, sp, true))
         .collect();
     if plan.worst_angle {
         let worst = done
@@ -311,14 +475,68 @@ fn sph_stage(study: &DesignCheckStudy, dir: &Path, done: &[StageRecord]) -> Resu
             .and_then(|a| a.as_f64());
         if let Some(a) = worst {
             let a = a.round();
-            if !runs.iter().any(|r| r.1 == a) {
-                runs.push((Dimension::Plane, a));
+            if !runs.iter().any(|r| r.angle == a) {
+                runs.push(case(Dimension::Plane, a, 0.0, sp, true));
             }
         }
     }
     if plan.axisymmetric && study.lattice_name == crate::inputs::BUILTIN_LATTICE {
-        runs.push((Dimension::Axi, 0.0));
+        runs.push(case(Dimension::Axi, 0.0, 0.0, sp, true));
     }
+    for &o in &plan.offsets_mm {
+        runs.push(case(Dimension::Plane, 0.0, o, sp, false));
+    }
+    if let Some(s3) = plan.three_d_spacing_mm {
+        for &a in &plan.angles_deg {
+            runs.push(case(Dimension::Three, a, 0.0, Some(s3), false));
+        }
+    }
+    runs
+}
+
+/// Work units of a run, for its time estimate: particles x end time x (impact speed plus a
+/// sound speed) / the finest spacing, the number of particle-steps up to a factor the
+/// stage measures as it goes.
+fn work_units(built: &crate::scene_build::BuiltScene, end_time_s: Real, speed_m_s: Real) -> Real {
+    let n: usize = built.parts.iter().map(|p| p.particles).sum();
+    let dx = built
+        .parts
+        .iter()
+        .map(|p| p.spacing_m)
+        .fold(Real::INFINITY, Real::min);
+    n as Real * end_time_s * (speed_m_s + 5.4e3) / dx
+}
+
+/// Seconds per work unit before a run of that dimension has been timed (this 2-core machine,
+/// 2026-12-17: the 2-D check 34 s, the r-z check 42 s, the 3-D check at 0.75 mm 322 s).
+fn default_rate(dim: Dimension) -> Real {
+    match dim {
+        Dimension::Plane => 4.7e-6,
+        Dimension::Axi => 7.3e-6,
+        Dimension::Three => 5.6e-6,
+    }
+}
+
+/// The SPH checks of the plan, each kept in `DIR/sph/<case>/` (a finished run is reused), with
+/// their figures: snapshots by body and by speed, the clouds' representative speeds and (2-D)
+/// the measured debris paths over the traced ones.
+fn sph_stage(
+    study: &DesignCheckStudy,
+    dir: &Path,
+    done: &[StageRecord],
+    progress: &mut dyn FnMut(Event),
+) -> Result<StageRecord> {
+    let plan = &study.sph;
+    let sph_dir = dir.join("sph");
+    let lattice = if study.lattice_name == crate::inputs::BUILTIN_LATTICE {
+        study.lattice_name.clone()
+    } else {
+        // The run reads its lattice by path: the study's own copy, written beside the runs.
+        let path = sph_dir.join("lattice.json");
+        crate::write_json(&path, &study.lattice)?;
+        path.to_string_lossy().into_owned()
+    };
+    let runs = sph_cases(study, done);
     if runs.is_empty() {
         return Ok(StageRecord {
             stage: "sph".into(),
@@ -334,58 +552,129 @@ fn sph_stage(study: &DesignCheckStudy, dir: &Path, done: &[StageRecord]) -> Resu
                 note: "no SPH checks in the plan (--no-sph)".into(),
             }],
             figures: Vec::new(),
+            captions: Default::default(),
             report: serde_json::Value::Null,
         });
     }
+    let lib = MaterialLibrary::embedded()?;
+    let mut scenes = Vec::new();
+    for c in &runs {
+        let shot = LatticeShot {
+            lattice: lattice.clone(),
+            angle_deg: c.angle,
+            velocity_km_s: study.physics.velocity_km_s,
+            diameter_mm: study.physics.diameter_mm,
+            offset_mm: c.offset,
+            projectile_material: study.physics.projectile_material.clone(),
+            dimension: c.dim,
+            particle_spacing_mm: c.spacing,
+            end_time_us: plan.end_time_us,
+            cells: LatticeCells::One,
+            // The 3-D runs' coarse spacing is below the thin-plate rule by design.
+            allow_thin: c.dim == Dimension::Three,
+        };
+        let scene = shot.scene()?;
+        let resolved = scene.resolved();
+        let units = work_units(
+            &resolved.build(&lib)?,
+            resolved.end_time_us * 1e-6,
+            study.physics.velocity_km_s * 1e3,
+        );
+        scenes.push((scene, units));
+    }
+    // Measured seconds per unit by dimension, once a run of it has been timed.
+    let mut rates: Vec<(Dimension, Real)> = Vec::new();
+    let eta = |rates: &[(Dimension, Real)], from: usize| -> Real {
+        runs[from..]
+            .iter()
+            .zip(&scenes[from..])
+            .map(|(c, (_, u))| {
+                u * rates
+                    .iter()
+                    .find(|r| r.0 == c.dim)
+                    .map_or(default_rate(c.dim), |r| r.1)
+            })
+            .sum()
+    };
+    progress(Event::Estimate {
+        name: "sph",
+        eta_s: eta(&rates, 0),
+    });
+    let t0 = Instant::now();
     let mut verdicts = Vec::new();
     let mut reports = Vec::new();
     let mut series = Vec::new();
-    for (k, &(dim, angle)) in runs.iter().enumerate() {
-        let shot = LatticeShot {
-            lattice: lattice.clone(),
-            angle_deg: angle,
-            velocity_km_s: study.physics.velocity_km_s,
-            diameter_mm: study.physics.diameter_mm,
-            offset_mm: 0.0,
-            projectile_material: study.physics.projectile_material.clone(),
-            dimension: dim,
-            particle_spacing_mm: plan.particle_spacing_mm,
-            end_time_us: plan.end_time_us,
-            cells: LatticeCells::One,
-            allow_thin: false,
-        };
-        let scene = shot.scene()?;
-        let case = format!("{}-{angle}deg", dim.name());
+    let mut figures = Vec::new();
+    let mut captions = std::collections::BTreeMap::new();
+    for (k, (c, (scene, units))) in runs.iter().zip(&scenes).enumerate() {
+        let case = c.name();
         let out = sph_dir.join(&case);
-        let (report, _) = run_kept(&out, &scene, None)?;
+        let t_run = Instant::now();
+        let (report, reused) = run_kept(&out, scene, None)?;
+        if !reused {
+            let rate = t_run.elapsed().as_secs_f64() / units;
+            match rates.iter_mut().find(|r| r.0 == c.dim) {
+                Some(r) => r.1 = rate,
+                None => rates.push((c.dim, rate)),
+            }
+        }
         let text = |k: &str| report.get(k).and_then(|v| v.as_str()).unwrap_or("none");
         let wall = report.get("rear_wall");
         let num = |k: &str| wall.and_then(|w| w.get(k)).and_then(|v| v.as_f64());
         let verdict = text("verdict");
+        progress(Event::Step {
+            name: "sph",
+            what: format!(
+                "{}: {verdict}{}",
+                c.label(),
+                if reused { " (kept)" } else { "" }
+            ),
+            done: k + 1,
+            total: Some(runs.len()),
+            elapsed_s: t0.elapsed().as_secs_f64(),
+            eta_s: Some(eta(&rates, k + 1)),
+        });
         let ke = kinetic_fractions(&out);
         let ke_last = ke.iter().rev().flatten().next().copied();
-        let plane = dim == Dimension::Plane;
+        let status = match (text("stop_reason"), verdict) {
+            _ if !c.judged => Status::Info,
+            ("completed", "pass" | "critical") => Status::Pass,
+            ("completed", "fail") => Status::Fail,
+            _ => Status::NotRun,
+        };
+        let why_not_judged = match (c.judged, c.dim) {
+            (true, _) => String::new(),
+            (false, Dimension::Three) => format!(
+                "; reported, not judged: at {} mm the 3-D plates are 1-2 particles thick (docs/design-check.md)",
+                c.spacing.unwrap_or(Real::NAN)
+            ),
+            (false, _) => {
+                "; reported, not judged: the 2-D check at an offset is not trusted (docs/lattice-check.md)"
+                    .into()
+            }
+        };
         verdicts.push(Verdict {
             stage: "sph".into(),
             criterion: format!(
-                "SPH {} rear wall at {angle} deg, {} km/s, {} mm: no perforation, no detached \
-                 spall (mass through the rear face)",
-                if plane { "2-D" } else { "r-z" },
+                "SPH {} rear wall, {} km/s, {} mm: no perforation, no detached spall (mass \
+                 through the rear face)",
+                c.label(),
                 study.physics.velocity_km_s,
                 study.physics.diameter_mm
             ),
             value: num("mass_through_g"),
             limit: None,
-            unit: if plane { "g/m" } else { "g" }.into(),
-            status: match (text("stop_reason"), verdict) {
-                ("completed", "pass" | "critical") => Status::Pass,
-                ("completed", "fail") => Status::Fail,
-                _ => Status::NotRun,
-            },
+            unit: if c.dim == Dimension::Plane {
+                "g/m"
+            } else {
+                "g"
+            }
+            .into(),
+            status,
             note: format!(
                 "{verdict} (bulge {:.2} mm, damage {:.2}, spall {:.4}); kinetic energy left {}; \
                  near the ballistic limit the verdict can change with the spacing \
-                 (docs/perf/lattice-check-bench.md){}",
+                 (docs/perf/lattice-check-bench.md){}{why_not_judged}",
                 num("max_bulge_mm").unwrap_or(Real::NAN),
                 num("max_damage").unwrap_or(Real::NAN),
                 num("spall_mass_g").unwrap_or(Real::NAN),
@@ -397,14 +686,18 @@ fn sph_stage(study: &DesignCheckStudy, dir: &Path, done: &[StageRecord]) -> Resu
             ),
         });
         series.push(Series {
-            label: format!("{} {angle} deg", if plane { "2-D" } else { "r-z" }),
+            label: c.label(),
             points: kinetic_history(&out)
                 .into_iter()
                 .map(|(t, f)| (t, 100.0 * f))
                 .collect(),
             color: palette(k),
-            dash: if plane { Dash::Solid } else { Dash::Dashed },
+            dash: match c.dim {
+                Dimension::Plane => Dash::Solid,
+                _ => Dash::Dashed,
+            },
         });
+        run_figures(study, c, &out, &report, &mut figures, &mut captions)?;
         reports.push(serde_json::json!({ "case": case, "summary": report }));
     }
     let t_max = series
@@ -423,19 +716,109 @@ fn sph_stage(study: &DesignCheckStudy, dir: &Path, done: &[StageRecord]) -> Resu
     };
     write_line_chart(&chart, &dir.join("sph/energy.png"))?;
     write_line_chart(&chart, &dir.join("sph/energy.svg"))?;
+    figures.insert(0, "sph/energy.svg".into());
     Ok(StageRecord {
         stage: "sph".into(),
         inputs_hash: String::new(),
         wall_time_s: 0.0,
         verdicts,
-        figures: vec!["sph/energy.svg".into()],
+        figures,
+        captions,
         report: serde_json::Value::Array(reports),
     })
 }
 
+/// One run's figures (paths relative to DIR) and their captions.
+fn run_figures(
+    study: &DesignCheckStudy,
+    c: &SphCase,
+    out: &Path,
+    summary: &serde_json::Value,
+    figures: &mut Vec<String>,
+    captions: &mut std::collections::BTreeMap<String, String>,
+) -> Result<()> {
+    let rel = |f: &str| format!("sph/{}/{f}", c.name());
+    let label = c.label();
+    crate::sph_figures::snapshots(out, c.dim, &format!("SPH {label}"))?;
+    let times = "at a tenth, a fifth, half and all of the run's time";
+    figures.push(rel("snapshots-body.png"));
+    captions.insert(
+        rel("snapshots-body.png"),
+        format!(
+            "SPH {label}: the particles {times}; projectile material red, failed shield material green, intact shield grey (the paper's Figures 17, 18, 20, 21){}. SVG beside it.",
+            if c.dim == Dimension::Three { "; a slab one spacing thick about y = 0" } else { "" }
+        ),
+    );
+    figures.push(rel("snapshots-speed.png"));
+    captions.insert(
+        rel("snapshots-speed.png"),
+        format!("SPH {label}: the particles {times}, coloured by speed, with velocity arrows for moving particles (the paper's Figures 19-21). SVG beside it."),
+    );
+    if crate::sph_figures::write_velocity_chart(out, &format!("SPH {label}"))?.is_some() {
+        figures.push(rel("velocity.svg"));
+        captions.insert(
+            rel("velocity.svg"),
+            format!("SPH {label}: speed against time of each of the heaviest debris clouds' representative particle (the first to join the cloud; the paper's Figures 23 and 25; mirror-image clouds of a symmetric shot share a curve)."),
+        );
+    }
+    if c.dim == Dimension::Plane {
+        let mut d = crate::trace::trace_diagram(&crate::trace::TraceStudy {
+            lattice_name: study.lattice_name.clone(),
+            lattice: study.lattice.clone(),
+            angle_deg: c.angle,
+            azimuth_deg: 0.0,
+            offset_mm: c.offset,
+            offset_y_mm: 0.0,
+            physics: study.physics.clone(),
+            svg: None,
+            png: None,
+            limits: crate::trace::TraceLimits::default(),
+        })?;
+        d.title = format!("Traced paths and SPH damage sites: {}", c.label());
+        crate::sph_figures::overlay_paths(&mut d, summary);
+        for ext in ["png", "svg"] {
+            crate::figures::write_diagram(&d, &out.join(format!("paths.{ext}")))?;
+        }
+        let angles: Vec<String> = summary
+            .get("measured_angles_deg")
+            .and_then(|a| a.as_array())
+            .map(|a| {
+                a.iter()
+                    .filter_map(|m| {
+                        let s = |k: &str| m.get(k).and_then(|v| v.as_str()).unwrap_or("?");
+                        let angle = m.get("angle_deg")?.as_f64()?;
+                        Some(format!(
+                            "{} -> {}: SPH {angle:.0} deg{}",
+                            s("from"),
+                            s("to"),
+                            m.get("traced_deg")
+                                .and_then(|t| t.as_f64())
+                                .map_or(String::new(), |t| format!(", trace {t:.0} deg"))
+                        ))
+                    })
+                    .collect()
+            })
+            .unwrap_or_default();
+        figures.push(rel("paths.svg"));
+        captions.insert(
+            rel("paths.svg"),
+            format!(
+                "{label}: the ray trace's paths (transmitted red, ricochet green; the paper's Figure 6) with the SPH run's damage-site path in blue (the paper's Figure 13 compares measured paths the same way). Angles to each plate's normal: {}.",
+                if angles.is_empty() { "none measured".to_string() } else { angles.join("; ") }
+            ),
+        );
+    }
+    Ok(())
+}
+
 /// The equivalent Whipple shield: the lattice's bumper and rear wall at its depth, NNO at
 /// 0 deg over 3-8 km/s, against the study's projectile.
-fn ballistic_stage(study: &DesignCheckStudy, dir: &Path) -> Result<StageRecord> {
+fn ballistic_stage(
+    study: &DesignCheckStudy,
+    dir: &Path,
+    done: &[StageRecord],
+    progress: &mut dyn FnMut(Event),
+) -> Result<StageRecord> {
     let l = &study.lattice;
     let bumper = l
         .plates
@@ -485,7 +868,7 @@ fn ballistic_stage(study: &DesignCheckStudy, dir: &Path) -> Result<StageRecord> 
     let mut report = serde_json::Map::new();
     report.insert("whipple".into(), serde_json::to_value(&curve.report)?);
     if let Some(plan) = &study.blc {
-        let (v, f, r) = blc_rows(study, plan, dir)?;
+        let (v, f, r) = blc_rows(study, plan, dir, done, progress)?;
         verdicts.extend(v);
         figures.push(f);
         report.insert("blc".into(), r);
@@ -516,6 +899,7 @@ fn ballistic_stage(study: &DesignCheckStudy, dir: &Path) -> Result<StageRecord> 
         wall_time_s: 0.0,
         verdicts,
         figures,
+        captions: Default::default(),
         report,
     })
 }
@@ -527,6 +911,8 @@ fn blc_rows(
     study: &DesignCheckStudy,
     plan: &BlcPlan,
     dir: &Path,
+    done: &[StageRecord],
+    progress: &mut dyn FnMut(Event),
 ) -> Result<(Vec<Verdict>, String, serde_json::Value)> {
     use crate::blc::{BlcShield, BlcStudy};
     let out = dir.join("ballistic/blc");
@@ -550,7 +936,41 @@ fn blc_rows(
     s.threads_per_run = plan.threads_per_run;
     s.particle_spacing_mm = study.sph.particle_spacing_mm;
     s.projectile_material = study.physics.projectile_material.clone();
-    let (r, stats) = crate::blc::run_local(&s, &out, false, plan.jobs, None, None)?
+    // The estimate: the sweep's measured path lengths (9 runs for the seed, 4 for each other
+    // point: docs/ballistic-limit-sph.md) at the SPH stage's 2-D 0-deg run time, shared by
+    // the workers (1.55x on 2).
+    let run_s = done
+        .iter()
+        .find(|r| r.stage == "sph")
+        .and_then(|r| r.report.as_array())
+        .and_then(|a| {
+            a.iter()
+                .find(|c| c.get("case").and_then(|c| c.as_str()) == Some("2d-0deg"))
+        })
+        .and_then(|c| c.get("summary")?.get("wall_time_s")?.as_f64())
+        .unwrap_or(35.0);
+    let speedup = if plan.jobs > 1 { 1.55 } else { 1.0 };
+    let expected = 9 + 4 * s.velocities_km_s.len().saturating_sub(1) * s.angles_deg.len().max(1);
+    progress(Event::Estimate {
+        name: "ballistic",
+        eta_s: expected as Real * run_s / speedup,
+    });
+    let t0 = Instant::now();
+    let mut on_run = |rec: &crate::blc_log::RunRecord, n: usize| {
+        let elapsed = t0.elapsed().as_secs_f64();
+        progress(Event::Step {
+            name: "ballistic",
+            what: format!(
+                "SPH limit run {} km/s, {:.3} mm: {}",
+                rec.velocity_km_s, rec.diameter_mm, rec.verdict
+            ),
+            done: n,
+            total: None,
+            elapsed_s: elapsed,
+            eta_s: Some((expected.saturating_sub(n)) as Real * elapsed / n.max(1) as Real),
+        });
+    };
+    let (r, stats) = crate::blc::run_local(&s, &out, false, plan.jobs, None, Some(&mut on_run))?
         .ok_or_else(|| message("the ballistic-limit sweep was interrupted"))?;
     let v = study.physics.velocity_km_s;
     let pts: Vec<(Real, Real)> = r
@@ -617,25 +1037,26 @@ fn blc_rows(
     ))
 }
 
-/// Runs (or reuses) every stage, writes `report.json` and `report.html`; `progress` gets
-/// (stage number, stage count, name, seconds, reused).
+/// Runs (or reuses) every stage, writes `report.json` and `report.html`; `progress` hears of
+/// each stage's start, estimate, pieces and end.
 pub fn run(
     study: &DesignCheckStudy,
     dir: &Path,
-    progress: &mut dyn FnMut(usize, usize, &str, Real, bool),
+    progress: &mut dyn FnMut(Event),
 ) -> Result<DesignCheckReport> {
     let start = Instant::now();
     let inputs = crate::fnv_hash(&serde_json::to_string(study)?);
     // Each stage sees the stages before it (the SPH stage takes the trace's worst angle).
-    type Stage<'a> = (
-        &'a str,
-        Box<dyn Fn(&[StageRecord]) -> Result<StageRecord> + 'a>,
-    );
-    let stages: Vec<Stage> = vec![
-        ("analytic", Box::new(|_| analytic(study, dir))),
-        ("trace", Box::new(|_| trace_stage(study, dir))),
-        ("sph", Box::new(|done| sph_stage(study, dir, done))),
-        ("ballistic", Box::new(|_| ballistic_stage(study, dir))),
+    type StageFn<'a> =
+        Box<dyn Fn(&[StageRecord], &mut dyn FnMut(Event)) -> Result<StageRecord> + 'a>;
+    let stages: Vec<(&str, StageFn)> = vec![
+        ("analytic", Box::new(|_, _| analytic(study, dir))),
+        ("trace", Box::new(|_, _| trace_stage(study, dir))),
+        ("sph", Box::new(|done, p| sph_stage(study, dir, done, p))),
+        (
+            "ballistic",
+            Box::new(|done, p| ballistic_stage(study, dir, done, p)),
+        ),
     ];
     let n = stages.len();
     let mut done = Vec::new();
@@ -646,17 +1067,30 @@ pub fn run(
             .and_then(|t| serde_json::from_str(&t).ok())
             .filter(|r: &StageRecord| r.inputs_hash == inputs);
         let t0 = Instant::now();
+        if kept.is_none() {
+            progress(Event::Start {
+                stage: k + 1,
+                of: n,
+                name,
+            });
+        }
         let (record, reused) = match kept {
             Some(r) => (r, true),
             None => {
-                let mut r = stage(&done)?;
+                let mut r = stage(&done, progress)?;
                 r.inputs_hash = inputs.clone();
                 r.wall_time_s = t0.elapsed().as_secs_f64();
                 crate::write_json(&file, &r)?;
                 (r, false)
             }
         };
-        progress(k + 1, n, name, record.wall_time_s, reused);
+        progress(Event::Done {
+            stage: k + 1,
+            of: n,
+            name,
+            wall_time_s: record.wall_time_s,
+            reused,
+        });
         done.push(record);
     }
     let verdicts: Vec<Verdict> = done.iter().flat_map(|s| s.verdicts.clone()).collect();
@@ -731,13 +1165,19 @@ pub fn html(r: &DesignCheckReport) -> String {
         ("analytic/trajectory-angles.svg", "Debris-cloud angles against incidence for several t/d (the paper's Figure 4)."),
         ("analytic/envelope.svg", "Rear-wall normal kinetic energy along the design chain against incidence, original and optimised."),
         ("trace/sweep.svg", "Rear-wall normal energy over incidence and impact offset from the ray trace; the worst case is marked."),
+        ("trace/offsets.svg", "The ray trace's rear-wall normal energy against the impact offset at the SPH checks' angles, with the criterion dashed (the trace's side of the paper's Figure 28; the paper's SPH shots at 12.5 and 22 mm are the `--full` plan's offset runs)."),
         ("sph/energy.svg", "SPH: kinetic energy of projectile and shield against time, per check (the paper's Figures 22, 24, 26)."),
         ("ballistic/whipple.svg", "NNO ballistic limit of the equivalent Whipple shield with the database shots of that configuration."),
         ("ballistic/blc/curve.svg", "The lattice's ballistic limit by SPH (2-D): bracket bars, midpoints and the Christiansen-type fit, with NNO's Whipples of the same total thickness and of the same areal density (the paper's Figure 29)."),
     ];
     for st in &r.stages {
         for f in &st.figures {
-            let cap = captions.iter().find(|c| c.0 == f).map_or("", |c| c.1);
+            let cap = st
+                .captions
+                .get(f)
+                .map(|c| c.as_str())
+                .or_else(|| captions.iter().find(|c| c.0 == f).map(|c| c.1))
+                .unwrap_or("");
             s += &format!(
                 "<figure><img src=\"{}\" alt=\"{}\"><figcaption>{}</figcaption></figure>\n",
                 escape(f),

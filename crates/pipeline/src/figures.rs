@@ -76,6 +76,22 @@ pub fn write_diagram(d: &Diagram, out: &Path) -> Result<()> {
     })?)
 }
 
+/// Draws panels in a grid of `cols` columns, each about 450 px wide at its section's aspect,
+/// to `out` atomically.
+pub fn write_diagram_grid(panels: &[Diagram], cols: usize, out: &Path) -> Result<()> {
+    supported(out)?;
+    let d = panels
+        .first()
+        .ok_or_else(|| crate::error::message("a grid without panels"))?;
+    let aspect = (d.y_range.1 - d.y_range.0) / (d.x_range.1 - d.x_range.0);
+    let rows = panels.len().div_ceil(cols.max(1)) as f64;
+    let height = ((380.0 * aspect + 100.0) * rows).clamp(300.0, 3000.0) as u32;
+    Ok(ricochet_io::write_atomic_with(out, |tmp| {
+        ricochet_plot::diagram_grid(panels, cols, tmp, (450 * cols as u32, height))
+            .map_err(draw_message)
+    })?)
+}
+
 /// Draws a heat map (900 x 700) to `out` atomically.
 pub fn write_heatmap(h: &HeatMap, out: &Path) -> Result<()> {
     supported(out)?;
@@ -264,6 +280,7 @@ pub fn section_diagram(l: &Lattice, sc: &Scene, t: &Trace, title: &str) -> Diagr
         y_range: (z0, z1),
         polygons,
         strokes,
+        dots: Vec::new(),
         legend: vec![
             ("incident".into(), (0, 0, 0)),
             ("transmitted".into(), (215, 25, 28)),

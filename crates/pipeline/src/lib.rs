@@ -32,6 +32,7 @@ pub mod plate_fill;
 pub mod scene;
 pub mod scene_build;
 pub mod sph_check;
+pub mod sph_figures;
 pub mod sph_impact;
 pub mod sph_runs;
 pub mod sph_validation;

@@ -53,6 +53,9 @@ pub struct MeasuredAngle {
     pub to: String,
     pub angle_deg: Real,
     pub traced_deg: Option<Real>,
+    /// The two damage sites (mm, section coordinates x or r, depth z).
+    pub from_site_mm: [Real; 2],
+    pub to_site_mm: [Real; 2],
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -344,6 +347,8 @@ impl<'a> Ctx<'a> {
                 traced_deg: self.traced.iter().find(|(n, _)| *n == to).map(|x| x.1),
                 to,
                 angle_deg: c.min(1.0).acos().to_degrees(),
+                from_site_mm: [a.1[0] * 1e3, a.1[2] * 1e3],
+                to_site_mm: [b.1[0] * 1e3, b.1[2] * 1e3],
             });
         }
         let clouds = obs

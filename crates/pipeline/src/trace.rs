@@ -9,7 +9,7 @@ use std::time::Instant;
 
 use ricochet_lattice::{Lattice, LatticeFile};
 use ricochet_materials::MaterialLibrary;
-use ricochet_plot::HeatMap;
+use ricochet_plot::{Diagram, HeatMap};
 use ricochet_raytrace::{
     sweep_range, trace, EquationSpeed, PlugModel, Scene, SweepCell, SweepSpec, Trace, TraceOptions,
 };
@@ -420,8 +420,8 @@ fn trace_report(s: &Setup, a: &TraceStudy, t: &Trace) -> TraceReport {
     }
 }
 
-/// Traces one impact, draws the section diagram where asked.
-pub fn run_trace(a: &TraceStudy) -> Result<TraceOutcome> {
+/// One impact traced: the setup, the trace and its title.
+fn traced(a: &TraceStudy) -> Result<(Setup, Trace, String)> {
     check_angle("--angle", a.angle_deg)?;
     check_azimuth(a.azimuth_deg)?;
     let s = Setup::new(&a.lattice, &a.lattice_name, &a.physics, &a.limits)?;
@@ -443,6 +443,19 @@ pub fn run_trace(a: &TraceStudy) -> Result<TraceOutcome> {
         "{}: {} deg, offset {} mm, {} km/s, {} mm",
         s.lattice.name, a.angle_deg, a.offset_mm, a.physics.velocity_km_s, a.physics.diameter_mm
     );
+    Ok((s, t, title))
+}
+
+/// The section diagram of one traced impact (the paper's Figure 6), for figures that draw
+/// more over it.
+pub fn trace_diagram(a: &TraceStudy) -> Result<Diagram> {
+    let (s, t, title) = traced(a)?;
+    Ok(figures::section_diagram(&s.lattice, &s.scene, &t, &title))
+}
+
+/// Traces one impact, draws the section diagram where asked.
+pub fn run_trace(a: &TraceStudy) -> Result<TraceOutcome> {
+    let (s, t, title) = traced(a)?;
     for (path, what) in [(&a.svg, "svg"), (&a.png, "png")] {
         if let Some(p) = path {
             figures::check_extension(&format!("--{what}"), p, what)?;

@@ -3,7 +3,7 @@
 //! figures that exist.
 
 use ricochet_pipeline::design::DesignStudy;
-use ricochet_pipeline::design_check::{run, Criteria, DesignCheckStudy, SphPlan, Status};
+use ricochet_pipeline::design_check::{run, Criteria, DesignCheckStudy, Event, SphPlan, Status};
 use ricochet_pipeline::inputs::lattice_file;
 use ricochet_pipeline::trace::Physics;
 
@@ -24,6 +24,8 @@ fn study(limit: f64) -> DesignCheckStudy {
             axisymmetric: false,
             particle_spacing_mm: None,
             end_time_us: Some(8.0),
+            three_d_spacing_mm: None,
+            offsets_mm: Vec::new(),
         },
         blc: None,
     }
@@ -34,13 +36,21 @@ fn the_paper_lattice_is_checked_stage_by_stage() {
     let dir = std::env::temp_dir().join(format!("ricochet-dc-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let mut calls = Vec::new();
-    let r = run(&study(0.9), &dir, &mut |_, _, name, _, reused| {
-        calls.push((name.to_string(), reused))
+    let mut steps = Vec::new();
+    let r = run(&study(0.9), &dir, &mut |e| match e {
+        Event::Done { name, reused, .. } => calls.push((name.to_string(), reused)),
+        Event::Step {
+            done, total, eta_s, ..
+        } => steps.push((done, total, eta_s)),
+        _ => {}
     })
     .unwrap();
+    // The SPH stage reports its one run with what is left of it (nothing).
+    assert_eq!(steps, [(1, Some(1), Some(0.0))]);
     assert_eq!(r.verdict, Status::Pass, "{:?}", r.verdicts);
     let stages: Vec<&str> = r.stages.iter().map(|s| s.stage.as_str()).collect();
     assert_eq!(stages, ["analytic", "trace", "sph", "ballistic"]);
+    assert_eq!(calls.len(), 4);
     assert!(calls.iter().all(|c| !c.1));
     // The analytic envelope's worst case is the design report's (0.3003 at 36 deg,
     // docs/analytic-design.md).
@@ -62,7 +72,17 @@ fn the_paper_lattice_is_checked_stage_by_stage() {
         .skip(1)
         .filter_map(|s| s.split('"').next())
         .collect();
-    assert!(figures.len() >= 4, "{figures:?}");
+    // analytic 2, trace 2, SPH energy + the run's snapshots (2), velocities and paths, Whipple.
+    assert!(figures.len() >= 10, "{figures:?}");
+    for f in [
+        "sph/2d-0deg/snapshots-body.png",
+        "sph/2d-0deg/paths.svg",
+        "trace/offsets.svg",
+    ] {
+        assert!(figures.contains(&f), "{f} in {figures:?}");
+    }
+    // The paths figure's caption gives the SPH angles beside the traced ones.
+    assert!(html.contains("SPH damage-site path") || html.contains("damage-site path"));
     for f in figures {
         assert!(dir.join(f).exists(), "{f}");
     }
@@ -71,10 +91,16 @@ fn the_paper_lattice_is_checked_stage_by_stage() {
     assert_eq!(json["format"], "ricochet-design-check/1");
     // A re-run keeps every finished stage; another criterion judges the same results anew.
     let mut reused = Vec::new();
-    let strict = run(&study(0.9), &dir, &mut |_, _, _, _, k| reused.push(k)).unwrap();
+    let strict = run(&study(0.9), &dir, &mut |e| {
+        if let Event::Done { reused: k, .. } = e {
+            reused.push(k)
+        }
+    })
+    .unwrap();
+    assert_eq!(reused.len(), 4);
     assert!(reused.iter().all(|&k| k), "{reused:?}");
     assert_eq!(strict.verdicts, r.verdicts);
-    let tight = run(&study(0.1), &dir, &mut |_, _, _, _, _| {}).unwrap();
+    let tight = run(&study(0.1), &dir, &mut |_| {}).unwrap();
     assert_eq!(tight.verdict, Status::Fail);
     std::fs::remove_dir_all(&dir).ok();
 }

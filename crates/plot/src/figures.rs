@@ -25,6 +25,14 @@ pub struct Stroke {
     pub arrow: bool,
 }
 
+/// A filled dot of `radius` pixels (a particle in a snapshot).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Dot {
+    pub at: (f64, f64),
+    pub color: (u8, u8, u8),
+    pub radius: u32,
+}
+
 /// A drawing in data coordinates with equal scales on both axes. `y` grows downward (depth).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Diagram {
@@ -35,6 +43,8 @@ pub struct Diagram {
     pub y_range: (f64, f64),
     pub polygons: Vec<Polygon>,
     pub strokes: Vec<Stroke>,
+    /// Drawn after the polygons, before the strokes.
+    pub dots: Vec<Dot>,
     /// Legend entries (label, colour).
     pub legend: Vec<(String, (u8, u8, u8))>,
 }
@@ -86,8 +96,17 @@ fn draw_diagram<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, d: &Diagram) -
 where
     DB::ErrorType: 'static,
 {
+    panel(&root, d)?;
+    root.present().map_err(|e| e.to_string())
+}
+
+/// One diagram on its area, not yet presented (a grid presents once, after every panel).
+fn panel<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &Diagram) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
     root.fill(&WHITE).map_err(|e| e.to_string())?;
-    let mut c = ChartBuilder::on(&root)
+    let mut c = ChartBuilder::on(root)
         .caption(&d.title, ("sans-serif", 20))
         .margin(12)
         .x_label_area_size(40)
@@ -115,6 +134,16 @@ where
         )))
         .map_err(|e| e.to_string())?;
     }
+    let inside_view = |p: (f64, f64)| {
+        p.0 >= view.0 .0 && p.0 <= view.0 .1 && p.1 >= view.1 .0 && p.1 <= view.1 .1
+    };
+    c.draw_series(
+        d.dots
+            .iter()
+            .filter(|q| inside_view(q.at))
+            .map(|q| Circle::new(q.at, q.radius, rgb(q.color).filled())),
+    )
+    .map_err(|e| e.to_string())?;
     // Arrow heads scale with the drawing.
     let head = 0.015 * (d.x_range.1 - d.x_range.0).abs();
     for s in &d.strokes {
@@ -163,7 +192,7 @@ where
             .draw()
             .map_err(|e| e.to_string())?;
     }
-    root.present().map_err(|e| e.to_string())
+    Ok(())
 }
 
 fn draw_heatmap<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, h: &HeatMap) -> Result<(), String>
@@ -353,6 +382,43 @@ pub fn diagram(d: &Diagram, path: &Path, size: (u32, u32)) -> Result<(), PlotErr
     render!(path, size, draw_diagram, d)
 }
 
+fn draw_grid<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    (panels, cols): (&[Diagram], usize),
+) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let rows = panels.len().div_ceil(cols);
+    for (area, d) in root.split_evenly((rows, cols)).into_iter().zip(panels) {
+        panel(&area, d)?;
+    }
+    root.present().map_err(|e| e.to_string())
+}
+
+/// Draws `panels` in a grid of `cols` columns, row by row, to `path` (.png or .svg).
+pub fn diagram_grid(
+    panels: &[Diagram],
+    cols: usize,
+    path: &Path,
+    size: (u32, u32),
+) -> Result<(), PlotError> {
+    if panels.is_empty() || cols == 0 {
+        return Err(PlotError::Data("a grid needs panels and columns".into()));
+    }
+    if let Some(d) = panels
+        .iter()
+        .find(|d| !(d.x_range.0 < d.x_range.1 && d.y_range.0 < d.y_range.1))
+    {
+        return Err(PlotError::Data(format!(
+            "empty axis range in `{}`",
+            d.title
+        )));
+    }
+    render!(path, size, draw_grid, (panels, cols))
+}
+
 /// Draws a heat map to `path` (.png or .svg).
 pub fn heatmap(h: &HeatMap, path: &Path, size: (u32, u32)) -> Result<(), PlotError> {
     if h.xs.is_empty() || h.ys.is_empty() {
@@ -394,9 +460,24 @@ mod tests {
                 width: 2,
                 arrow: true,
             }],
+            dots: vec![Dot {
+                at: (1.0, 5.0),
+                color: (0, 0, 200),
+                radius: 2,
+            }],
             legend: vec![("transmitted".into(), (220, 30, 30))],
         };
         diagram(&d, &dir.join("d.svg"), (300, 300)).unwrap();
+        diagram_grid(
+            &[d.clone(), d.clone(), d.clone()],
+            2,
+            &dir.join("g.svg"),
+            (600, 600),
+        )
+        .unwrap();
+        let grid = std::fs::read_to_string(dir.join("g.svg")).unwrap();
+        assert_eq!(grid.matches("Section").count(), 3);
+        assert!(diagram_grid(&[], 2, &dir.join("g.svg"), (600, 600)).is_err());
         diagram(&d, &dir.join("d.png"), (300, 300)).unwrap();
         let svg = std::fs::read_to_string(dir.join("d.svg")).unwrap();
         assert!(svg.contains("Section") && svg.contains("transmitted"));

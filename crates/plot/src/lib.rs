@@ -6,7 +6,9 @@
 
 mod figures;
 
-pub use figures::{colormap, diagram, heatmap, Diagram, HeatMap, Polygon, Stroke};
+pub use figures::{
+    colormap, diagram, diagram_grid, heatmap, Diagram, Dot, HeatMap, Polygon, Stroke,
+};
 
 use std::path::Path;
 use std::sync::Once;

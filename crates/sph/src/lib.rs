@@ -16,6 +16,7 @@ mod eos;
 #[doc(hidden)]
 pub mod fixtures;
 mod forces;
+pub mod frame_read;
 pub mod kernel;
 mod math;
 mod neighbours;
