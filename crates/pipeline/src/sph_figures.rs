@@ -402,7 +402,7 @@ mod tests {
             labels,
             [
                 "projectile (5.00 g)",
-                "through:p1-left (2.00 g) = through:p1-right"
+                "through:p1-left = through:p1-right (2.00 g)"
             ]
         );
         assert_eq!(c.series[0].points, [(0.0, 6.0), (1.0, 3.0)]);
