@@ -81,6 +81,10 @@ pub struct SphPlan {
     /// `--full`. Reported, not judged: the 2-D check at an offset is not trusted
     /// (docs/lattice-check.md).
     pub offsets_mm: Vec<Real>,
+    /// The 2-D 0-deg check again at these multiples of its spacing, for the run time against
+    /// error of this lattice's check (errors against the finest run) and its verdict at a
+    /// second spacing. Reported, not judged.
+    pub spacing_factors: Vec<Real>,
 }
 
 impl Default for SphPlan {
@@ -93,6 +97,7 @@ impl Default for SphPlan {
             end_time_us: None,
             three_d_spacing_mm: None,
             offsets_mm: Vec::new(),
+            spacing_factors: vec![1.4],
         }
     }
 }
@@ -103,6 +108,7 @@ impl SphPlan {
         Self {
             three_d_spacing_mm: Some(0.75),
             offsets_mm: vec![12.5, 22.0],
+            spacing_factors: vec![1.4, 0.8],
             ..Self::default()
         }
     }
@@ -422,17 +428,31 @@ struct SphCase {
     angle: Real,
     offset: Real,
     spacing: Option<Real>,
-    /// Judged by the rear-wall criterion; otherwise reported (3-D at the coarse spacing, and
-    /// 2-D at an offset).
-    judged: bool,
+    kind: CaseKind,
+}
+
+/// Why a run is in the plan: a check judged by the rear-wall criterion, or reported only.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum CaseKind {
+    Check,
+    /// 2-D at an offset (not trusted there).
+    Offset,
+    /// 3-D at the coarse spacing.
+    Coarse3d,
+    /// The 0-deg check at another spacing.
+    Spacing,
 }
 
 impl SphCase {
     fn name(&self) -> String {
-        if self.offset == 0.0 {
-            format!("{}-{}deg", self.dim.name(), self.angle)
-        } else {
-            format!("{}-{}deg-{}mm", self.dim.name(), self.angle, self.offset)
+        match (self.kind, self.spacing) {
+            (CaseKind::Spacing, Some(dx)) => {
+                format!("{}-{}deg-dx{dx}mm", self.dim.name(), self.angle)
+            }
+            _ if self.offset != 0.0 => {
+                format!("{}-{}deg-{}mm", self.dim.name(), self.angle, self.offset)
+            }
+            _ => format!("{}-{}deg", self.dim.name(), self.angle),
         }
     }
     fn label(&self) -> String {
@@ -441,10 +461,12 @@ impl SphCase {
             Dimension::Axi => "r-z",
             Dimension::Three => "3-D",
         };
-        if self.offset == 0.0 {
-            format!("{d} {} deg", self.angle)
-        } else {
-            format!("{d} {} deg, offset {} mm", self.angle, self.offset)
+        match (self.kind, self.spacing) {
+            (CaseKind::Spacing, Some(dx)) => format!("{d} {} deg at {dx} mm", self.angle),
+            _ if self.offset != 0.0 => {
+                format!("{d} {} deg, offset {} mm", self.angle, self.offset)
+            }
+            _ => format!("{d} {} deg", self.angle),
         }
     }
 }
@@ -453,18 +475,19 @@ impl SphCase {
 /// 2-D at the offsets, 3-D at each angle.
 fn sph_cases(study: &DesignCheckStudy, done: &[StageRecord]) -> Vec<SphCase> {
     let plan = &study.sph;
-    let case = |dim, angle, offset, spacing, judged| SphCase {
+    let case = |dim, angle, offset, spacing, kind| SphCase {
         dim,
         angle,
         offset,
         spacing,
-        judged,
+        kind,
     };
+    use CaseKind::{Check, Coarse3d, Offset, Spacing};
     let sp = plan.particle_spacing_mm;
     let mut runs: Vec<SphCase> = plan
         .angles_deg
         .iter()
-        .map(|&a| case(Dimension::Plane, a, 0.0, sp, true))
+        .map(|&a| case(Dimension::Plane, a, 0.0, sp, Check))
         .collect();
     if plan.worst_angle {
         let worst = done
@@ -476,19 +499,43 @@ fn sph_cases(study: &DesignCheckStudy, done: &[StageRecord]) -> Vec<SphCase> {
         if let Some(a) = worst {
             let a = a.round();
             if !runs.iter().any(|r| r.angle == a) {
-                runs.push(case(Dimension::Plane, a, 0.0, sp, true));
+                runs.push(case(Dimension::Plane, a, 0.0, sp, Check));
             }
         }
     }
     if plan.axisymmetric && study.lattice_name == crate::inputs::BUILTIN_LATTICE {
-        runs.push(case(Dimension::Axi, 0.0, 0.0, sp, true));
+        runs.push(case(Dimension::Axi, 0.0, 0.0, sp, Check));
     }
     for &o in &plan.offsets_mm {
-        runs.push(case(Dimension::Plane, 0.0, o, sp, false));
+        runs.push(case(Dimension::Plane, 0.0, o, sp, Offset));
+    }
+    // The spacing study needs the 0-deg check it is measured against.
+    if runs
+        .iter()
+        .any(|r| r.kind == Check && r.dim == Dimension::Plane && r.angle == 0.0)
+    {
+        let dx = sp.or_else(|| {
+            let thinnest = study
+                .lattice
+                .plates
+                .iter()
+                .map(|p| p.thickness_mm)
+                .fold(Real::INFINITY, Real::min);
+            thinnest
+                .is_finite()
+                .then(|| crate::sph_check::default_spacing_mm(thinnest))
+        });
+        for (&f, dx) in plan.spacing_factors.iter().zip(std::iter::repeat(dx)) {
+            if let Some(dx) = dx {
+                // Rounded to 0.001 mm, as the default spacing is.
+                let s = (dx * f * 1e3).round() / 1e3;
+                runs.push(case(Dimension::Plane, 0.0, 0.0, Some(s), Spacing));
+            }
+        }
     }
     if let Some(s3) = plan.three_d_spacing_mm {
         for &a in &plan.angles_deg {
-            runs.push(case(Dimension::Three, a, 0.0, Some(s3), false));
+            runs.push(case(Dimension::Three, a, 0.0, Some(s3), Coarse3d));
         }
     }
     runs
@@ -570,8 +617,9 @@ fn sph_stage(
             particle_spacing_mm: c.spacing,
             end_time_us: plan.end_time_us,
             cells: LatticeCells::One,
-            // The 3-D runs' coarse spacing is below the thin-plate rule by design.
-            allow_thin: c.dim == Dimension::Three,
+            // The 3-D runs' coarse spacing and the spacing study's coarser runs are below
+            // the thin-plate rule by design (the bench does the same).
+            allow_thin: matches!(c.kind, CaseKind::Coarse3d | CaseKind::Spacing),
         };
         let scene = shot.scene()?;
         let resolved = scene.resolved();
@@ -606,6 +654,8 @@ fn sph_stage(
     let mut series = Vec::new();
     let mut figures = Vec::new();
     let mut captions = std::collections::BTreeMap::new();
+    // The 0-deg check at each spacing (None: the check's own): for the spacing study.
+    let mut spacing_runs: Vec<(Option<Real>, PathBuf, serde_json::Value)> = Vec::new();
     for (k, (c, (scene, units))) in runs.iter().zip(&scenes).enumerate() {
         let case = c.name();
         let out = sph_dir.join(&case);
@@ -637,20 +687,23 @@ fn sph_stage(
         let ke = kinetic_fractions(&out);
         let ke_last = ke.iter().rev().flatten().next().copied();
         let status = match (text("stop_reason"), verdict) {
-            _ if !c.judged => Status::Info,
+            _ if c.kind != CaseKind::Check => Status::Info,
             ("completed", "pass" | "critical") => Status::Pass,
             ("completed", "fail") => Status::Fail,
             _ => Status::NotRun,
         };
-        let why_not_judged = match (c.judged, c.dim) {
-            (true, _) => String::new(),
-            (false, Dimension::Three) => format!(
+        let why_not_judged = match c.kind {
+            CaseKind::Check => String::new(),
+            CaseKind::Coarse3d => format!(
                 "; reported, not judged: at {} mm the 3-D plates are 1-2 particles thick (docs/design-check.md)",
                 c.spacing.unwrap_or(Real::NAN)
             ),
-            (false, _) => {
+            CaseKind::Offset => {
                 "; reported, not judged: the 2-D check at an offset is not trusted (docs/lattice-check.md)"
                     .into()
+            }
+            CaseKind::Spacing => {
+                "; reported, not judged: the 0-deg check at another spacing, for the run time against error".into()
             }
         };
         verdicts.push(Verdict {
@@ -697,8 +750,21 @@ fn sph_stage(
                 _ => Dash::Dashed,
             },
         });
-        run_figures(study, c, &out, &report, &mut figures, &mut captions)?;
+        if c.kind == CaseKind::Spacing {
+            spacing_runs.push((c.spacing, out.clone(), report.clone()));
+        } else {
+            run_figures(study, c, &out, &report, &mut figures, &mut captions)?;
+        }
+        if c.kind == CaseKind::Check && c.dim == Dimension::Plane && c.angle == 0.0 {
+            spacing_runs.push((None, out.clone(), report.clone()));
+        }
         reports.push(serde_json::json!({ "case": case, "summary": report }));
+    }
+    if spacing_runs.len() > 1 {
+        let (f, cap, rows) = spacing_chart(&spacing_runs, dir)?;
+        captions.insert(f.clone(), cap);
+        figures.push(f);
+        verdicts.extend(rows);
     }
     let t_max = series
         .iter()
@@ -726,6 +792,137 @@ fn sph_stage(
         captions,
         report: serde_json::Value::Array(reports),
     })
+}
+
+/// The 0-deg check at its spacings: wall time against the error of the kinetic energy left (at
+/// 10 us and at the end) against the finest run, and a row per coarser spacing saying whether
+/// its verdict is the finest run's. Returns the figure, its caption and the rows.
+fn spacing_chart(
+    runs: &[(Option<Real>, PathBuf, serde_json::Value)],
+    dir: &Path,
+) -> Result<(String, String, Vec<Verdict>)> {
+    struct Point {
+        dx: Real,
+        wall: Real,
+        ke: [Option<Real>; 3],
+        verdict: String,
+    }
+    let mut pts: Vec<Point> = runs
+        .iter()
+        .map(|(_, out, s)| {
+            let dx = s
+                .get("parts")
+                .and_then(|p| p.as_array())
+                .and_then(|p| {
+                    p.iter()
+                        .filter(|q| q.get("role").and_then(|r| r.as_str()) != Some("projectile"))
+                        .filter_map(|q| q.get("spacing_m")?.as_f64())
+                        .reduce(Real::min)
+                })
+                .unwrap_or(Real::NAN)
+                * 1e3;
+            Point {
+                dx,
+                wall: s
+                    .get("wall_time_s")
+                    .and_then(|w| w.as_f64())
+                    .unwrap_or(Real::NAN),
+                ke: kinetic_fractions(out),
+                verdict: s
+                    .get("verdict")
+                    .and_then(|v| v.as_str())
+                    .unwrap_or("none")
+                    .to_string(),
+            }
+        })
+        .collect();
+    pts.sort_by(|a, b| a.dx.total_cmp(&b.dx));
+    let finest = &pts[0];
+    let late = |p: &Point| p.ke.iter().rev().flatten().next().copied();
+    let err = |a: Option<Real>, b: Option<Real>| match (a, b) {
+        (Some(a), Some(b)) => Some(100.0 * (a - b).abs()),
+        _ => None,
+    };
+    let mut series = Vec::new();
+    let mut markers = Vec::new();
+    let mut y_max: Real = 1.0;
+    for (k, (label, pick)) in [("at 10 us", 0usize), ("at the end", 3usize)]
+        .into_iter()
+        .enumerate()
+    {
+        let points: Vec<(Real, Real)> = pts
+            .iter()
+            .filter_map(|p| {
+                let e = if pick == 0 {
+                    err(p.ke[0], finest.ke[0])
+                } else {
+                    err(late(p), late(finest))
+                }?;
+                Some((p.wall, e))
+            })
+            .collect();
+        y_max = points.iter().map(|p| p.1).fold(y_max, Real::max);
+        series.push(Series {
+            label: format!("kinetic energy left {label}"),
+            points: points.clone(),
+            color: palette(k),
+            dash: Dash::Solid,
+        });
+        markers.push(ricochet_plot::Markers {
+            label: String::new(),
+            points,
+            color: palette(k),
+            filled: true,
+        });
+    }
+    let x_max = pts.iter().map(|p| p.wall).fold(1.0, Real::max);
+    let chart = LineChart {
+        title: "2-D 0-deg check: wall time against error, per spacing".into(),
+        x_label: "wall time (s)".into(),
+        y_label: "|KE - KE_finest| (% of the initial)".into(),
+        x_range: (0.0, 1.1 * x_max),
+        y_range: (0.0, 1.1 * y_max),
+        series,
+        markers,
+        shade_above: None,
+    };
+    write_line_chart(&chart, &dir.join("sph/spacing.png"))?;
+    write_line_chart(&chart, &dir.join("sph/spacing.svg"))?;
+    let listing: Vec<String> = pts
+        .iter()
+        .map(|p| format!("{} mm {:.0} s {}", p.dx, p.wall, p.verdict))
+        .collect();
+    let caption = format!(
+        "Run time against error of this lattice's 2-D 0-deg check: wall time of the run at each particle spacing against the difference of its kinetic energy left from the finest run's ({}); the bench of the paper lattice over five spacings is docs/perf/lattice-check-bench.md.",
+        listing.join(", ")
+    );
+    let rows = pts[1..]
+        .iter()
+        .map(|p| Verdict {
+            stage: "sph".into(),
+            criterion: format!(
+                "the 2-D 0-deg verdict at {} mm against the finest spacing, {} mm",
+                p.dx, finest.dx
+            ),
+            value: err(late(p), late(finest)),
+            limit: None,
+            unit: "% of the initial kinetic energy (difference left at the end)".into(),
+            status: Status::Info,
+            note: format!(
+                "{} at {} mm, {} at {} mm: {}",
+                p.verdict,
+                p.dx,
+                finest.verdict,
+                finest.dx,
+                if p.verdict == finest.verdict {
+                    "the same verdict"
+                } else {
+                    "the verdict changes with the spacing: the lattice is near its ballistic limit at this shot"
+                }
+            ),
+        })
+        .collect();
+    Ok(("sph/spacing.svg".into(), caption, rows))
 }
 
 /// One run's figures (paths relative to DIR) and their captions.

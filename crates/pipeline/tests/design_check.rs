@@ -26,6 +26,8 @@ fn study(limit: f64) -> DesignCheckStudy {
             end_time_us: Some(8.0),
             three_d_spacing_mm: None,
             offsets_mm: Vec::new(),
+            // And again 1.4 times coarser: the run time against error.
+            spacing_factors: vec![1.4],
         },
         blc: None,
     }
@@ -45,8 +47,9 @@ fn the_paper_lattice_is_checked_stage_by_stage() {
         _ => {}
     })
     .unwrap();
-    // The SPH stage reports its one run with what is left of it (nothing).
-    assert_eq!(steps, [(1, Some(1), Some(0.0))]);
+    // The SPH stage reports each run with what is left (nothing after the last).
+    assert_eq!(steps.len(), 2, "{steps:?}");
+    assert_eq!(steps[1], (2, Some(2), Some(0.0)));
     assert_eq!(r.verdict, Status::Pass, "{:?}", r.verdicts);
     let stages: Vec<&str> = r.stages.iter().map(|s| s.stage.as_str()).collect();
     assert_eq!(stages, ["analytic", "trace", "sph", "ballistic"]);
@@ -57,7 +60,13 @@ fn the_paper_lattice_is_checked_stage_by_stage() {
     let a = &r.verdicts[0];
     assert!((a.value.unwrap() - 0.3003).abs() < 1e-3, "{a:?}");
     let sph: Vec<_> = r.verdicts.iter().filter(|v| v.stage == "sph").collect();
-    assert_eq!(sph.len(), 1, "{sph:?}");
+    // The check, the coarser run (information) and the comparison of their verdicts.
+    assert_eq!(sph.len(), 3, "{sph:?}");
+    assert_eq!(sph[1].status, Status::Info, "{sph:?}");
+    assert!(
+        sph[2].criterion.contains("against the finest spacing"),
+        "{sph:?}"
+    );
     assert_eq!(sph[0].status, Status::Pass, "{sph:?}");
     assert_eq!(
         sph[0].value,
