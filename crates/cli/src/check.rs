@@ -90,6 +90,7 @@ pub fn design_check(a: &DesignCheckArgs) -> Result<()> {
                 angles_deg: Vec::new(),
                 worst_angle: false,
                 axisymmetric: false,
+                candidate_angles_deg: Vec::new(),
                 ..SphPlan::default()
             }
         } else {

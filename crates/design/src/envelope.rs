@@ -97,6 +97,87 @@ fn worst_case(
     Ok(envelope(chain, model, &opts.incidences)?.worst().1.max(0.0))
 }
 
+/// A pattern search's result: the best point, its cost, evaluations spent, and (evaluations
+/// so far, best cost so far) at each improvement.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Found {
+    pub x: Vec<Real>,
+    pub cost: Real,
+    pub evaluations: usize,
+    pub history: Vec<(usize, Real)>,
+}
+
+/// Bounded compass (pattern) search: from each start in turn (the budget shared equally), poll
+/// each coordinate by +- its step (a quarter of its range at first), take the first
+/// improvement, halve the steps when none improves; stop at `tolerance` or the budget.
+/// Derivative-free, so a cost with kinks (a worst case over incidences) or refusals (an
+/// infeasible point costs infinity) is fine.
+pub fn pattern_search<E>(
+    starts: &[Vec<Real>],
+    bounds: &[(Real, Real)],
+    max_evaluations: usize,
+    tolerance: Real,
+    cost: &mut dyn FnMut(&[Real]) -> Result<Real, E>,
+) -> Result<Found, E> {
+    let mut evals = 0usize;
+    let mut eval = |x: &[Real], evals: &mut usize| {
+        *evals += 1;
+        cost(x)
+    };
+    let Some(first) = starts.first() else {
+        return Ok(Found {
+            x: Vec::new(),
+            cost: Real::INFINITY,
+            evaluations: 0,
+            history: Vec::new(),
+        });
+    };
+    let mut best_x = first.clone();
+    let mut best = eval(&best_x, &mut evals)?;
+    let mut history = vec![(evals, best)];
+    let per_start = (max_evaluations / starts.len()).max(1);
+    for start in starts {
+        let mut x = start.clone();
+        let mut fx = eval(&x, &mut evals)?;
+        let budget = evals + per_start;
+        let mut step: Vec<Real> = bounds.iter().map(|&(lo, hi)| 0.25 * (hi - lo)).collect();
+        while evals < budget && step.iter().any(|&s| s > tolerance) {
+            let mut improved = false;
+            for k in 0..x.len() {
+                for sgn in [1.0, -1.0] {
+                    let (lo, hi) = bounds[k];
+                    let mut y = x.clone();
+                    y[k] = (x[k] + sgn * step[k]).clamp(lo, hi);
+                    if y[k] == x[k] {
+                        continue;
+                    }
+                    let fy = eval(&y, &mut evals)?;
+                    if fy < fx {
+                        x = y;
+                        fx = fy;
+                        improved = true;
+                        break;
+                    }
+                }
+            }
+            if !improved {
+                step.iter_mut().for_each(|s| *s *= 0.5);
+            }
+            if fx < best {
+                best = fx;
+                best_x = x.clone();
+                history.push((evals, best));
+            }
+        }
+    }
+    Ok(Found {
+        x: best_x,
+        cost: best,
+        evaluations: evals,
+        history,
+    })
+}
+
 /// Minimises the worst-case rear-wall normal energy fraction over the incidence set by a bounded
 /// compass (pattern) search from the current inclinations and from three spread starts.
 ///
@@ -159,48 +240,15 @@ pub fn optimise(
                 .collect(),
         );
     }
-    let mut best_x = starts[0].clone();
-    let mut best = cost(&best_x, &mut evals)?;
-    let mut history = vec![(evals, best)];
-    let per_start = (opts.max_evaluations / starts.len()).max(1);
-    for start in starts {
-        let mut x = start;
-        let mut fx = cost(&x, &mut evals)?;
-        let budget = evals + per_start;
-        let mut step: Vec<Real> = opts
-            .free
-            .iter()
-            .map(|&(_, lo, hi)| 0.25 * (hi - lo))
-            .collect();
-        while evals < budget && step.iter().any(|&s| s > opts.tolerance) {
-            let mut improved = false;
-            for k in 0..x.len() {
-                for sgn in [1.0, -1.0] {
-                    let (_, lo, hi) = opts.free[k];
-                    let mut y = x.clone();
-                    y[k] = (x[k] + sgn * step[k]).clamp(lo, hi);
-                    if y[k] == x[k] {
-                        continue;
-                    }
-                    let fy = cost(&y, &mut evals)?;
-                    if fy < fx {
-                        x = y;
-                        fx = fy;
-                        improved = true;
-                        break;
-                    }
-                }
-            }
-            if !improved {
-                step.iter_mut().for_each(|s| *s *= 0.5);
-            }
-            if fx < best {
-                best = fx;
-                best_x = x.clone();
-                history.push((evals, best));
-            }
-        }
-    }
+    let bounds: Vec<(Real, Real)> = opts.free.iter().map(|&(_, lo, hi)| (lo, hi)).collect();
+    let found = pattern_search(
+        &starts,
+        &bounds,
+        opts.max_evaluations,
+        opts.tolerance,
+        &mut |x: &[Real]| cost(x, &mut evals),
+    )?;
+    let (best_x, history) = (found.x, found.history);
     let mut out = chain.clone();
     set(&mut out, &best_x);
     let worst_after = worst_case(&out, model, opts)?;

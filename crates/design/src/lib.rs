@@ -21,7 +21,9 @@ mod path;
 mod request;
 
 pub use chain::{Chain, ChainFile, Plate, PlateFile, Role};
-pub use envelope::{envelope, optimise, Envelope, EnvelopeRow, OptimiseOptions, Optimised};
+pub use envelope::{
+    envelope, optimise, pattern_search, Envelope, EnvelopeRow, Found, OptimiseOptions, Optimised,
+};
 pub use inverse::{
     infer_thicknesses, inverse_design, Inference, InverseSpec, ObliqueTarget, WantedPlate,
 };

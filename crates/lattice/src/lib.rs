@@ -8,6 +8,7 @@
 //! Everything inside is SI; the file speaks mm.
 
 mod check;
+pub mod edit;
 mod solid;
 
 pub use solid::{Panel, Shape3, Solid3};

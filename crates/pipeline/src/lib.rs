@@ -27,6 +27,7 @@ pub mod design_check;
 mod error;
 pub mod figures;
 pub mod inputs;
+pub mod lattice_optimise;
 pub mod materials;
 pub mod plate_fill;
 pub mod scene;

@@ -28,6 +28,8 @@ fn study(limit: f64) -> DesignCheckStudy {
             offsets_mm: Vec::new(),
             // And again 1.4 times coarser: the run time against error.
             spacing_factors: vec![1.4],
+            // The optimised candidate's check at 0 deg, as short.
+            candidate_angles_deg: vec![0.0],
         },
         blc: None,
     }
@@ -47,13 +49,18 @@ fn the_paper_lattice_is_checked_stage_by_stage() {
         _ => {}
     })
     .unwrap();
-    // The SPH stage reports each run with what is left (nothing after the last).
-    assert_eq!(steps.len(), 2, "{steps:?}");
+    // The SPH stage reports each run with what is left (nothing after the last); the
+    // candidate stage its optimiser and its one run.
+    assert_eq!(steps.len(), 4, "{steps:?}");
     assert_eq!(steps[1], (2, Some(2), Some(0.0)));
+    assert_eq!(steps[3], (1, Some(1), Some(0.0)));
     assert_eq!(r.verdict, Status::Pass, "{:?}", r.verdicts);
     let stages: Vec<&str> = r.stages.iter().map(|s| s.stage.as_str()).collect();
-    assert_eq!(stages, ["analytic", "trace", "sph", "ballistic"]);
-    assert_eq!(calls.len(), 4);
+    assert_eq!(
+        stages,
+        ["analytic", "trace", "sph", "candidate", "ballistic"]
+    );
+    assert_eq!(calls.len(), 5);
     assert!(calls.iter().all(|c| !c.1));
     // The analytic envelope's worst case is the design report's (0.3003 at 36 deg,
     // docs/analytic-design.md).
@@ -74,6 +81,26 @@ fn the_paper_lattice_is_checked_stage_by_stage() {
         "nothing through the rear face by 8 us"
     );
     assert!(dir.join("sph/2d-0deg/summary.json").exists());
+    // The candidate: optimised by the trace, within the request's bounds, checked beside the
+    // original (information only), its lattice written for the user.
+    let cand: Vec<_> = r
+        .verdicts
+        .iter()
+        .filter(|v| v.stage == "candidate")
+        .collect();
+    assert_eq!(cand.len(), 3, "{cand:?}");
+    assert!(cand.iter().all(|v| v.status == Status::Info), "{cand:?}");
+    let o: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.join("candidate/optimiser.json")).unwrap(),
+    )
+    .unwrap();
+    let cost = |k: &str| o[k]["worst"].as_f64().unwrap() + o[k]["mean"].as_f64().unwrap();
+    assert!(cost("after") <= cost("before"), "{o}");
+    for g in o["groups"].as_array().unwrap() {
+        let (a, b) = (g["after_deg"].as_f64().unwrap(), &g["bounds_deg"]);
+        assert!(a >= b[0].as_f64().unwrap() - 1e-6 && a <= b[1].as_f64().unwrap() + 1e-6);
+    }
+    assert!(dir.join("candidate/sph/2d-0deg/summary.json").exists());
     // The HTML page names only figures that exist beside it.
     let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
     let figures: Vec<&str> = html
@@ -106,7 +133,7 @@ fn the_paper_lattice_is_checked_stage_by_stage() {
         }
     })
     .unwrap();
-    assert_eq!(reused.len(), 4);
+    assert_eq!(reused.len(), 5);
     assert!(reused.iter().all(|&k| k), "{reused:?}");
     assert_eq!(strict.verdicts, r.verdicts);
     let tight = run(&study(0.1), &dir, &mut |_| {}).unwrap();
