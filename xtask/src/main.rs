@@ -364,7 +364,7 @@ fn main() -> Result<()> {
             run(c)
         }
         _ => {
-            eprintln!("usage: cargo xtask <task>\n\ntasks:\n  ci       fmt check, clippy -D warnings, release tests, dependency hygiene\n  design   the analytic design on the embedded default (until design-check exists)\n  verify   the SPH verification suite [--quick] [--json]\n  design-check  the whole pipeline on a lattice [LATTICE.json] [--out DIR]\n  stress   the numerical-stability battery [--quick] [--json] [--seed N]\n  check-frames  SPH frames (binary and ASCII) read by VTK's reader (installs python3-vtk9)\n  bench-check  run time against error of the lattice check: bench.csv and a Pareto plot [--quick]\n  mpi-check  the ballistic-limit sweep under mpirun -n 2 and -n 4 gives the single-process curve (installs OpenMPI)");
+            eprintln!("usage: cargo xtask <task>\n\ntasks:\n  ci       fmt check, clippy -D warnings, release tests, dependency hygiene\n  design   the analytic design of the embedded default's plate chain\n  verify   the SPH verification suite [--quick] [--json]\n  design-check  the whole pipeline on a lattice [LATTICE.json] [--quick | --full] [--out DIR]\n  stress   the numerical-stability battery [--quick] [--json] [--seed N]\n  check-frames  SPH frames (binary and ASCII) read by VTK's reader (installs python3-vtk9)\n  bench-check  run time against error of the lattice check: bench.csv and a Pareto plot [--quick]\n  mpi-check  the ballistic-limit sweep under mpirun -n 2 and -n 4 gives the single-process curve (installs OpenMPI)");
             bail!("unknown task {task:?}")
         }
     }

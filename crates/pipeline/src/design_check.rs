@@ -955,7 +955,7 @@ fn run_figures(
         rel("snapshots-body.png"),
         format!(
             "SPH {label}: the particles {times}; projectile material red, failed shield material green, intact shield grey (the paper's Figures 17, 18, 20, 21){}. SVG beside it.",
-            if c.dim == Dimension::Three { "; a slab one spacing thick about y = 0" } else { "" }
+            if c.dim == Dimension::Three { "; the particles within 0.6 of the shield's spacing of y = 0" } else { "" }
         ),
     );
     figures.push(rel("snapshots-speed.png"));
@@ -1118,7 +1118,7 @@ fn candidate_stage(
     let limit = study.criteria.max_normal_energy_fraction;
     let mut verdicts = vec![Verdict {
         stage: "candidate".into(),
-        criterion: "the lattice optimised by the ray trace (cost: worst plus mean rear-wall normal energy over incidence 0-75 deg by 5 and offsets across the cell by 1 mm, ricochets followed)".into(),
+        criterion: "the lattice optimised by the ray trace (cost: worst plus mean rear-wall normal energy over incidence 0-75 deg by 5 and offsets about 1 mm apart across the cell, its edges included, ricochets followed)".into(),
         value: Some(o.after.value()),
         limit: None,
         unit: "fraction of incident kinetic energy".into(),
@@ -1551,7 +1551,8 @@ pub fn html(r: &DesignCheckReport) -> String {
     s += "<style>body{font-family:sans-serif;max-width:70em;margin:1em auto;padding:0 1em}\
           table{border-collapse:collapse}td,th{border:1px solid #999;padding:.3em .6em;text-align:left}\
           .pass{background:#d9f2d9}.fail{background:#f7d4d4}.info{background:#eef}.not{background:#eee}\
-          figure{margin:1.5em 0}img{max-width:100%;border:1px solid #ccc}</style></head><body>\n";
+          figure{margin:1.5em 0}img{max-width:100%;border:1px solid #ccc}\
+          pre{white-space:pre-wrap;overflow-wrap:anywhere}</style></head><body>\n";
     s += &format!(
         "<h1>Design check: {}</h1>\n<p>Verdict: <b class=\"{}\">{}</b> ({:.1} s)</p>\n",
         escape(&r.lattice),
@@ -1585,6 +1586,9 @@ pub fn html(r: &DesignCheckReport) -> String {
         ("ballistic/blc/curve.svg", "The lattice's ballistic limit by SPH (2-D): bracket bars, midpoints and the Christiansen-type fit, with NNO's Whipples of the same total thickness and of the same areal density (the paper's Figure 29)."),
     ];
     for st in &r.stages {
+        if !st.figures.is_empty() {
+            s += &format!("<h3>{}</h3>\n", escape(&st.stage));
+        }
         for f in &st.figures {
             let cap = st
                 .captions

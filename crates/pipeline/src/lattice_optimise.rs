@@ -37,7 +37,7 @@ pub struct LatticeOptimiseStudy {
 }
 
 impl LatticeOptimiseStudy {
-    /// Incidence 0-75 deg by 5 and offsets across the cell by 1 mm: the trace stage's map,
+    /// Incidence 0-75 deg by 5 and offsets about 1 mm apart across the cell: the trace stage's map,
     /// coarser (about 1200 traces a candidate).
     pub fn new(
         lattice_name: &str,
@@ -45,8 +45,9 @@ impl LatticeOptimiseStudy {
         physics: &Physics,
         bounds_deg: BTreeMap<String, [Real; 2]>,
     ) -> Self {
+        // About 1 mm apart, the cell edges included (where the worst case often is).
         let half = lattice.cell_width_mm / 2.0;
-        let n = half.floor() as i64;
+        let n = half.ceil().max(1.0) as i64;
         Self {
             lattice_name: lattice_name.into(),
             lattice: lattice.clone(),
@@ -54,7 +55,7 @@ impl LatticeOptimiseStudy {
             bounds_deg,
             monotone: true,
             angles_deg: (0..=15).map(|k| 5.0 * k as Real).collect(),
-            offsets_mm: (-n..=n).map(|k| k as Real).collect(),
+            offsets_mm: (-n..=n).map(|k| k as Real * half / n as Real).collect(),
             max_evaluations: 400,
         }
     }

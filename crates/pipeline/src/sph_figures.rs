@@ -26,6 +26,9 @@ pub enum Colouring {
 const PROJECTILE: (u8, u8, u8) = (215, 25, 28);
 const DEBRIS: (u8, u8, u8) = (26, 150, 65);
 const INTACT: (u8, u8, u8) = (175, 175, 175);
+/// A 3-D snapshot shows the particles within this many of the shield's spacing of y = 0: the
+/// shield's rows sit half a spacing off the plane, so the slab holds the two nearest rows.
+const SLAB: Real = 0.6;
 /// Arrows drawn per panel at most (the fastest particles first would hide the cloud's shape, so
 /// they are spread evenly over the moving particles).
 const MAX_ARROWS: usize = 400;
@@ -60,7 +63,7 @@ fn snapshot_panel(
     let mut dots = Vec::new();
     let mut strokes = Vec::new();
     let mut moving = Vec::new();
-    let slab = 0.5e-3 * spacing_mm;
+    let slab = SLAB * 1e-3 * spacing_mm;
     for (i, &p) in frame.points.iter().enumerate() {
         let Some((x, z)) = section(dim, p, slab) else {
             continue;
@@ -179,7 +182,7 @@ pub fn snapshots(run: &Path, dim: Dimension, title: &str) -> Result<Vec<String>>
     let spacing_mm = parts
         .iter()
         .filter_map(|p| p.get("spacing_m").and_then(|s| s.as_f64()))
-        .fold(Real::INFINITY, Real::min)
+        .fold(0.0, Real::max)
         * 1e3;
     let frames = pick_frames(run, &[0.1, 0.2, 0.5, 1.0])?;
     // The view: the shield and projectile as they were at the start, with a margin.
@@ -195,7 +198,7 @@ pub fn snapshots(run: &Path, dim: Dimension, title: &str) -> Result<Vec<String>>
         Real::NEG_INFINITY,
     );
     for &p in &first.points {
-        if let Some((x, z)) = section(dim, p, 0.5e-3 * spacing_mm) {
+        if let Some((x, z)) = section(dim, p, SLAB * 1e-3 * spacing_mm) {
             let x = x * 1e3;
             let xl = if dim == Dimension::Axi { -x } else { x };
             x0 = x0.min(xl);

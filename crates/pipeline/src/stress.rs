@@ -246,6 +246,17 @@ fn trace_case(lattice: LatticeFile, angle: Real, offset: Real, v: Real, d: Real)
     })
 }
 
+/// The paper lattice with one plate group turned (the design check's candidate edits), then
+/// traced: a joint the edit cannot keep is refused by name, as is a lattice the rules refuse.
+fn edit_case(lattice: LatticeFile, group: String, deg: Real, angle: Real) -> Run {
+    Box::new(
+        move || match ricochet_lattice::edit::with_inclinations(&lattice, &[(group, deg)]) {
+            Ok(edited) => trace_case(edited, angle, 0.0, 6.23, 5.0)(),
+            Err(e) => Outcome::Error(e.to_string()),
+        },
+    )
+}
+
 fn whipple_case(tb: Real, tw: Real, s: Real, y: Real, angle: Real, v: Real) -> Run {
     Box::new(move || {
         let study = WhippleStudy {
@@ -410,6 +421,32 @@ fn cases(seed: u64, quick: bool) -> Vec<Case> {
                 trace_case(paper.clone(), a, x, v, d),
             );
         }
+    }
+    // The paper lattice's plate groups turned anywhere in (0, 90) deg: traced, or refused
+    // with the plate named; and inclinations outside it.
+    if let Some(paper) = &paper {
+        let groups = ["p1", "p2", "p3", "p4", "p5"];
+        for k in 0..10 * scale {
+            let g = rng.pick(&groups).to_string();
+            let (deg, a) = (rng.range(0.5, 89.5), rng.range(-75.0, 75.0));
+            push(
+                format!("edit-{k} ({g} at {deg:.2} deg, traced at {a:.2} deg)"),
+                Expect::Valid,
+                edit_case(paper.clone(), g, deg, a),
+            );
+        }
+        for deg in [Real::NAN, Real::INFINITY, 0.0, 90.0, -5.0, 1e300] {
+            push(
+                format!("edit-bad-inclination-{deg:e}"),
+                Expect::Invalid,
+                edit_case(paper.clone(), "p1".into(), deg, 0.0),
+            );
+        }
+        push(
+            "edit-bad-group".into(),
+            Expect::Invalid,
+            edit_case(paper.clone(), "p9".into(), 30.0, 0.0),
+        );
     }
     // Random valid lattices.
     for k in 0..10 * scale {
