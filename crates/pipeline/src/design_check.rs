@@ -567,12 +567,18 @@ fn work_units(built: &crate::scene_build::BuiltScene, end_time_s: Real, speed_m_
 }
 
 /// Seconds per work unit before a run of that dimension has been timed (this 2-core machine,
-/// 2026-12-17: the 2-D check 34 s, the r-z check 42 s, the 3-D check at 0.75 mm 322 s).
-fn default_rate(dim: Dimension) -> Real {
-    match dim {
+/// 2026-12-17, two threads: the 2-D check 34 s, the r-z check 42 s, the 3-D check at 0.75 mm
+/// 322 s); one thread takes about 1.3 times as long (the sweep's runs: 3.2 s against 2.5 s).
+fn default_rate(dim: Dimension, threads: usize) -> Real {
+    let two = match dim {
         Dimension::Plane => 4.7e-6,
         Dimension::Axi => 7.3e-6,
         Dimension::Three => 5.6e-6,
+    };
+    if threads >= 2 {
+        two
+    } else {
+        1.3 * two
     }
 }
 
@@ -642,25 +648,93 @@ fn sph_stage(
         );
         scenes.push((scene, units));
     }
+    // Runs at once, each on cores / jobs threads: 2-D runs gain more from a second run beside
+    // them than from a second thread (the sweep measured 1.55x, docs/ballistic-limit-sph.md).
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let jobs = cores.min(runs.len()).max(1);
+    let threads = (cores / jobs).max(1);
     // Measured seconds per unit by dimension, once a run of it has been timed.
     let mut rates: Vec<(Dimension, Real)> = Vec::new();
-    let eta = |rates: &[(Dimension, Real)], from: usize| -> Real {
-        runs[from..]
-            .iter()
-            .zip(&scenes[from..])
-            .map(|(c, (_, u))| {
+    let eta = |rates: &[(Dimension, Real)], left: &[bool]| -> Real {
+        runs.iter()
+            .zip(&scenes)
+            .zip(left)
+            .filter(|(_, &l)| l)
+            .map(|((c, (_, u)), _)| {
                 u * rates
                     .iter()
                     .find(|r| r.0 == c.dim)
-                    .map_or(default_rate(c.dim), |r| r.1)
+                    .map_or(default_rate(c.dim, threads), |r| r.1)
             })
-            .sum()
+            .sum::<Real>()
+            / jobs as Real
     };
+    let mut left = vec![true; runs.len()];
     progress(Event::Estimate {
         name: "sph",
-        eta_s: eta(&rates, 0),
+        eta_s: eta(&rates, &left),
     });
     let t0 = Instant::now();
+    let dirs: Vec<PathBuf> = runs.iter().map(|c| sph_dir.join(c.name())).collect();
+    let mut results: Vec<Option<(serde_json::Value, bool)>> = vec![None; runs.len()];
+    {
+        let next = std::sync::atomic::AtomicUsize::new(0);
+        let (tx, rx) = std::sync::mpsc::channel();
+        std::thread::scope(|scope| -> Result<()> {
+            for _ in 0..jobs {
+                let (tx, next, dirs, scenes) = (tx.clone(), &next, &dirs, &scenes);
+                scope.spawn(move || {
+                    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build();
+                    loop {
+                        let k = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+                        if k >= dirs.len() {
+                            break;
+                        }
+                        let t = Instant::now();
+                        let r = match &pool {
+                            Ok(p) => p.install(|| run_kept(&dirs[k], &scenes[k].0, None)),
+                            Err(e) => Err(message(format!("a thread pool for the run: {e}"))),
+                        };
+                        let failed = r.is_err();
+                        if tx.send((k, r, t.elapsed().as_secs_f64())).is_err() || failed {
+                            break;
+                        }
+                    }
+                });
+            }
+            drop(tx);
+            for (done, (k, r, wall)) in rx.iter().enumerate() {
+                let (report, reused) = r?;
+                let c = &runs[k];
+                if !reused {
+                    let rate = wall / scenes[k].1;
+                    match rates.iter_mut().find(|r| r.0 == c.dim) {
+                        Some(r) => r.1 = rate,
+                        None => rates.push((c.dim, rate)),
+                    }
+                }
+                left[k] = false;
+                progress(Event::Step {
+                    name: "sph",
+                    what: format!(
+                        "{}: {}{}",
+                        c.label(),
+                        report
+                            .get("verdict")
+                            .and_then(|v| v.as_str())
+                            .unwrap_or("none"),
+                        if reused { " (kept)" } else { "" }
+                    ),
+                    done: done + 1,
+                    total: Some(runs.len()),
+                    elapsed_s: t0.elapsed().as_secs_f64(),
+                    eta_s: Some(eta(&rates, &left)),
+                });
+                results[k] = Some((report, reused));
+            }
+            Ok(())
+        })?;
+    }
     let mut verdicts = Vec::new();
     let mut reports = Vec::new();
     let mut series = Vec::new();
@@ -668,34 +742,16 @@ fn sph_stage(
     let mut captions = std::collections::BTreeMap::new();
     // The 0-deg check at each spacing (None: the check's own): for the spacing study.
     let mut spacing_runs: Vec<(Option<Real>, PathBuf, serde_json::Value)> = Vec::new();
-    for (k, (c, (scene, units))) in runs.iter().zip(&scenes).enumerate() {
+    for (k, c) in runs.iter().enumerate() {
         let case = c.name();
-        let out = sph_dir.join(&case);
-        let t_run = Instant::now();
-        let (report, reused) = run_kept(&out, scene, None)?;
-        if !reused {
-            let rate = t_run.elapsed().as_secs_f64() / units;
-            match rates.iter_mut().find(|r| r.0 == c.dim) {
-                Some(r) => r.1 = rate,
-                None => rates.push((c.dim, rate)),
-            }
-        }
+        let out = dirs[k].clone();
+        let (report, _) = results[k]
+            .take()
+            .ok_or_else(|| message(format!("SPH run {case} did not finish")))?;
         let text = |k: &str| report.get(k).and_then(|v| v.as_str()).unwrap_or("none");
         let wall = report.get("rear_wall");
         let num = |k: &str| wall.and_then(|w| w.get(k)).and_then(|v| v.as_f64());
         let verdict = text("verdict");
-        progress(Event::Step {
-            name: "sph",
-            what: format!(
-                "{}: {verdict}{}",
-                c.label(),
-                if reused { " (kept)" } else { "" }
-            ),
-            done: k + 1,
-            total: Some(runs.len()),
-            elapsed_s: t0.elapsed().as_secs_f64(),
-            eta_s: Some(eta(&rates, k + 1)),
-        });
         let ke = kinetic_fractions(&out);
         let ke_last = ke.iter().rev().flatten().next().copied();
         let status = match (text("stop_reason"), verdict) {
