@@ -872,7 +872,9 @@ fn spacing_chart(
     struct Point {
         dx: Real,
         wall: Real,
-        ke: [Option<Real>; 3],
+        /// Kinetic energy left at 10 us and at the last of 10/20/30 us the run reached.
+        early: Option<Real>,
+        late: Option<Real>,
         verdict: String,
     }
     let mut pts: Vec<Point> = runs
@@ -889,13 +891,15 @@ fn spacing_chart(
                 })
                 .unwrap_or(Real::NAN)
                 * 1e3;
+            let ke = kinetic_fractions(out);
             Point {
                 dx,
                 wall: s
                     .get("wall_time_s")
                     .and_then(|w| w.as_f64())
                     .unwrap_or(Real::NAN),
-                ke: kinetic_fractions(out),
+                early: ke[0],
+                late: ke.iter().rev().flatten().next().copied(),
                 verdict: s
                     .get("verdict")
                     .and_then(|v| v.as_str())
@@ -906,7 +910,6 @@ fn spacing_chart(
         .collect();
     pts.sort_by(|a, b| a.dx.total_cmp(&b.dx));
     let finest = &pts[0];
-    let late = |p: &Point| p.ke.iter().rev().flatten().next().copied();
     let err = |a: Option<Real>, b: Option<Real>| match (a, b) {
         (Some(a), Some(b)) => Some(100.0 * (a - b).abs()),
         _ => None,
@@ -914,20 +917,12 @@ fn spacing_chart(
     let mut series = Vec::new();
     let mut markers = Vec::new();
     let mut y_max: Real = 1.0;
-    for (k, (label, pick)) in [("at 10 us", 0usize), ("at the end", 3usize)]
-        .into_iter()
-        .enumerate()
-    {
+    type Pick = fn(&Point) -> Option<Real>;
+    let picks: [(&str, Pick); 2] = [("at 10 us", |p| p.early), ("at the end", |p| p.late)];
+    for (k, (label, pick)) in picks.into_iter().enumerate() {
         let points: Vec<(Real, Real)> = pts
             .iter()
-            .filter_map(|p| {
-                let e = if pick == 0 {
-                    err(p.ke[0], finest.ke[0])
-                } else {
-                    err(late(p), late(finest))
-                }?;
-                Some((p.wall, e))
-            })
+            .filter_map(|p| Some((p.wall, err(pick(p), pick(finest))?)))
             .collect();
         y_max = points.iter().map(|p| p.1).fold(y_max, Real::max);
         series.push(Series {
@@ -972,7 +967,7 @@ fn spacing_chart(
                 "the 2-D 0-deg verdict at {} mm against the finest spacing, {} mm",
                 p.dx, finest.dx
             ),
-            value: err(late(p), late(finest)),
+            value: err(p.late, finest.late),
             limit: None,
             unit: "% of the initial kinetic energy (difference left at the end)".into(),
             status: Status::Info,
