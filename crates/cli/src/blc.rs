@@ -218,18 +218,19 @@ pub fn blc(a: &BlcArgs) -> Result<()> {
     }
 }
 
+/// A finished sweep: its report and statistics.
+type Swept = (
+    ricochet_pipeline::blc_curve::BlcReport,
+    ricochet_pipeline::blc::SweepStats,
+);
+
 #[cfg(feature = "mpi")]
 fn mpi(
     s: &BlcStudy,
     a: &BlcArgs,
     stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
     progress: &mut dyn FnMut(&RunRecord, usize),
-) -> Result<
-    Option<(
-        ricochet_pipeline::blc_curve::BlcReport,
-        ricochet_pipeline::blc::SweepStats,
-    )>,
-> {
+) -> Result<Option<Swept>> {
     Ok(ricochet_pipeline::blc_mpi::run(
         s,
         &a.out,
@@ -245,12 +246,7 @@ fn mpi(
     _: &BlcArgs,
     _: std::sync::Arc<std::sync::atomic::AtomicBool>,
     _: &mut dyn FnMut(&RunRecord, usize),
-) -> Result<
-    Option<(
-        ricochet_pipeline::blc_curve::BlcReport,
-        ricochet_pipeline::blc::SweepStats,
-    )>,
-> {
+) -> Result<Option<Swept>> {
     bail!(
         "this ricochet was built without MPI but runs under mpirun: every rank would run the \
          whole sweep. Build it with `cargo build --release -p ricochet-cli --features mpi` \

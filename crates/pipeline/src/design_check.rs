@@ -526,19 +526,14 @@ fn sph_cases(study: &DesignCheckStudy, done: &[StageRecord]) -> Vec<SphCase> {
         .iter()
         .any(|r| r.kind == Check && r.dim == Dimension::Plane && r.angle == 0.0)
     {
+        let thinnest = crate::sph_check::thinnest_mm(&study.lattice);
         let dx = sp.or_else(|| {
-            let thinnest = study
-                .lattice
-                .plates
-                .iter()
-                .map(|p| p.thickness_mm)
-                .fold(Real::INFINITY, Real::min);
             thinnest
                 .is_finite()
                 .then(|| crate::sph_check::default_spacing_mm(thinnest))
         });
-        for (&f, dx) in plan.spacing_factors.iter().zip(std::iter::repeat(dx)) {
-            if let Some(dx) = dx {
+        if let Some(dx) = dx {
+            for &f in &plan.spacing_factors {
                 // Rounded to 0.001 mm, as the default spacing is.
                 let s = (dx * f * 1e3).round() / 1e3;
                 runs.push(case(Dimension::Plane, 0.0, 0.0, Some(s), Spacing));

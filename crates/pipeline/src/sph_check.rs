@@ -483,13 +483,17 @@ fn traced_angles(scene: &Scene) -> Vec<(String, Real)> {
     }
 }
 
-/// The thinnest plate of a lattice file (mm).
+/// The thinnest plate of a named lattice (mm).
 pub(crate) fn thinnest_plate_mm(lattice: &str) -> Result<Real> {
-    let f = lattice_file(lattice)?;
-    Ok(f.plates
+    Ok(thinnest_mm(&lattice_file(lattice)?))
+}
+
+/// The thinnest plate of a lattice file (mm; infinite without plates).
+pub(crate) fn thinnest_mm(f: &ricochet_lattice::LatticeFile) -> Real {
+    f.plates
         .iter()
         .map(|p| p.thickness_mm)
-        .fold(Real::INFINITY, Real::min))
+        .fold(Real::INFINITY, Real::min)
 }
 
 /// Three particles through the thinnest plate, rounded down to 0.001 mm: the coarsest spacing

@@ -142,9 +142,12 @@ fn snapshot_panel(
     }
 }
 
-/// The frames nearest to the given fractions of the run's last frame time: (time s, file).
-fn pick_frames(run: &Path, fractions: &[Real]) -> Result<Vec<(Real, std::path::PathBuf)>> {
-    let frames = read_pvd(&run.join("frames.pvd"))?;
+/// The frames nearest to the given fractions of the last frame's time: (time s, file).
+fn pick_frames(
+    frames: &[(Real, std::path::PathBuf)],
+    run: &Path,
+    fractions: &[Real],
+) -> Result<Vec<(Real, std::path::PathBuf)>> {
     let last = frames
         .last()
         .map(|f| f.0)
@@ -184,9 +187,10 @@ pub fn snapshots(run: &Path, dim: Dimension, title: &str) -> Result<Vec<String>>
         .filter_map(|p| p.get("spacing_m").and_then(|s| s.as_f64()))
         .fold(0.0, Real::max)
         * 1e3;
-    let frames = pick_frames(run, &[0.1, 0.2, 0.5, 1.0])?;
+    let all = read_pvd(&run.join("frames.pvd"))?;
+    let frames = pick_frames(&all, run, &[0.1, 0.2, 0.5, 1.0])?;
     // The view: the shield and projectile as they were at the start, with a margin.
-    let first = read_pvd(&run.join("frames.pvd"))?
+    let first = all
         .first()
         .map(|f| read_frame(&f.1))
         .transpose()?
