@@ -264,6 +264,12 @@ pub struct Solver {
     /// verdict `fail` cannot change after that. Off by default (a check reports the whole
     /// debris history); the ballistic-limit sweep turns it on.
     pub stop_when_perforated: bool,
+    /// Sleeping particles (on by default): material at rest that nothing has reached does no
+    /// work until a disturbance comes within three supports (docs/sph.md, "Sleeping
+    /// particles"). Quiet means speeds up to `sleep_tolerance` x the fastest body's speed and
+    /// stresses up to `sleep_tolerance` x rho V^2 of that body.
+    pub sleep: bool,
+    pub sleep_tolerance: Real,
 }
 
 impl Default for Solver {
@@ -288,6 +294,8 @@ impl Default for Solver {
             density_min_ratio: 0.01,
             density_max_ratio: 4.0,
             stop_when_perforated: false,
+            sleep: true,
+            sleep_tolerance: 1e-6,
         }
     }
 }
@@ -511,6 +519,7 @@ impl Scene {
                 "1..=16",
             ));
         }
+        pos("solver.sleep_tolerance", s.sleep_tolerance, 1e-2, "")?;
         if let Some(x) = s.xsph {
             finite("solver.xsph", x, 0.0, 1.0, "")?;
         }

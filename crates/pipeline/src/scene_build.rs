@@ -12,7 +12,7 @@ use ricochet_lattice::{Lattice, Role};
 use ricochet_materials::MaterialLibrary;
 use ricochet_sph::setup::{ball_points, block_points, MaterialModel};
 use ricochet_sph::{
-    ArtificialStress, BodyId, Eos, MaterialId, Options, ParticleInit, Particles, Simulation,
+    ArtificialStress, BodyId, Eos, MaterialId, Options, ParticleInit, Particles, Simulation, Sleep,
     SphMaterial, Strength, Yield,
 };
 use ricochet_units::{Real, Vec2};
@@ -495,7 +495,19 @@ impl Scene {
             .iter()
             .map(|p| p.spacing_m)
             .fold(Real::INFINITY, Real::min);
+        // Quiet to the tolerance of the fastest body's impact.
+        let (v_fast, rho_fast) = fill
+            .points
+            .iter()
+            .zip(&fill.parts)
+            .map(|((_, v), part)| {
+                let speed = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+                (speed, density[&part.material])
+            })
+            .fold((0.0, 0.0), |a, b| if b.0 > a.0 { b } else { a });
         let options = Options {
+            sleep: (s.sleep && v_fast > 0.0)
+                .then(|| Sleep::for_impact(s.sleep_tolerance, v_fast, rho_fast)),
             av_alpha: s.av_alpha,
             av_beta: s.av_beta,
             av_eta2: s.av_eta2,

@@ -105,6 +105,8 @@ pub struct CheckReport {
     /// Where the solver's wall time went (s): search, pack, pairs, gradients, update.
     pub solver_time_s: [Real; 5],
     pub mean_neighbours: Real,
+    /// The share of particle-steps that slept (`solver.sleep`).
+    pub slept_fraction: Real,
 }
 
 impl CheckReport {
@@ -401,6 +403,7 @@ impl<'a> Ctx<'a> {
                 summary.timings.update,
             ],
             mean_neighbours: summary.mean_neighbours,
+            slept_fraction: summary.slept_fraction,
         };
         crate::write_json(&dir.join("summary.json"), &report)?;
         Ok(report)

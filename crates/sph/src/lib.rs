@@ -31,7 +31,8 @@ pub use eos::Eos;
 pub use neighbours::CellList;
 pub use setup::{BodyFill, BodyId, MaterialId, MaterialModel, ParticleInit};
 pub use sim::{
-    ArtificialStress, Integrator, Options, Particles, Simulation, SphMaterial, Timings, Totals,
+    ArtificialStress, Integrator, Options, Particles, Simulation, Sleep, SphMaterial, Timings,
+    Totals, WAKE_SUPPORTS,
 };
 pub use strength::{Strength, Yield};
 

@@ -271,7 +271,7 @@ pub fn history_row<const D: usize>(sim: &Simulation<D>, bodies: usize) -> String
     s
 }
 
-const MAGIC: &[u8; 8] = b"RICSPH05";
+const MAGIC: &[u8; 8] = b"RICSPH06";
 
 /// FNV-1a over the checkpoint's bytes: a flipped byte anywhere is refused on reading.
 fn checksum(bytes: &[u8]) -> u64 {
@@ -365,6 +365,14 @@ pub fn checkpoint<const D: usize>(sim: &Simulation<D>, inputs: &str) -> Vec<u8> 
     for &v in &r.strain_rate {
         put(&mut b, v);
     }
+    // Who sleeps (sleeping particles), after whether sleeping has started and the wake grid's
+    // cell.
+    let (started, cell, asleep) = sim.sleep_state();
+    b.push(started as u8);
+    put(&mut b, cell);
+    b.extend_from_slice(&sim.slept.to_le_bytes());
+    b.extend_from_slice(&(asleep.len() as u64).to_le_bytes());
+    b.extend(asleep.iter().map(|&a| a as u8));
     let sum = checksum(&b);
     b.extend_from_slice(&sum.to_le_bytes());
     b
@@ -434,8 +442,8 @@ pub fn restore<const D: usize>(sim: &mut Simulation<D>, bytes: &[u8]) -> Result<
     if bytes.len() < 16 || &bytes[..8] != MAGIC {
         return Err(crate::input(
             "checkpoint",
-            "not a version-5 checkpoint",
-            "a Ricochet SPH checkpoint (RICSPH05)",
+            "not a version-6 checkpoint",
+            "a Ricochet SPH checkpoint (RICSPH06)",
         ));
     }
     let (body, sum) = bytes.split_at(bytes.len() - 8);
@@ -530,6 +538,10 @@ pub fn restore<const D: usize>(sim: &mut Simulation<D>, bytes: &[u8]) -> Result<
         Ok(t)
     })?;
     cached.strain_rate = r.per_particle("checkpoint cached strain rates", n, |r| r.f())?;
+    let started = r.take(1)?[0] != 0;
+    let cell = r.f()?;
+    let slept = r.u64()?;
+    let asleep = r.per_particle("checkpoint sleep mask", n, |r| Ok(r.take(1)?[0] != 0))?;
     if r.at != bytes.len() {
         return Err(crate::input(
             "checkpoint",
@@ -561,6 +573,8 @@ pub fn restore<const D: usize>(sim: &mut Simulation<D>, bytes: &[u8]) -> Result<
         balsara
     };
     sim.set_resume_state(support, x_at_build, balsara);
+    sim.set_sleep_state(started, cell, asleep);
+    sim.slept = slept;
     // The state's pressures, as the run that wrote it had them after its last step (frames
     // written before the next step show them).
     sim.refresh_pressure();

@@ -110,6 +110,8 @@ pub struct Summary {
     pub list_builds: u64,
     pub mean_neighbours: Real,
     pub timings: crate::Timings,
+    /// The share of particle-steps that slept (sleeping particles; 0 without).
+    pub slept_fraction: Real,
 }
 
 impl Summary {
@@ -161,6 +163,8 @@ pub struct SummaryFile {
     pub rhs_evaluations: u64,
     pub neighbour_list_builds: u64,
     pub mean_neighbours: Real,
+    /// The share of particle-steps that slept (sleeping particles).
+    pub slept_fraction: Real,
     pub time_in_s: TimingsFile,
 }
 
@@ -199,6 +203,7 @@ impl From<&Summary> for SummaryFile {
             rhs_evaluations: s.evaluations,
             neighbour_list_builds: s.list_builds,
             mean_neighbours: s.mean_neighbours,
+            slept_fraction: s.slept_fraction,
             time_in_s: TimingsFile {
                 search: s.timings.search,
                 pack: s.timings.pack,
@@ -405,6 +410,8 @@ pub fn run_observed<const D: usize>(
         list_builds: sim.list_builds,
         mean_neighbours: sim.mean_neighbours,
         timings: sim.timings,
+        slept_fraction: sim.slept as Real
+            / (sim.steps.max(1) as Real * sim.particles.len().max(1) as Real),
     };
     if let Some(dir) = control.out_dir {
         write_atomic(&dir.join("summary.json"), summary.to_json().as_bytes())?;

@@ -12,7 +12,7 @@
 //!
 //! One file per job: `particles.rs` (the arrays), `material.rs`, `options.rs`, `rates.rs` (the
 //! right-hand side), `axi.rs` (the axisymmetric hoop terms and axis images), `step.rs` (the
-//! integrator), `check.rs`, `plasticity.rs`, `reorder.rs`.
+//! integrator), `check.rs`, `plasticity.rs`, `reorder.rs`, `sleep.rs` (sleeping particles).
 
 mod axi;
 mod check;
@@ -22,6 +22,7 @@ mod particles;
 mod plasticity;
 mod rates;
 mod reorder;
+mod sleep;
 mod step;
 
 use rayon::prelude::*;
@@ -30,6 +31,7 @@ use ricochet_units::Real;
 pub use material::{ArtificialStress, SphMaterial};
 pub use options::{Integrator, Options};
 pub use particles::Particles;
+pub use sleep::{Sleep, WAKE_SUPPORTS};
 
 use crate::math::dot;
 use crate::neighbours::CellList;
@@ -105,6 +107,10 @@ pub struct Simulation<const D: usize> {
     pub mean_neighbours: Real,
     /// Where the wall time went since the run began.
     pub timings: Timings,
+    /// Particle-steps skipped asleep since the run began (a particle asleep for one step
+    /// counts one), for the report of what sleeping saved.
+    pub slept: u64,
+    sleep: sleep::SleepState<D>,
     step_buf: StepBuffers<D>,
     pass_buf: PassBuffers<D>,
 }
@@ -200,6 +206,8 @@ impl<const D: usize> Simulation<D> {
             balsara: vec![1.0; n],
             mean_neighbours: 0.0,
             timings: Timings::default(),
+            slept: 0,
+            sleep: sleep::SleepState::default(),
             step_buf: StepBuffers::default(),
             pass_buf: PassBuffers::default(),
         })
@@ -210,6 +218,17 @@ impl<const D: usize> Simulation<D> {
     /// with (the list's order follows them) and the lagged Balsara factors.
     pub(crate) fn resume_state(&self) -> (Real, &[[Real; D]], &[Real]) {
         (self.cells_support, &self.x_at_build, &self.balsara)
+    }
+
+    /// The sleep state for a checkpoint: whether sleeping has started, the wake grid's cell
+    /// width (m) and who sleeps.
+    pub(crate) fn sleep_state(&self) -> (bool, Real, &[bool]) {
+        (self.sleep.started, self.sleep.cell, &self.sleep.asleep)
+    }
+
+    /// Restores [`Self::sleep_state`].
+    pub(crate) fn set_sleep_state(&mut self, started: bool, cell: Real, asleep: Vec<bool>) {
+        self.sleep.restore(started, asleep, cell);
     }
 
     /// The leapfrog's rates for the next step's first kick, if they are current (checkpoints
@@ -270,7 +289,7 @@ impl<const D: usize> Simulation<D> {
             std::mem::take(&mut self.particles.rho),
             std::mem::take(&mut self.particles.e),
         );
-        self.update_eos(&rho, &e);
+        self.eos_of(&rho, &e, false);
         (self.particles.rho, self.particles.e) = (rho, e);
     }
 
@@ -294,7 +313,18 @@ impl<const D: usize> Simulation<D> {
         t
     }
 
+    /// Pressure and sound speed of the awake particles (a sleeper's state, and so its pressure,
+    /// is frozen).
     pub(super) fn update_eos(&mut self, rho: &[Real], e: &[Real]) {
+        self.eos_of(rho, e, true);
+    }
+
+    fn eos_of(&mut self, rho: &[Real], e: &[Real], skip_sleepers: bool) {
+        let sleepers = if skip_sleepers {
+            self.sleep.mask()
+        } else {
+            &[]
+        };
         let mats = &self.materials;
         let mat = &self.particles.material;
         let dmg = &self.particles.damage;
@@ -303,6 +333,9 @@ impl<const D: usize> Simulation<D> {
             .zip(self.c.par_iter_mut())
             .enumerate()
             .for_each(|(i, (p, c))| {
+                if sleep::asleep(sleepers, i) {
+                    return;
+                }
                 let m = &mats[mat[i] as usize];
                 let (pp, cc) = m.eos.pressure_sound(rho[i], e[i]);
                 *p = pp;

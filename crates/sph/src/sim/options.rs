@@ -42,8 +42,11 @@ pub struct Options {
     /// masses are ring masses 2 pi r rho dA. Hoop terms after Petschek & Libersky (1993) in the
     /// area-density form of Brookshaw (2003); the axis is a mirror (ghost particles).
     pub axisymmetric: bool,
-    /// The time integrator (`Integrator::Heun` by default).
+    /// The time integrator (leapfrog by default).
     pub integrator: Integrator,
+    /// Sleeping particles (see `sleep.rs`): material at rest that nothing has reached does no
+    /// work (`None`: everyone is stepped).
+    pub sleep: Option<super::Sleep>,
 }
 
 /// How a step advances the state; both are second order and take the same time step.
@@ -143,6 +146,20 @@ impl Options {
         if let Some(e) = self.xsph {
             check("options.xsph", e, (0.0..=1.0).contains(&e), "[0, 1]")?;
         }
+        if let Some(z) = self.sleep {
+            check(
+                "options.sleep.quiet_speed",
+                z.quiet_speed,
+                z.quiet_speed >= 0.0 && z.quiet_speed.is_finite(),
+                "[0, inf) m/s",
+            )?;
+            check(
+                "options.sleep.quiet_stress",
+                z.quiet_stress,
+                z.quiet_stress >= 0.0 && z.quiet_stress.is_finite(),
+                "[0, inf) Pa",
+            )?;
+        }
         if let Some(k) = self.reorder_every {
             check(
                 "options.reorder_every",
@@ -174,6 +191,7 @@ impl Default for Options {
             reorder_every: None,
             axisymmetric: false,
             integrator: Integrator::Leapfrog,
+            sleep: None,
         }
     }
 }

@@ -19,11 +19,15 @@ impl<const D: usize> Simulation<D> {
     ) {
         let p = &mut self.particles;
         let (mats, mat, pressure) = (&self.materials, &p.material, &self.p);
+        let sleepers = self.sleep.mask();
         s.par_iter_mut()
             .zip(p.eps_p.par_iter_mut())
             .zip(p.damage.par_iter_mut())
             .enumerate()
             .for_each(|(i, ((s, eps_p), damage))| {
+                if super::sleep::asleep(sleepers, i) {
+                    return;
+                }
                 let Some(st) = mats[mat[i] as usize].strength else {
                     return;
                 };

@@ -4,7 +4,7 @@
 use rayon::prelude::*;
 use ricochet_units::Real;
 
-use super::{axi, Simulation};
+use super::{axi, sleep, Simulation};
 use crate::forces::{self, Core, Features, PassParams, StressIn, Sums};
 use crate::kernel;
 use crate::math::{dot, inverse, mat_mul, sub, symmetric, Tensor};
@@ -33,7 +33,7 @@ pub(crate) struct PassBuffers<const D: usize> {
 }
 
 /// Verlet skin of the pair list, as a fraction of the support.
-const SKIN: Real = 0.1;
+pub(super) const SKIN: Real = 0.1;
 
 impl<const D: usize> Simulation<D> {
     /// The rates at state (x, v, rho, S) into `out`; pressure and sound speed must be current.
@@ -112,6 +112,7 @@ impl<const D: usize> Simulation<D> {
             self.list_builds += 1;
         }
         self.evaluations += 1;
+        self.refresh_awake_list();
         let t_search = clock.elapsed().as_secs_f64();
         let strength = self.has_strength();
         let o = self.options;
@@ -176,6 +177,7 @@ impl<const D: usize> Simulation<D> {
                 pr: p[i] / (rho[i] * eta),
             }
         });
+        let sleepers = self.sleep.mask();
         if strength {
             let dmg = &self.particles.damage;
             buf.stress.resize(n + ng, StressIn::default());
@@ -196,8 +198,10 @@ impl<const D: usize> Simulation<D> {
                     // hoop counterpart to balance it there (as the pressure has in G), and on the
                     // axis of a Taylor bar it pulls the material apart (density below half).
                     let near_axis = o.axisymmetric && x[i][0] < 2.0 * kernel::SUPPORT * h[i];
+                    // A sleeper is quiet: its artificial stress is of the order of the tolerance.
+                    let quiet = sleep::asleep(sleepers, i);
                     r.r = match o.artificial_stress {
-                        Some(a) if !near_axis => artificial_stress(&t, rho[i], a.epsilon),
+                        Some(a) if !near_axis && !quiet => artificial_stress(&t, rho[i], a.epsilon),
                         _ => [[0.0; D]; D],
                     };
                     let w = ring(i);
@@ -226,8 +230,13 @@ impl<const D: usize> Simulation<D> {
             as_spacing: o.artificial_stress.map_or(0.0, |a| a.spacing),
             as_exponent: o.artificial_stress.map_or(0, |a| a.exponent),
         };
+        let list = if sleepers.is_empty() {
+            &self.cells
+        } else {
+            &self.sleep.list
+        };
         forces::pass(
-            &self.cells,
+            list,
             &buf.core,
             &buf.stress,
             &params,
@@ -276,6 +285,9 @@ impl<const D: usize> Simulation<D> {
                 .zip(out.strain_rate.par_iter_mut())
                 .enumerate()
                 .for_each(|(i, (ds, rate))| {
+                    if sleep::asleep(sleepers, i) {
+                        return;
+                    }
                     if let Some(st) = mats[mat[i] as usize].strength {
                         let g = &grad[i];
                         // With the linear correction L M^-1, exact for linear velocity fields,
@@ -290,7 +302,8 @@ impl<const D: usize> Simulation<D> {
                     }
                 });
         }
-        // Fixed particles feel no force; the neighbour count is summed in the same pass (exact in
+        // Fixed particles feel no force, and sleepers have no rates (their partial sums from
+        // awake neighbours are dropped); the neighbour count is summed in the same pass (exact in
         // any order: integers well below 2^53).
         let fixed = &self.particles.fixed;
         let neighbours: Real = out
@@ -298,13 +311,23 @@ impl<const D: usize> Simulation<D> {
             .acc
             .par_iter_mut()
             .zip(fixed.par_iter())
-            .map(|(a, &f)| {
-                if f {
+            .enumerate()
+            .map(|(i, (a, &f))| {
+                if sleep::asleep(sleepers, i) {
+                    (a.a, a.drho, a.de) = ([0.0; D], 0.0, 0.0);
+                } else if f {
                     a.a = [0.0; D];
                 }
                 a.neighbours as Real
             })
             .sum();
+        if !sleepers.is_empty() {
+            for (i, x) in out.sums.xsph.iter_mut().enumerate() {
+                if sleepers[i] {
+                    *x = [0.0; D];
+                }
+            }
+        }
         out.xsph_eps = o.xsph.unwrap_or(0.0);
         if o.balsara {
             let (h, c) = (&self.particles.h, &self.c);

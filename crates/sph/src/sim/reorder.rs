@@ -86,6 +86,7 @@ impl<const D: usize> Simulation<D> {
         permute(&mut self.p, &order);
         permute(&mut self.c, &order);
         permute(&mut self.balsara, &order);
+        self.sleep.permute(&order);
         // The leapfrog's cached rates follow their particles (they stay the rates of the same,
         // reordered state).
         if self.step_buf.r0_for.is_some() {

@@ -115,7 +115,17 @@ impl<const D: usize> Simulation<D> {
         for k in 0..D {
             v_cm[k] = mv[k] / mass;
         }
+        let sleepers = self.sleep.mask();
         let limit = |i: usize| -> Real {
+            if super::sleep::asleep(sleepers, i) {
+                // A sleeper at rest: its own limit with neighbours and no approach, as if awake.
+                let signal = c[i] * (1.0 + 1.2 * o.av_alpha);
+                return if signal > 0.0 {
+                    o.cfl * h[i] / signal
+                } else {
+                    Real::INFINITY
+                };
+            }
             let acc = &r.sums.acc[i];
             if acc.neighbours == 0 {
                 let rel = dot(&sub(&v[i], &v_cm), &sub(&v[i], &v_cm)).sqrt();
@@ -202,6 +212,11 @@ impl<const D: usize> Simulation<D> {
         b.r0_for = None;
         if !cached {
             self.update_eos(&b.rho0, &b.e0);
+        }
+        // Sleepers near hot material wake before anything is evaluated (their cached rates
+        // are zero, as are those of the quiet state they wake in).
+        self.wake();
+        if !cached {
             self.rates(&b.x0, &b.v0, &b.rho0, &b.s0, &mut b.r0);
         }
         let (dt, who) = self.time_step(&b.r0);
@@ -307,6 +322,7 @@ impl<const D: usize> Simulation<D> {
         }
         self.time += dt;
         self.steps += 1;
+        self.slept += self.sleep.sleepers as u64;
         self.dt_range = (self.dt_range.0.min(dt), self.dt_range.1.max(dt));
         {
             let mut rho = std::mem::take(&mut self.particles.rho);
