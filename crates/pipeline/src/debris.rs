@@ -90,6 +90,12 @@ pub struct DebrisState {
     /// Mass beyond the rear wall's rear face at the last history row (kg, per m in 2-D).
     #[serde(default)]
     pub through_kg: Real,
+    /// The kinetic energy at the first history row, and at the last one the kinetic energy
+    /// that can still reach the rear wall (J, per m in 2-D; see `Debris::stop_when_spent`).
+    #[serde(default)]
+    pub kinetic0_j: Real,
+    #[serde(default)]
+    pub threat_j: Real,
 }
 
 /// The observer of a lattice-check run.
@@ -112,6 +118,14 @@ pub struct Debris {
     projectile_mass: Real,
     /// End the run once the rear wall is perforated (the scene's `solver.stop_when_perforated`).
     pub stop_when_perforated: bool,
+    /// End the run once the kinetic energy that can still reach the rear wall is below this
+    /// fraction of the initial kinetic energy (the scene's `solver.stop_when_spent_fraction`).
+    pub stop_when_spent: Option<Real>,
+    /// The rear wall's lateral extent at the start (m, scene x and y; min, max).
+    rear_lateral: [[Real; 2]; 2],
+    /// Material slower than this (m/s, 1 % of the impact speed) is not debris: plates ringing
+    /// in place, fragments that cannot perforate.
+    slow: Real,
     pub state: DebrisState,
 }
 
@@ -151,10 +165,15 @@ impl Debris {
             body0[p.id[i] as usize] = p.body[i];
         }
         let mut rear_z = Real::NEG_INFINITY;
+        let mut rear_lateral = [[Real::INFINITY, Real::NEG_INFINITY]; 2];
         for i in 0..n {
             let part = &parts[body0[i] as usize];
             if part.role == PartRole::RearWall {
                 rear_z = rear_z.max(x0[i][2] + 0.5 * part.spacing_m);
+                for (k, l) in rear_lateral.iter_mut().enumerate() {
+                    l[0] = l[0].min(x0[i][k] - 0.5 * part.spacing_m);
+                    l[1] = l[1].max(x0[i][k] + 0.5 * part.spacing_m);
+                }
             }
         }
         // Half the finest spacing at the impact speed: a debris particle crossing a plate is
@@ -187,8 +206,27 @@ impl Debris {
             rear_z,
             projectile_mass,
             stop_when_perforated: false,
+            stop_when_spent: None,
+            rear_lateral,
+            slow: 0.01 * speed,
             state,
         }
+    }
+
+    /// Whether material at `x` moving with `v` (scene coordinates) can still damage the rear
+    /// wall: faster than 1 % of the impact speed, in front of the wall's rear face (the wall
+    /// included), not moving away from it (v_z >= 0), and not beside it moving further out.
+    /// Sideways debris inside the wall's extent counts (a plate may turn it toward the wall).
+    fn can_reach_rear_wall(&self, x: &[Real; 3], v: &[Real; 3]) -> bool {
+        if x[2] >= self.rear_z || v[2] < 0.0 || dot3(v, v) <= self.slow * self.slow {
+            return false;
+        }
+        let lateral = if self.axi { 1 } else { 2 };
+        (0..lateral).all(|k| {
+            let [lo, hi] = self.rear_lateral[k];
+            let beside = (x[k] < lo && v[k] <= 0.0) || (x[k] > hi && v[k] >= 0.0);
+            !beside
+        })
     }
 
     /// Restores the state a checkpoint kept (`observer.json`).
@@ -614,10 +652,14 @@ impl<const D: usize> Observer<D> for Debris {
         self.classify(sim);
         let (mut kp, mut ks, mut int) = (0.0, 0.0, 0.0);
         let mut bulge: Real = 0.0;
+        let mut threat = 0.0;
         for i in 0..p.len() {
             let b = p.body[i] as usize;
             let v2: Real = p.v[i].iter().map(|c| c * c).sum();
             let k = 0.5 * p.mass[i] * v2;
+            if self.can_reach_rear_wall(&to3(&p.x[i]), &to3(&p.v[i])) {
+                threat += k;
+            }
             if self.parts[b].role == PartRole::Projectile {
                 kp += k;
             } else {
@@ -642,6 +684,10 @@ impl<const D: usize> Observer<D> for Debris {
         }
         let (through, _) = self.through(sim);
         self.state.through_kg = through;
+        if self.state.kinetic0_j == 0.0 {
+            self.state.kinetic0_j = kp + ks;
+        }
+        self.state.threat_j = threat;
         for c in self.cloud_totals(sim) {
             let _ = writeln!(
                 self.state.rows,
@@ -678,7 +724,19 @@ impl<const D: usize> Observer<D> for Debris {
     /// Perforation is final: material beyond the rear face does not come back, so the verdict
     /// `fail` cannot change after it (detached spall is not used: a gap in the connectivity
     /// can close again).
-    fn settled(&self, _sim: &Simulation<D>) -> Option<String> {
+    fn settled(&self, sim: &Simulation<D>) -> Option<String> {
+        if let Some(f) = self.stop_when_spent {
+            // After the first contact's window: before it the projectile itself is the threat.
+            let lim = f * self.state.kinetic0_j;
+            if self.rear_z.is_finite() && sim.time > self.window.1 && self.state.threat_j < lim {
+                return Some(format!(
+                    "nothing can damage the rear wall any more: {:.4e} J{} of kinetic energy can still reach it (the limit is {:.4e}, {f} of the initial)",
+                    self.state.threat_j,
+                    if D == 2 && !self.axi { "/m" } else { "" },
+                    lim
+                ));
+            }
+        }
         let lim = PERFORATION_FRACTION * self.projectile_mass;
         (self.stop_when_perforated && self.rear_z.is_finite() && self.state.through_kg > lim).then(
             || {

@@ -264,6 +264,11 @@ pub struct Solver {
     /// verdict `fail` cannot change after that. Off by default (a check reports the whole
     /// debris history); the ballistic-limit sweep turns it on.
     pub stop_when_perforated: bool,
+    /// End the run once the kinetic energy that can still reach the rear wall is below this
+    /// fraction of the initial kinetic energy (`stop_reason` `settled`): material faster than
+    /// 1 % of the impact speed in front of the wall's rear face (the wall included), not moving
+    /// away from it nor beside it and moving out. `null`: run to the end time.
+    pub stop_when_spent_fraction: Option<Real>,
     /// Sleeping particles (on by default): material at rest that nothing has reached does no
     /// work until a disturbance comes within three supports (docs/sph.md, "Sleeping
     /// particles"). Quiet means speeds up to `sleep_tolerance` x the fastest body's speed and
@@ -294,6 +299,7 @@ impl Default for Solver {
             density_min_ratio: 0.01,
             density_max_ratio: 4.0,
             stop_when_perforated: false,
+            stop_when_spent_fraction: Some(1e-3),
             sleep: true,
             sleep_tolerance: 1e-6,
         }
@@ -520,6 +526,9 @@ impl Scene {
             ));
         }
         pos("solver.sleep_tolerance", s.sleep_tolerance, 1e-2, "")?;
+        if let Some(f) = s.stop_when_spent_fraction {
+            pos("solver.stop_when_spent_fraction", f, 0.1, "")?;
+        }
         if let Some(x) = s.xsph {
             finite("solver.xsph", x, 0.0, 1.0, "")?;
         }

@@ -97,7 +97,8 @@ pub struct CheckReport {
     /// `completed`, `settled` (an early stop, see `settled`), `interrupted` or `failed`.
     pub stop_reason: &'static str,
     pub error: Option<String>,
-    /// Why an early stop ended the run (`solver.stop_when_perforated`).
+    /// Why an early stop ended the run (`solver.stop_when_perforated`,
+    /// `solver.stop_when_spent_fraction`).
     pub settled: Option<String>,
     pub energy_error_relative: Real,
     pub kinetic_energy_final_j: Real,
@@ -271,6 +272,7 @@ impl<'a> Ctx<'a> {
             self.projectile_mass,
         );
         obs.stop_when_perforated = self.scene.solver.stop_when_perforated;
+        obs.stop_when_spent = self.scene.solver.stop_when_spent_fraction;
         let t_end = self.scene.end_time_us * 1e-6;
         if self.run.restart {
             let file = dir.join("checkpoint.bin");

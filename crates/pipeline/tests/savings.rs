@@ -1,9 +1,10 @@
-//! The savings of the solver on the 2-D paper lattice at 0 and 30 deg: a run with sleeping
+//! The savings of the solver: on the 2-D paper lattice at 0 and 30 deg, a run with sleeping
 //! particles and the run without give the same rear-wall verdict and the same energy history
-//! within a stated tolerance.
+//! within a stated tolerance; a shot whose projectile the bumper stops ends early with the
+//! verdict of the whole run.
 
-use ricochet_pipeline::scene::Dimension;
-use ricochet_pipeline::sph_check::{run_scene, CheckReport, LatticeShot, SceneRun};
+use ricochet_pipeline::scene::{Dimension, Scene};
+use ricochet_pipeline::sph_check::{run_scene, CheckReport, LatticeShot, SceneRun, WhippleShot};
 
 /// The paper's shot at `angle_deg` (5.02 mm at 6.23 / 6.33 km/s), 0.4 mm spacing (2.4
 /// particles through the thinnest plate: a coarse, quick run; the comparison needs the same
@@ -25,10 +26,13 @@ fn run(angle_deg: f64, sleep: bool) -> (CheckReport, Vec<(f64, f64)>) {
     .scene()
     .unwrap();
     scene.solver.sleep = sleep;
-    let dir = std::env::temp_dir().join(format!(
-        "ricochet-savings-{}-{angle_deg}-{sleep}",
-        std::process::id()
-    ));
+    run_in(scene, &format!("{angle_deg}-{sleep}"))
+}
+
+/// Runs `scene` in a fresh temporary folder: the report and the total kinetic energy per
+/// history row.
+fn run_in(scene: Scene, tag: &str) -> (CheckReport, Vec<(f64, f64)>) {
+    let dir = std::env::temp_dir().join(format!("ricochet-savings-{}-{tag}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let r = run_scene(
         &SceneRun {
@@ -94,4 +98,66 @@ fn sleeping_keeps_the_lattice_verdict_and_energy_history() {
         );
         assert!(worst < 2e-3, "{angle} deg: {worst:.2e}");
     }
+}
+
+/// A 2 mm sphere at 1 km/s into a 6 mm bumper (r-z, 30 mm stand-off, 3 mm wall): the bumper
+/// stops it, and with `solver.stop_when_spent_fraction` (1e-3, the default) the run ends once
+/// nothing faster than 1 % of the impact speed heads for the wall, with the verdict and the
+/// rear-wall results of the run to 20 us.
+#[test]
+fn a_spent_shot_stops_early_with_the_whole_runs_verdict() {
+    let scene = |stop: bool| {
+        let mut s = WhippleShot {
+            bumper_thickness_mm: 6.0,
+            spacing_mm: 30.0,
+            wall_thickness_mm: 3.0,
+            bumper_material: "al6061-t6".into(),
+            wall_material: "al6061-t6".into(),
+            projectile_material: "al6061-t6".into(),
+            diameter_mm: 2.0,
+            velocity_km_s: 1.0,
+            angle_deg: 0.0,
+            dimension: Dimension::Axi,
+            particle_spacing_mm: None,
+            end_time_us: Some(20.0),
+            radius_mm: None,
+            allow_thin: false,
+        }
+        .scene()
+        .unwrap();
+        if !stop {
+            s.solver.stop_when_spent_fraction = None;
+        }
+        s
+    };
+    let ((early, _), (whole, _)) = rayon::join(
+        || run_in(scene(true), "spent-on"),
+        || run_in(scene(false), "spent-off"),
+    );
+    eprintln!(
+        "early: {} at {:.2} us ({:.1} s), {:?}; whole: {} at {:.2} us ({:.1} s)",
+        early.stop_reason,
+        early.time_us,
+        early.wall_time_s,
+        early.settled,
+        whole.stop_reason,
+        whole.time_us,
+        whole.wall_time_s
+    );
+    assert_eq!(early.stop_reason, "settled");
+    assert!(early
+        .settled
+        .as_deref()
+        .is_some_and(|s| s.contains("nothing can damage the rear wall")));
+    assert!(early.time_us < 10.0, "{}", early.time_us);
+    assert_eq!(whole.stop_reason, "completed");
+    assert_eq!(early.verdict, whole.verdict);
+    let (a, b) = (early.rear_wall.unwrap(), whole.rear_wall.unwrap());
+    assert_eq!(a.perforated, b.perforated);
+    assert_eq!(a.mass_through_g, b.mass_through_g);
+    assert!(
+        (a.max_bulge_mm - b.max_bulge_mm).abs() <= 1e-3,
+        "{a:?} {b:?}"
+    );
+    assert!((a.max_damage - b.max_damage).abs() <= 1e-3, "{a:?} {b:?}");
 }
