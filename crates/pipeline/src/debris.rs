@@ -8,13 +8,39 @@
 
 use std::collections::HashMap;
 use std::fmt::Write as _;
+use std::hash::{BuildHasherDefault, Hasher};
 
+use rayon::prelude::*;
 use ricochet_sph::run::Observer;
 use ricochet_sph::Simulation;
 use ricochet_units::Real;
 use serde::{Deserialize, Serialize};
 
 use crate::scene_build::{Part, PartRole};
+
+/// Grid cells by integer coordinates. The std hasher resists hostile keys, which cell indices
+/// are not; this one (a multiply-rotate, as rustc's Fx) costs a few cycles per cell.
+type CellMap<V> = HashMap<(i64, i64, i64), V, BuildHasherDefault<CellHasher>>;
+
+#[derive(Default)]
+struct CellHasher(u64);
+
+impl Hasher for CellHasher {
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(b as u64);
+        }
+    }
+    fn write_i64(&mut self, v: i64) {
+        self.write_u64(v as u64);
+    }
+    fn write_u64(&mut self, v: u64) {
+        self.0 = (self.0.rotate_left(5) ^ v).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+    fn finish(&self) -> u64 {
+        self.0
+    }
+}
 
 /// A particle with no cloud.
 const NONE: u32 = u32::MAX;
@@ -30,7 +56,7 @@ fn joined_to(points: &[[Real; 3]], seeds: &[bool], link: Real) -> Vec<bool> {
         let c = |v: Real| (v / link).floor() as i64;
         (c(x[0]), c(x[1]), c(x[2]))
     };
-    let mut grid: HashMap<(i64, i64, i64), Vec<usize>> = HashMap::new();
+    let mut grid: CellMap<Vec<usize>> = CellMap::default();
     for (k, x) in points.iter().enumerate() {
         grid.entry(cell(x)).or_default().push(k);
     }
@@ -247,8 +273,30 @@ impl Debris {
     fn classify<const D: usize>(&mut self, sim: &Simulation<D>) {
         let p = &sim.particles;
         let n = p.len();
-        // Intact shield material, hashed by cell of the largest spacing.
+        let is_debris = |i: usize| {
+            let id = p.id[i] as usize;
+            let part = &self.parts[p.body[i] as usize];
+            let x = to3(&p.x[i]);
+            part.role == PartRole::Projectile
+                || (p.damage[i] >= 1.0
+                    && dot3(&sub3(&x, &self.x0[id]), &sub3(&x, &self.x0[id])).sqrt()
+                        > part.spacing_m)
+        };
+        let debris: Vec<usize> = (0..n).into_par_iter().filter(|&i| is_debris(i)).collect();
+        if debris.is_empty() {
+            return;
+        }
+        // Intact shield material near the debris (its box grown by a cell; the rest of the
+        // lattice cannot be in contact), hashed by cell of the largest spacing.
         let cell = self.parts.iter().map(|q| q.spacing_m).fold(0.0, Real::max) * 1.5;
+        let (mut lo, mut hi) = ([Real::INFINITY; 3], [Real::NEG_INFINITY; 3]);
+        for &i in &debris {
+            let x = to3(&p.x[i]);
+            for k in 0..3 {
+                lo[k] = lo[k].min(x[k] - cell);
+                hi[k] = hi[k].max(x[k] + cell);
+            }
+        }
         let key = |q: &[Real; 3]| {
             (
                 (q[0] / cell).floor() as i64,
@@ -256,26 +304,19 @@ impl Debris {
                 (q[2] / cell).floor() as i64,
             )
         };
-        let mut grid: HashMap<(i64, i64, i64), Vec<usize>> = HashMap::new();
+        let mut grid: CellMap<Vec<usize>> = CellMap::default();
         for i in 0..n {
             let part = &self.parts[p.body[i] as usize];
-            if part.role != PartRole::Projectile && p.damage[i] < 1.0 {
-                grid.entry(key(&to3(&p.x[i]))).or_default().push(i);
+            let x = to3(&p.x[i]);
+            let near = (0..3).all(|k| x[k] >= lo[k] && x[k] <= hi[k]);
+            if near && part.role != PartRole::Projectile && p.damage[i] < 1.0 {
+                grid.entry(key(&x)).or_default().push(i);
             }
         }
-        for i in 0..n {
-            let id = p.id[i] as usize;
+        // The nearest intact particle of another part within 1.5 of its spacing.
+        let nearest = |i: usize| {
             let own = p.body[i] as usize;
-            let part = &self.parts[own];
             let x = to3(&p.x[i]);
-            let debris = part.role == PartRole::Projectile
-                || (p.damage[i] >= 1.0
-                    && dot3(&sub3(&x, &self.x0[id]), &sub3(&x, &self.x0[id])).sqrt()
-                        > part.spacing_m);
-            if !debris {
-                continue;
-            }
-            // The nearest intact particle of another part within 1.5 of its spacing.
             let (cx, cy, cz) = key(&x);
             let mut best: Option<(Real, usize)> = None;
             for a in -1..=1 {
@@ -297,6 +338,14 @@ impl Debris {
                     }
                 }
             }
+            best
+        };
+        let found: Vec<Option<(Real, usize)>> = debris.par_iter().map(|&i| nearest(i)).collect();
+        // In particle order, so clouds are numbered as they appear.
+        for (&i, best) in debris.iter().zip(found) {
+            let id = p.id[i] as usize;
+            let part = &self.parts[p.body[i] as usize];
+            let x = to3(&p.x[i]);
             let st = &mut self.state;
             match best {
                 Some((_, j)) => {

@@ -17,6 +17,7 @@
 //! of the order of the tolerances. The test `a_wave_reaches_sleepers_on_time` measures it: an
 //! elastic wave entering a sleeping bar arrives when it does without sleeping.
 
+use rayon::prelude::*;
 use ricochet_units::Real;
 
 use super::Simulation;
@@ -301,22 +302,41 @@ impl<const D: usize> Simulation<D> {
                 asleep[ghosts[j - n] as usize]
             }
         };
+        // Filtered in parallel by blocks of rows, then joined in row order (the same list as
+        // one serial pass; in 3-D the refresh runs at every wake, as often as the list build).
+        let rows = full.rows.len();
+        let per = rows
+            .div_ceil(4 * rayon::current_num_threads().max(1))
+            .max(1024);
+        let blocks: Vec<(Vec<u32>, Vec<u32>, Vec<u32>)> = (0..rows.div_ceil(per))
+            .into_par_iter()
+            .map(|b| {
+                let (mut keep, mut start, mut nbr) = (Vec::new(), Vec::new(), Vec::new());
+                for r in b * per..((b + 1) * per).min(rows) {
+                    let i = full.rows[r];
+                    let si = sleeping(i);
+                    let s0 = nbr.len();
+                    let list = &full.nbr[full.start[r] as usize..full.start[r + 1] as usize];
+                    nbr.extend(list.iter().copied().filter(|&j| !si || !sleeping(j)));
+                    if nbr.len() > s0 {
+                        keep.push(i);
+                        start.push(s0 as u32);
+                    }
+                }
+                (keep, start, nbr)
+            })
+            .collect();
         let out = &mut self.sleep.list;
         out.order.clone_from(&full.order);
         out.sparse = full.sparse;
         out.rows.clear();
         out.start.clear();
         out.nbr.clear();
-        for (r, &i) in full.rows.iter().enumerate() {
-            let si = sleeping(i);
-            let s0 = out.nbr.len();
-            let list = &full.nbr[full.start[r] as usize..full.start[r + 1] as usize];
-            out.nbr
-                .extend(list.iter().copied().filter(|&j| !si || !sleeping(j)));
-            if out.nbr.len() > s0 {
-                out.rows.push(i);
-                out.start.push(s0 as u32);
-            }
+        for (keep, start, nbr) in blocks {
+            let base = out.nbr.len() as u32;
+            out.rows.extend_from_slice(&keep);
+            out.start.extend(start.iter().map(|s| s + base));
+            out.nbr.extend_from_slice(&nbr);
         }
         out.start.push(out.nbr.len() as u32);
         self.sleep.list_from = Some(self.list_builds);
