@@ -21,8 +21,9 @@ pub enum SphCommand {
     /// shots of the test database beside NNO (docs/lattice-check.md). Finished cases are kept.
     Validate(ValidateArgs),
     /// Run time against error of the lattice check: the 2-D paper lattice and an r-z Whipple
-    /// shot at several spacings and both integrators; bench.csv and a Pareto plot. Finished
-    /// runs are kept.
+    /// shot at several spacings with and without the solver's savings (sleeping particles, the
+    /// early stop) and with both integrators; bench.csv and a Pareto plot. Finished runs are
+    /// kept.
     Bench(BenchArgs),
 }
 

@@ -1,6 +1,7 @@
 //! Run time against error of the lattice check: the 2-D paper lattice at 0 deg and the r-z
-//! Whipple shot of the test database (HD9920116), each at several particle spacings and with
-//! both time integrators; errors against the finest leapfrog run of the same family. Writes
+//! Whipple shot of the test database (HD9920116), each at several particle spacings with and
+//! without the solver's savings (sleeping particles and the early stop), and at the default
+//! spacing with Heun; errors against the finest leapfrog run of the same family. Writes
 //! `bench.csv` and a Pareto plot (PNG and SVG) of wall time against error
 //! (docs/perf/lattice-check-bench.md). Finished runs are kept and reused, so an interrupted
 //! bench continues where it stopped.
@@ -23,6 +24,9 @@ use crate::sph_runs::{kinetic_fractions, run_kept};
 pub struct BenchRow {
     pub family: &'static str,
     pub integrator: &'static str,
+    /// `on`: sleeping particles and the early stop as the scene defaults have them; `off`:
+    /// neither.
+    pub savings: &'static str,
     pub spacing_mm: Real,
     pub particles: usize,
     pub steps: u64,
@@ -41,8 +45,8 @@ pub struct BenchRow {
     pub same_verdict: bool,
 }
 
-/// The bench's cases: (family, integrator, shield spacing mm).
-pub fn plan(quick: bool) -> Vec<(&'static str, IntegratorName, Real)> {
+/// The bench's cases: (family, integrator, shield spacing mm, savings on).
+pub fn plan(quick: bool) -> Vec<(&'static str, IntegratorName, Real, bool)> {
     use IntegratorName::{Heun, Leapfrog};
     let mut v = Vec::new();
     let lattice: &[Real] = if quick {
@@ -55,18 +59,21 @@ pub fn plan(quick: bool) -> Vec<(&'static str, IntegratorName, Real)> {
     } else {
         &[0.39, 0.33, 0.262, 0.197, 0.131]
     };
-    for &dx in lattice {
-        v.push(("lattice-2d", Leapfrog, dx));
+    for (family, spacings, default) in [
+        ("lattice-2d", lattice, 0.319),
+        ("whipple-axi", whipple, 0.262),
+    ] {
+        for &savings in &[true, false] {
+            for &dx in spacings {
+                v.push((family, Leapfrog, dx, savings));
+            }
+        }
+        v.push((family, Heun, default, true));
     }
-    v.push(("lattice-2d", Heun, 0.319));
-    for &dx in whipple {
-        v.push(("whipple-axi", Leapfrog, dx));
-    }
-    v.push(("whipple-axi", Heun, 0.262));
     v
 }
 
-fn scene(family: &str, integrator: IntegratorName, dx: Real) -> Result<Scene> {
+fn scene(family: &str, integrator: IntegratorName, dx: Real, savings: bool) -> Result<Scene> {
     let mut s = if family == "lattice-2d" {
         LatticeShot {
             lattice: "zheng2025".into(),
@@ -103,6 +110,10 @@ fn scene(family: &str, integrator: IntegratorName, dx: Real) -> Result<Scene> {
         .scene()?
     };
     s.solver.integrator = integrator;
+    if !savings {
+        s.solver.sleep = false;
+        s.solver.stop_when_spent_fraction = None;
+    }
     Ok(s)
 }
 
@@ -124,14 +135,18 @@ pub fn run(
 ) -> Result<Vec<BenchRow>> {
     let plan = plan(quick);
     let mut rows = Vec::new();
-    for (k, &(family, integrator, dx)) in plan.iter().enumerate() {
-        let case = format!("{family}-{}-{dx:.3}", name(integrator));
+    for (k, &(family, integrator, dx, savings)) in plan.iter().enumerate() {
+        let case = format!(
+            "{family}-{}-{dx:.3}{}",
+            name(integrator),
+            if savings { "" } else { "-nosave" }
+        );
         progress(&case, k, plan.len());
-        let sc = scene(family, integrator, dx)?;
+        let sc = scene(family, integrator, dx, savings)?;
         let dir = out.join(&case);
         let (summary, _) = run_kept(&dir, &sc, stop)?;
         let stopped = summary.get("stop_reason").and_then(|v| v.as_str());
-        if stopped != Some("completed") {
+        if stopped != Some("completed") && stopped != Some("settled") {
             return Err(message(format!(
                 "bench case {case} ended {}: {}",
                 stopped.unwrap_or("without a summary"),
@@ -147,6 +162,7 @@ pub fn run(
         rows.push(BenchRow {
             family,
             integrator: name(integrator),
+            savings: if savings { "on" } else { "off" },
             spacing_mm: dx,
             particles: num("particles") as usize,
             steps: num("steps") as u64,
@@ -169,11 +185,11 @@ pub fn run(
             same_verdict: false,
         });
     }
-    // Errors against the finest leapfrog run of each family.
+    // Errors against the finest leapfrog run of each family (with the savings).
     for family in ["lattice-2d", "whipple-axi"] {
         let Some(best) = rows
             .iter()
-            .filter(|r| r.family == family && r.integrator == "leapfrog")
+            .filter(|r| r.family == family && r.integrator == "leapfrog" && r.savings == "on")
             .min_by(|a, b| a.spacing_mm.total_cmp(&b.spacing_mm))
             .cloned()
         else {
@@ -195,10 +211,11 @@ pub fn text(rows: &[BenchRow], report: &Path) -> String {
     let mut t = String::new();
     for r in rows {
         t.push_str(&format!(
-            "{} {} {} mm: {} particles, {} steps, {:.1} s, {}, KE {:.1} / {:.1} %, hole {:.2} mm; \
-             error {:.2} / {:.2} pp, {:.2} mm\n",
+            "{} {} savings {} {} mm: {} particles, {} steps, {:.1} s, {}, KE {:.1} / {:.1} %, \
+             hole {:.2} mm; error {:.2} / {:.2} pp, {:.2} mm\n",
             r.family,
             r.integrator,
+            r.savings,
             r.spacing_mm,
             r.particles,
             r.steps,
@@ -220,7 +237,8 @@ pub fn text(rows: &[BenchRow], report: &Path) -> String {
 }
 
 /// The CSV header of `bench.csv`.
-pub const BENCH_HEADER: &str = "family,integrator,spacing_mm,particles,steps,wall_time_s,verdict,\
+pub const BENCH_HEADER: &str =
+    "family,integrator,savings,spacing_mm,particles,steps,wall_time_s,verdict,\
     kinetic_10us_pct,kinetic_late_pct,bumper_hole_mm,error_kinetic_10us_pp,error_kinetic_late_pp,\
     error_hole_mm,same_verdict_as_finest\n";
 
@@ -228,9 +246,10 @@ fn write_report(rows: &[BenchRow], dir: &Path) -> Result<()> {
     let mut csv = String::from(BENCH_HEADER);
     for r in rows {
         csv.push_str(&format!(
-            "{},{},{},{},{},{:.1},{},{:.2},{:.2},{:.2},{:.2},{:.2},{:.2},{}\n",
+            "{},{},{},{},{},{},{:.1},{},{:.2},{:.2},{:.2},{:.2},{:.2},{:.2},{}\n",
             r.family,
             r.integrator,
+            r.savings,
             r.spacing_mm,
             r.particles,
             r.steps,
@@ -254,15 +273,17 @@ fn write_report(rows: &[BenchRow], dir: &Path) -> Result<()> {
     let mut markers = Vec::new();
     let (mut x_max, mut y_max): (Real, Real) = (1.0, 1.0);
     let groups = [
-        ("lattice-2d", "leapfrog"),
-        ("lattice-2d", "heun"),
-        ("whipple-axi", "leapfrog"),
-        ("whipple-axi", "heun"),
+        ("lattice-2d", "leapfrog", "on"),
+        ("lattice-2d", "leapfrog", "off"),
+        ("lattice-2d", "heun", "on"),
+        ("whipple-axi", "leapfrog", "on"),
+        ("whipple-axi", "leapfrog", "off"),
+        ("whipple-axi", "heun", "on"),
     ];
-    for (k, (family, integ)) in groups.iter().enumerate() {
+    for (k, (family, integ, savings)) in groups.iter().enumerate() {
         let mut pts: Vec<(Real, Real)> = rows
             .iter()
-            .filter(|r| r.family == *family && r.integrator == *integ)
+            .filter(|r| r.family == *family && r.integrator == *integ && r.savings == *savings)
             .filter(|r| r.wall_time_s.is_finite() && r.error_kinetic_late_pp.is_finite())
             .map(|r| (r.wall_time_s, r.error_kinetic_late_pp))
             .collect();
@@ -275,13 +296,17 @@ fn write_report(rows: &[BenchRow], dir: &Path) -> Result<()> {
             y_max = y_max.max(p.1);
         }
         let color = palette(k);
-        let label = format!("{family}, {integ}");
+        let label = if *savings == "on" {
+            format!("{family}, {integ}")
+        } else {
+            format!("{family}, {integ}, no savings")
+        };
         if pts.len() > 1 {
             series.push(Series {
                 label: label.clone(),
                 points: pts.clone(),
                 color,
-                dash: if *integ == "heun" {
+                dash: if *integ == "heun" || *savings == "off" {
                     Dash::Dashed
                 } else {
                     Dash::Solid
@@ -292,7 +317,7 @@ fn write_report(rows: &[BenchRow], dir: &Path) -> Result<()> {
             label: if pts.len() > 1 { String::new() } else { label },
             points: pts,
             color,
-            filled: *integ == "leapfrog",
+            filled: *integ == "leapfrog" && *savings == "on",
         });
     }
     let chart = LineChart {
@@ -318,6 +343,7 @@ mod tests {
         BenchRow {
             family,
             integrator,
+            savings: "on",
             spacing_mm: dx,
             particles: 100,
             steps: 10,
@@ -333,9 +359,10 @@ mod tests {
         }
     }
 
-    /// Every family appears with both integrators, the finest spacing of each family is a
-    /// leapfrog run (the reference of the errors), and the report holds one CSV row per run
-    /// and the plot in both formats.
+    /// Every family appears with both integrators, every leapfrog spacing with and without the
+    /// savings, the finest spacing of each family is a leapfrog run with the savings (the
+    /// reference of the errors), and the report holds one CSV row per run and the plot in
+    /// both formats.
     #[test]
     fn the_plan_and_the_report() {
         for quick in [true, false] {
@@ -345,6 +372,9 @@ mod tests {
                 assert!(of.iter().any(|c| c.1 == IntegratorName::Heun));
                 let finest = of.iter().min_by(|a, b| a.2.total_cmp(&b.2)).unwrap();
                 assert_eq!(finest.1, IntegratorName::Leapfrog, "{fam}");
+                for c in of.iter().filter(|c| c.1 == IntegratorName::Leapfrog) {
+                    assert!(of.iter().any(|d| d.1 == c.1 && d.2 == c.2 && d.3 != c.3));
+                }
             }
         }
         let dir = std::env::temp_dir().join(format!("ricochet-bench-{}", std::process::id()));
@@ -357,7 +387,7 @@ mod tests {
         write_report(&rows, &dir).unwrap();
         let csv = std::fs::read_to_string(dir.join("bench.csv")).unwrap();
         assert_eq!(csv.lines().count(), 1 + rows.len());
-        assert!(csv.starts_with("family,integrator,spacing_mm"));
+        assert!(csv.starts_with("family,integrator,savings,spacing_mm"));
         for f in ["pareto.png", "pareto.svg"] {
             assert!(std::fs::metadata(dir.join(f)).unwrap().len() > 1000, "{f}");
         }

@@ -85,7 +85,9 @@ pub struct CheckReport {
     pub bumper_hole_mm: Option<Hole>,
     pub clouds: Vec<CloudReport>,
     pub measured_angles_deg: Vec<MeasuredAngle>,
-    /// What was left out of the scene and why (trace-driven pruning; empty for now).
+    /// What was left out of the scene and why. Empty: within one cell the debris reaches every
+    /// plate, and in panels sleeping takes the far plates out (docs/sph.md, "What else a run
+    /// could skip").
     pub pruned: Vec<String>,
     pub parts: Vec<Part>,
     /// Where each body's particles are at the end (mm, scene coordinates x, y, z).
