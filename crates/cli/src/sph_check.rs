@@ -176,8 +176,9 @@ pub struct LatticeArgs {
     projectile_material: String,
     #[arg(long, value_enum, default_value = "2d")]
     dim: Dim,
-    /// Particle spacing in mm (default: three particles through the thinnest plate); in axi
-    /// the projectile gets at most its diameter / 24.
+    /// Particle spacing in mm (default: three particles through the thinnest plate, chosen
+    /// from docs/perf/lattice-check-bench.md); in axi the projectile gets at most its diameter
+    /// / 24.
     #[arg(long, value_name = "MM")]
     particle_spacing: Option<Real>,
     /// End time in us (default 30).
@@ -221,8 +222,9 @@ pub struct WhippleArgs {
     angle: Real,
     #[arg(long, value_enum, default_value = "axi")]
     dim: Dim,
-    /// Particle spacing in mm (default: three particles through the thinner plate); in axi
-    /// the projectile gets at most its diameter / 24.
+    /// Particle spacing in mm (default: three particles through the thinner plate, chosen
+    /// from docs/perf/lattice-check-bench.md); in axi the projectile gets at most its diameter
+    /// / 24.
     #[arg(long, value_name = "MM")]
     particle_spacing: Option<Real>,
     /// End time in us (default: the debris' crossing of the stand-off plus the wall's response).
