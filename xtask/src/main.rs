@@ -306,6 +306,91 @@ fn ci() -> Result<()> {
     mpi_check()
 }
 
+/// The colliding rubber rings back to back with PySPH's `solid_mech.rings` (17,592 particles,
+/// 500 steps, one core each; docs/perf/rings-vs-pysph.md): Ricochet's leapfrog (the scenes'
+/// default, one right-hand side a step), its predictor-corrector (two, as PySPH's PEC) and the
+/// same particles in r-z, then PySPH when a virtual environment with it is given (as
+/// `../shared/peers/pysph/install_pysph.sh` makes); twice, alternating, with the ratios.
+fn bench_rings(venv: Option<PathBuf>) -> Result<()> {
+    let mut build = cargo();
+    build.args([
+        "bench",
+        "-p",
+        "ricochet-pipeline",
+        "--bench",
+        "rings",
+        "--no-run",
+    ]);
+    run(build)?;
+    let ours = |flags: &[&str]| -> Result<f64> {
+        let mut c = cargo();
+        c.args([
+            "bench",
+            "-q",
+            "-p",
+            "ricochet-pipeline",
+            "--bench",
+            "rings",
+            "--",
+            "500",
+        ]);
+        c.args(flags);
+        let out = c.output().context("running the rings bench")?;
+        let text = String::from_utf8_lossy(&out.stdout).to_string();
+        print!("{text}");
+        // "... one thread: 5.28 s (...": the wall time.
+        text.split("one thread: ")
+            .nth(1)
+            .and_then(|r| r.split(' ').next())
+            .and_then(|t| t.parse().ok())
+            .with_context(|| format!("no wall time in the bench's output: {text}"))
+    };
+    let pysph = |venv: &PathBuf, k: usize| -> Result<f64> {
+        let dir = std::env::temp_dir().join(format!("ricochet-pysph-rings-{k}"));
+        let out = Command::new(venv.join("bin/pysph"))
+            .args([
+                "run",
+                "solid_mech.rings",
+                "--max-steps",
+                "500",
+                "--pfreq",
+                "500",
+                "-d",
+            ])
+            .arg(&dir)
+            .env("OMP_NUM_THREADS", "1")
+            .output()
+            .context("running PySPH (give the virtual environment that holds bin/pysph)")?;
+        let text = String::from_utf8_lossy(&out.stdout).to_string();
+        let secs = text
+            .split("Run took: ")
+            .nth(1)
+            .and_then(|r| r.split_whitespace().next())
+            .and_then(|t| t.parse().ok())
+            .with_context(|| format!("no \"Run took\" in PySPH's output: {text}"))?;
+        println!("PySPH 1.0b2 solid_mech.rings, 500 steps (1000 right-hand sides), one thread: {secs:.2} s");
+        Ok(secs)
+    };
+    let mut rows = Vec::new();
+    for k in 0..2 {
+        let peer = venv.as_ref().map(|v| pysph(v, k)).transpose()?;
+        let (lf, heun, axi) = (ours(&[])?, ours(&["--heun"])?, ours(&["--axi"])?);
+        rows.push((peer, lf, heun, axi));
+    }
+    println!("\nround, PySPH s, Ricochet leapfrog s, Heun s, r-z leapfrog s | PySPH / leapfrog, PySPH / Heun (per right-hand side), r-z / 2-D");
+    for (k, (peer, lf, heun, axi)) in rows.iter().enumerate() {
+        let ratio = |x: f64| peer.map_or("-".to_string(), |p| format!("{:.1}x", p / x));
+        println!(
+            "{k} {} {lf:.2} {heun:.2} {axi:.2} | {} {} {:.2}",
+            peer.map_or("-".to_string(), |p| format!("{p:.1}")),
+            ratio(*lf),
+            ratio(*heun),
+            axi / lf
+        );
+    }
+    Ok(())
+}
+
 fn main() -> Result<()> {
     let task = std::env::args().nth(1);
     match task.as_deref() {
@@ -348,6 +433,7 @@ fn main() -> Result<()> {
             c.args(std::env::args().skip(2));
             run(c)
         }
+        Some("bench-rings") => bench_rings(std::env::args().nth(2).map(PathBuf::from)),
         Some("verify") => {
             // The suite is numerical: it runs in the optimised build of the CLI.
             let mut c = cargo();
@@ -364,7 +450,7 @@ fn main() -> Result<()> {
             run(c)
         }
         _ => {
-            eprintln!("usage: cargo xtask <task>\n\ntasks:\n  ci       fmt check, clippy -D warnings, release tests, dependency hygiene\n  design   the analytic design of the embedded default's plate chain\n  verify   the SPH verification suite [--quick] [--json]\n  design-check  the whole pipeline on a lattice [LATTICE.json] [--quick | --full] [--out DIR]\n  stress   the numerical-stability battery [--quick] [--json] [--seed N]\n  check-frames  SPH frames (binary and ASCII) read by VTK's reader (installs python3-vtk9)\n  bench-check  run time against error of the lattice check: bench.csv and a Pareto plot [--quick]\n  mpi-check  the ballistic-limit sweep under mpirun -n 2 and -n 4 gives the single-process curve (installs OpenMPI)");
+            eprintln!("usage: cargo xtask <task>\n\ntasks:\n  ci       fmt check, clippy -D warnings, release tests, dependency hygiene\n  design   the analytic design of the embedded default's plate chain\n  verify   the SPH verification suite [--quick] [--json]\n  design-check  the whole pipeline on a lattice [LATTICE.json] [--quick | --full] [--out DIR]\n  stress   the numerical-stability battery [--quick] [--json] [--seed N]\n  check-frames  SPH frames (binary and ASCII) read by VTK's reader (installs python3-vtk9)\n  bench-check  run time against error of the lattice check: bench.csv and a Pareto plot [--quick]\n  bench-rings  the rubber rings back to back with PySPH, one core each [PYSPH_VENV]\n  mpi-check  the ballistic-limit sweep under mpirun -n 2 and -n 4 gives the single-process curve (installs OpenMPI)");
             bail!("unknown task {task:?}")
         }
     }
