@@ -56,11 +56,20 @@ impl Eos {
     /// pressure gas gives zero) so it is never imaginary.
     #[inline]
     pub fn pressure_sound(&self, rho: Real, e: Real) -> (Real, Real) {
+        let (p, c2) = self.pressure_sound_squared(rho, e);
+        (p, c2.sqrt())
+    }
+
+    /// Pressure (Pa) and the squared sound speed (m2/s2), floored as in
+    /// [`pressure_sound`](Self::pressure_sound): the solver adds the shear term before its one
+    /// square root. Three divisions (1/rho, 1/(1 - s eta), 1/rho0), not eight: the EOS runs
+    /// two or three times a particle a step.
+    #[inline]
+    pub fn pressure_sound_squared(&self, rho: Real, e: Real) -> (Real, Real) {
         match *self {
             Eos::IdealGas { gamma } => {
                 let p = (gamma - 1.0) * rho * e;
-                let c2 = (gamma * p / rho).max(0.0);
-                (p, c2.sqrt())
+                (p, (gamma * (gamma - 1.0) * e).max(0.0))
             }
             Eos::MieGruneisen {
                 rho0,
@@ -69,15 +78,18 @@ impl Eos {
                 gamma0,
                 p_min,
             } => {
-                let eta = 1.0 - rho0 / rho;
+                let inv_rho = 1.0 / rho;
+                let inv_rho2 = inv_rho * inv_rho;
+                let eta = 1.0 - rho0 * inv_rho;
                 let k = rho0 * c0 * c0;
                 let (p, dp_drho, dp_de) = if eta >= 0.0 {
                     // Past ETA_TANGENT / s the Hugoniot goes on along its tangent: no pole at
                     // eta = 1/s (rho = 3.9 rho0 for s = 1.34, inside the density bounds).
                     let et = ETA_TANGENT / s.max(1e-12);
                     let hug = |eta: Real| {
-                        let d = 1.0 - s * eta;
-                        (k * eta / (d * d), k * (1.0 + s * eta) / (d * d * d))
+                        let inv_d = 1.0 / (1.0 - s * eta);
+                        let k_d2 = k * inv_d * inv_d;
+                        (k_d2 * eta, k_d2 * (1.0 + s * eta) * inv_d)
                     };
                     let (ph, dph) = if eta <= et {
                         hug(eta)
@@ -85,23 +97,24 @@ impl Eos {
                         let (pt, dpt) = hug(et);
                         (pt + dpt * (eta - et), dpt)
                     };
-                    let eh = ph * eta / (2.0 * rho0);
-                    let deh = (ph + eta * dph) / (2.0 * rho0);
+                    let half_inv_rho0 = 0.5 / rho0;
+                    let eh = ph * eta * half_inv_rho0;
+                    let deh = (ph + eta * dph) * half_inv_rho0;
                     let g = gamma0 * rho0;
                     // d/drho = (rho0 / rho^2) d/deta.
-                    (ph + g * (e - eh), (dph - g * deh) * rho0 / (rho * rho), g)
+                    (ph + g * (e - eh), (dph - g * deh) * rho0 * inv_rho2, g)
                 } else {
                     // Linear in mu = rho/rho0 - 1, bounded by -rho0 c0^2 as the material
                     // expands, and thermal pressure Gamma0 rho e: with Gamma rho = Gamma0 rho0
                     // also here, hot debris at 1 % density kept the solid's thermal pressure and
                     // signalled at 1900 km/s (linear in eta, the cold branch reached -7400 GPa).
-                    let mu = eta / (1.0 - eta);
+                    let mu = (rho - rho0) / rho0;
                     let g = gamma0 * rho;
                     (k * mu + g * e, c0 * c0 + gamma0 * e, g)
                 };
                 // c^2 = dp/drho|_e + (p / rho^2) dp/de|_rho.
-                let c2 = (dp_drho + p * dp_de / (rho * rho)).max((1e-4 * c0).powi(2));
-                (p.max(p_min), c2.sqrt())
+                let c2 = (dp_drho + p * dp_de * inv_rho2).max((1e-4 * c0).powi(2));
+                (p.max(p_min), c2)
             }
         }
     }

@@ -53,10 +53,12 @@ pub(crate) fn inverse<const D: usize>(a: &Tensor<D>) -> Option<Tensor<D>> {
             if det.abs() < 1e-3 {
                 return None;
             }
-            r[0][0] = a[1][1] / det;
-            r[1][1] = a[0][0] / det;
-            r[0][1] = -a[0][1] / det;
-            r[1][0] = -a[1][0] / det;
+            // One division, not four (the inverse runs once a particle and right-hand side).
+            let inv = 1.0 / det;
+            r[0][0] = a[1][1] * inv;
+            r[1][1] = a[0][0] * inv;
+            r[0][1] = -a[0][1] * inv;
+            r[1][0] = -a[1][0] * inv;
         }
         _ => {
             let c = |i: usize, j: usize| a[i % 3][j % 3];
@@ -71,9 +73,10 @@ pub(crate) fn inverse<const D: usize>(a: &Tensor<D>) -> Option<Tensor<D>> {
             if det.abs() < 1e-3 {
                 return None;
             }
+            let inv = 1.0 / det;
             for i in 0..3 {
                 for j in 0..3 {
-                    r[i][j] = cof[j][i] / det;
+                    r[i][j] = cof[j][i] * inv;
                 }
             }
         }

@@ -342,6 +342,34 @@ pub fn artificial_stress<const D: usize>(sigma: &Tensor<D>, rho: Real, eps: Real
     if !tension_possible {
         return [[0.0; D]; D];
     }
+    if D == 2 {
+        // Closed form, no trigonometry: with the eigenvalues m +- r of [[p, q], [q, t]] the
+        // projector onto the larger one's direction is (A - l2 I) / (2 r).
+        let (p, q, t) = (sigma[0][0], sigma[0][1], sigma[1][1]);
+        let m = 0.5 * (p + t);
+        let d = 0.5 * (p - t);
+        // (Not hypot: a library call; stresses squared stay far from overflow.)
+        let r = (d * d + q * q).sqrt();
+        let (l1, l2) = (m + r, m - r);
+        let f = -eps / (rho * rho);
+        let mut out = [[0.0; D]; D];
+        if l2 >= 0.0 {
+            // Both principal stresses tensile: all of sigma.
+            for a in 0..2 {
+                for b in 0..2 {
+                    out[a][b] = f * sigma[a][b];
+                }
+            }
+        } else if l1 > 0.0 {
+            // l1 > 0 > l2, so r > 0.
+            let w = f * l1 / (2.0 * r);
+            out[0][0] = w * (p - l2);
+            out[0][1] = w * q;
+            out[1][0] = w * q;
+            out[1][1] = w * (t - l2);
+        }
+        return out;
+    }
     if D == 3 {
         let mut a = [[0.0; 3]; 3];
         for i in 0..3 {
@@ -547,6 +575,35 @@ mod tests {
     /// The artificial stress in 3-D: R = -eps / rho^2 sum over positive principal stresses of
     /// lambda e e^T, checked on a rotated diag(5, -2, 1) (the Gershgorin shortcut must not
     /// drop it); a fully compressed stress, which the shortcut skips, gives exactly zero.
+    /// The 2-D closed form (no trigonometry) is the eigen-decomposition's sum over the tensile
+    /// principal stresses, to round-off (1e-13 of the norm), in all three cases: both tensile,
+    /// one, none; also for a near-isotropic and a pure-shear tensor.
+    #[test]
+    fn artificial_stress_in_2d_is_the_positive_part() {
+        let cases = [
+            [[3.0, 1.0], [1.0, 2.0]],
+            [[2.0, 1.5], [1.5, -3.0]],
+            [[-2.0, 0.5], [0.5, -3.0]],
+            [[0.0, 4.0], [4.0, 0.0]],
+            [[1.0, 1e-12], [1e-12, 1.0 + 1e-15]],
+            [[-1e9, 3e8], [3e8, 2e8]],
+        ];
+        for a in cases {
+            let r = artificial_stress(&a, 2.0, 0.3);
+            let (l, v) = sym_eigen(&a);
+            let norm = a.iter().flatten().map(|x| x * x).sum::<f64>().sqrt();
+            for i in 0..2 {
+                for j in 0..2 {
+                    let want: f64 = (0..2)
+                        .filter(|&k| l[k] > 0.0)
+                        .map(|k| -0.3 * l[k] / 4.0 * v[i][k] * v[j][k])
+                        .sum();
+                    assert!((r[i][j] - want).abs() <= 1e-13 * norm, "{a:?}: {r:?}");
+                }
+            }
+        }
+    }
+
     #[test]
     fn artificial_stress_in_3d() {
         let (c, s) = (0.6f64, 0.8f64);

@@ -127,13 +127,16 @@ pub(crate) fn reflect<const D: usize>(x: &mut [[Real; D]], v: &mut [[Real; D]]) 
 
 /// The factor G_i (see the module's doc) of the `n` particles: summed over the list for those
 /// within `band` of the axis, 1/r beyond. `core` holds the particles and their images (x, m,
-/// eta, h); `rho` the particles' densities.
+/// eta, h); `rho` the particles' densities. Only the rows within `band + reach` of the axis
+/// are visited (`reach`: the longest listed pair), so a run whose material stays off the axis
+/// pays one division a particle, not a sweep of the whole list.
 pub(crate) fn axis_factor<const D: usize>(
     cells: &CellList<D>,
     core: &[Core<D>],
     ghosts: &[u32],
     rho: &[Real],
     band: Real,
+    reach: Real,
     out: &mut Vec<Real>,
 ) {
     let n = rho.len();
@@ -146,35 +149,42 @@ pub(crate) fn axis_factor<const D: usize>(
     };
     out.clear();
     out.extend((0..n).map(|i| 1.0 / radius(core[i].x[0], core[i].h)));
-    let mut sum = vec![0.0; n];
-    let mut near = vec![false; n];
-    for i in 0..n {
-        near[i] = core[i].x[0].abs() < band;
+    let near = |i: usize| i < n && core[i].x[0].abs() < band;
+    if !(0..n).any(near) {
+        return;
     }
-    for (i, j) in cells.pairs() {
-        let (i, j) = (i as usize, j as usize);
-        let (ni, nj) = (i < n && near[i], j < n && near[j]);
-        if !(ni || nj) {
+    let mut sum = vec![0.0; n];
+    for (r, &i) in cells.rows.iter().enumerate() {
+        let i = i as usize;
+        // A pair with a particle within the band has both within band + reach.
+        if core[i].x[0].abs() >= band + reach {
             continue;
         }
-        let (a, b) = (&core[i], &core[j]);
-        let mut d2 = 0.0;
-        for k in 0..D {
-            d2 += (a.x[k] - b.x[k]) * (a.x[k] - b.x[k]);
-        }
-        let r = d2.sqrt();
-        if r == 0.0 {
-            continue;
-        }
-        let dw = kernel::dw(D, r, 0.5 * (a.h + b.h)) / r;
-        let pair = 1.0 / (a.rho * rho_of(i)) + 1.0 / (b.rho * rho_of(j));
-        // d W_ij / d r_i = dW/dr (r_i - r_j) / |x_ij|, and the opposite for j.
-        let dr = a.x[0] - b.x[0];
-        if ni {
-            sum[i] += b.m * pair * dw * dr;
-        }
-        if nj {
-            sum[j] -= a.m * pair * dw * dr;
+        for &j in &cells.nbr[cells.start[r] as usize..cells.start[r + 1] as usize] {
+            let j = j as usize;
+            let (ni, nj) = (near(i), near(j));
+            if !(ni || nj) {
+                continue;
+            }
+            let (a, b) = (&core[i], &core[j]);
+            let mut d2 = 0.0;
+            for k in 0..D {
+                d2 += (a.x[k] - b.x[k]) * (a.x[k] - b.x[k]);
+            }
+            let r = d2.sqrt();
+            if r == 0.0 {
+                continue;
+            }
+            let dw = kernel::dw(D, r, 0.5 * (a.h + b.h)) / r;
+            let pair = 1.0 / (a.rho * rho_of(i)) + 1.0 / (b.rho * rho_of(j));
+            // d W_ij / d r_i = dW/dr (r_i - r_j) / |x_ij|, and the opposite for j.
+            let dr = a.x[0] - b.x[0];
+            if ni {
+                sum[i] += b.m * pair * dw * dr;
+            }
+            if nj {
+                sum[j] -= a.m * pair * dw * dr;
+            }
         }
     }
     // Clamped to [0, 2/r]: in a full neighbourhood G stays near or below 1/r (the smoothed |r|
@@ -183,7 +193,7 @@ pub(crate) fn axis_factor<const D: usize>(
     // (unclamped, a coarse Whipple shot reached 4.5 rho0). At [0, 1/r] the axis of a Taylor
     // bar was squeezed to 2 rho0 by 49 us; at [0, 2/r] the bar runs to its end (22.1 mm).
     for i in 0..n {
-        if near[i] {
+        if near(i) {
             out[i] = (rho[i] * sum[i]).clamp(0.0, 2.0 * out[i]);
         }
     }

@@ -337,7 +337,7 @@ impl<const D: usize> Simulation<D> {
                     return;
                 }
                 let m = &mats[mat[i] as usize];
-                let (pp, cc) = m.eos.pressure_sound(rho[i], e[i]);
+                let (pp, c2) = m.eos.pressure_sound_squared(rho[i], e[i]);
                 *p = pp;
                 // Solids signal at the longitudinal speed: c^2 + 4G / (3 rho), with the
                 // damaged shear modulus (1 - D) G that the stress carries. (Failed debris at the
@@ -346,9 +346,9 @@ impl<const D: usize> Simulation<D> {
                 *c = match m.strength {
                     Some(st) => {
                         let g = (1.0 - dmg[i].clamp(0.0, 1.0)) * st.shear_modulus;
-                        (cc * cc + 4.0 * g / (3.0 * rho[i])).sqrt()
+                        (c2 + 4.0 * g / (3.0 * rho[i])).sqrt()
                     }
-                    None => cc,
+                    None => c2.sqrt(),
                 };
             });
     }

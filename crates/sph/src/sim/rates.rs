@@ -205,13 +205,15 @@ impl<const D: usize> Simulation<D> {
                         _ => [[0.0; D]; D],
                     };
                     let w = ring(i);
-                    let r2 = rho[i] * rho[i] * w;
+                    // Two divisions, not one an entry (2 D^2 of them).
+                    let inv_r2 = 1.0 / (rho[i] * rho[i] * w);
+                    let inv_w = 1.0 / w;
                     for (row, rrow) in t.iter_mut().zip(r.r.iter_mut()) {
                         for c in row.iter_mut() {
-                            *c /= r2;
+                            *c *= inv_r2;
                         }
                         for c in rrow.iter_mut() {
-                            *c /= w;
+                            *c *= inv_w;
                         }
                     }
                     r.t = t;
@@ -256,6 +258,7 @@ impl<const D: usize> Simulation<D> {
                 &self.ghosts,
                 rho,
                 2.0 * self.cells_support,
+                self.cells_support,
                 &mut buf.axis,
             );
             axi::hoop_terms(
