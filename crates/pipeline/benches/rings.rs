@@ -80,13 +80,16 @@ fn main() {
     let pct = |x: f64| 100.0 * x / tm.total();
     println!(
         "rings{}: {n} particles, {steps} steps, {} right-hand sides, {:.1} neighbours, one \
-         thread: {wall:.2} s ({:.3} M particle-RHS/s, {:.0} ns per particle-RHS), list builds {}",
+         thread: {wall:.2} s ({:.3} M particle-RHS/s, {:.0} ns per particle-RHS), list builds {}, \
+         simulated {:.3} us (mean step {:.2e} s)",
         if axi { " (r-z tori)" } else { "" },
         s.evaluations,
         s.mean_neighbours,
         s.evaluations as f64 * n as f64 / wall / 1e6,
         wall / (s.evaluations as f64 * n as f64) * 1e9,
-        s.list_builds
+        s.list_builds,
+        s.time * 1e6,
+        s.time / steps as f64
     );
     println!(
         "time: search {:.1} %, pack {:.1} %, pairs {:.1} % ({:.2} s), gradients {:.1} %, update {:.1} %",
