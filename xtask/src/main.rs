@@ -1,5 +1,7 @@
 //! Project automation (`cargo xtask <task>`). `ci` is what CI runs: formatting, clippy with
-//! warnings as errors, and the tests in release mode (numerical tests are too slow unoptimised).
+//! warnings as errors, and the tests optimised (numerical tests are too slow unoptimised) with
+//! debug assertions and overflow checks on (the workspace's `ci` profile; `release`, what a user
+//! runs, has them off).
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -36,11 +38,12 @@ fn cli(args: &[&str]) -> Command {
     c
 }
 
-/// The CLI binary that `cargo test --release --workspace` just built (with the workspace's
-/// unified features): `cargo run -p ricochet-cli` would build the dependencies a second time
-/// with the CLI's own features, minutes in a cold CI.
+/// The CLI binary that `cargo test --profile ci --workspace` just built (with the workspace's
+/// unified features and the tests' assertions): `cargo run -p ricochet-cli` would build the
+/// dependencies a second time, in another profile and with the CLI's own features, minutes in
+/// a cold CI.
 fn built_cli(args: &[&str]) -> Command {
-    let bin = project_root().join("target/release/ricochet");
+    let bin = project_root().join("target/ci/ricochet");
     if !bin.exists() {
         return cli(args);
     }
@@ -223,16 +226,18 @@ fn mpi_check() -> Result<()> {
         return Ok(());
     }
     let mut build = cargo();
+    // In the tests' profile, whose dependencies `cargo xtask ci` has just built.
     build.args([
         "build",
-        "--release",
+        "--profile",
+        "ci",
         "-p",
         "ricochet-cli",
         "--features",
         "mpi",
     ]);
     run(build)?;
-    let bin = root.join("target/release/ricochet");
+    let bin = root.join("target/ci/ricochet");
     let base = root.join("target/mpi-check");
     let _ = std::fs::remove_dir_all(&base);
     let mut curves = Vec::new();
@@ -273,14 +278,16 @@ fn ci() -> Result<()> {
         "clippy",
         "--workspace",
         "--all-targets",
-        "--release",
+        "--profile",
+        "ci",
         "--",
         "-D",
         "warnings",
     ]);
     run(clippy)?;
     let mut test = cargo();
-    test.args(["test", "--workspace", "--release", "--no-fail-fast"]);
+    // Optimised, with debug assertions and overflow checks (`[profile.ci]`).
+    test.args(["test", "--workspace", "--profile", "ci", "--no-fail-fast"]);
     run(test)?;
     // The numerical-stability battery's quick subset (the full one: `cargo xtask stress`).
     run(built_cli(&["stress", "--quick"]))?;
@@ -450,7 +457,7 @@ fn main() -> Result<()> {
             run(c)
         }
         _ => {
-            eprintln!("usage: cargo xtask <task>\n\ntasks:\n  ci       fmt check, clippy -D warnings, release tests, dependency hygiene\n  design   the analytic design of the embedded default's plate chain\n  verify   the SPH verification suite [--quick] [--json]\n  design-check  the whole pipeline on a lattice [LATTICE.json] [--quick | --full] [--out DIR]\n  stress   the numerical-stability battery [--quick] [--json] [--seed N]\n  check-frames  SPH frames (binary and ASCII) read by VTK's reader (installs python3-vtk9)\n  bench-check  run time against error of the lattice check: bench.csv and a Pareto plot [--quick]\n  bench-rings  the rubber rings back to back with PySPH, one core each [PYSPH_VENV]\n  mpi-check  the ballistic-limit sweep under mpirun -n 2 and -n 4 gives the single-process curve (installs OpenMPI)");
+            eprintln!("usage: cargo xtask <task>\n\ntasks:\n  ci       fmt check, clippy -D warnings, tests (optimised, with assertions: the ci profile), dependency hygiene\n  design   the analytic design of the embedded default's plate chain\n  verify   the SPH verification suite [--quick] [--json]\n  design-check  the whole pipeline on a lattice [LATTICE.json] [--quick | --full] [--out DIR]\n  stress   the numerical-stability battery [--quick] [--json] [--seed N]\n  check-frames  SPH frames (binary and ASCII) read by VTK's reader (installs python3-vtk9)\n  bench-check  run time against error of the lattice check: bench.csv and a Pareto plot [--quick]\n  bench-rings  the rubber rings back to back with PySPH, one core each [PYSPH_VENV]\n  mpi-check  the ballistic-limit sweep under mpirun -n 2 and -n 4 gives the single-process curve (installs OpenMPI)");
             bail!("unknown task {task:?}")
         }
     }

@@ -27,8 +27,8 @@ unsafe fn row_mask() -> __m256i {
 }
 
 /// Four doubles at `p`, unaligned. Not `_mm256_loadu_pd`/`_mm256_storeu_pd`: they copy through
-/// `copy_nonoverlapping`, whose precondition check in debug-assertion builds (the release
-/// profile, which the tests and the CLI use) made the pass 1.5x slower there; a plain array
+/// `copy_nonoverlapping`, whose precondition check in debug-assertion builds (the `ci`
+/// profile, which the tests use) made the pass 1.5x slower there; a plain array
 /// read or write compiles to the same single instruction in an optimised build.
 #[inline(always)]
 unsafe fn load4(p: *const f64) -> __m256d {
