@@ -52,9 +52,10 @@ impl<const D: usize> StepBuffers<D> {
 /// a particle gets a fresh evaluation instead of stale rates (a reordering permutes them along).
 ///
 /// Per particle a sum of each word times its own odd constant (independent multiplies that
-/// vectorise, not a serial chain: 4x cheaper), then mixed with the index. A change of one word
-/// always changes the sum (an odd factor is invertible modulo 2^64) and so the fingerprint (the
-/// mix is a bijection); two particles' states swapped change it through the index.
+/// pipeline, not a serial chain: half the cost, measured), then mixed with the index. A change
+/// of one word always changes the sum (an odd factor is invertible modulo 2^64) and so the
+/// fingerprint (the mix is a bijection); two particles' states swapped change it through the
+/// index.
 pub(crate) fn fingerprint<const D: usize>(p: &super::Particles<D>) -> u64 {
     const K: u64 = 0x9e37_79b9_7f4a_7c15;
     // Odd constants, one per word of a particle.
