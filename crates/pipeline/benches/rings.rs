@@ -1,14 +1,17 @@
 //! The colliding rubber rings at PySPH's resolution, for the back-to-back comparison with
 //! PySPH's `solid_mech.rings` (docs/perf/rings-vs-pysph.md): the scene
-//! `data/scenes/rubber-rings-2d.json` at 0.5 mm spacing (17,592 particles, as PySPH's), 500
+//! `data/scenes/rubber-rings-2d.json` at 0.5 mm spacing (17,608 particles, PySPH's 17,592), 500
 //! steps on one thread; prints the wall time, the cost per particle and right-hand side, and
 //! where it goes.
-//! `cargo bench -p ricochet-pipeline --bench rings [-- STEPS] [--heun] [--h-factor X] [--axi]`
+//! `cargo bench -p ricochet-pipeline --bench rings [-- STEPS] [--heun] [--h-factor X] [--axi]
+//! [--reorder K]`
 //! - `--heun`: the predictor-corrector, two right-hand sides a step as PySPH's PEC integrator
 //!   (default: the scene's leapfrog, one).
 //! - `--h-factor X`: h / spacing (the scene's 1.3, about 19 neighbours; PySPH's 1.5, about 28).
 //! - `--axi`: the same particles in r-z, as two tori around the axis colliding along it (centres
 //!   at r = 60 mm): the axisymmetric pass on the same problem, for its cost per particle.
+//! - `--reorder K`: Morton reordering every K steps (`solver.reorder_every`; the perf doc's
+//!   reordering measurement used 1000, once at the start).
 
 use ricochet_materials::MaterialLibrary;
 use ricochet_pipeline::scene::{Body, Dimension, IntegratorName, Scene};
