@@ -20,7 +20,8 @@
 //!
 //! The axis is a mirror: particles within one support of it get images at -r with v_r and the
 //! r-z shear reversed, so the sums near the axis see a full neighbourhood and nothing flows
-//! through it; a particle that crosses r = 0 in a step is reflected (`reflect`).
+//! through it; a particle that crosses r = 0 in a step is reflected (`reflect`). The symmetry
+//! planes of `Options::mirror` use the same images and reflection, in any axis.
 
 use std::f64::consts::TAU;
 
@@ -44,25 +45,32 @@ pub(crate) fn ring(r: Real, h: Real) -> Real {
     TAU * radius(r, h)
 }
 
-/// Fills the records after the `n` particles with the mirror images of `ghosts`.
+/// Fills the records after the `n` particles with the mirror images of `ghosts`, each
+/// reflected in the axes of its `flip` bits: x_k and v_k reversed, and every tensor entry
+/// (a, b) with exactly one of a, b reflected (the shears across the mirror).
 pub(crate) fn mirror<const D: usize>(
     ghosts: &[u32],
+    flip: &[u8],
     n: usize,
     core: &mut [Core<D>],
     stress: &mut [StressIn<D>],
 ) {
-    for (k, &i) in ghosts.iter().enumerate() {
+    for (k, (&i, &f)) in ghosts.iter().zip(flip).enumerate() {
+        let sign = |a: usize| if f & (1 << a) != 0 { -1.0 } else { 1.0 };
         let mut g = core[i as usize];
-        g.x[0] = -g.x[0];
-        g.v[0] = -g.v[0];
+        for a in 0..D {
+            g.x[a] *= sign(a);
+            g.v[a] *= sign(a);
+        }
         core[n + k] = g;
         if !stress.is_empty() {
             let mut t = stress[i as usize];
-            for a in 1..D {
-                t.t[0][a] = -t.t[0][a];
-                t.t[a][0] = -t.t[a][0];
-                t.r[0][a] = -t.r[0][a];
-                t.r[a][0] = -t.r[a][0];
+            for a in 0..D {
+                for b in 0..D {
+                    let s = sign(a) * sign(b);
+                    t.t[a][b] *= s;
+                    t.r[a][b] *= s;
+                }
             }
             stress[n + k] = t;
         }
@@ -112,14 +120,17 @@ pub(crate) fn hoop_terms<const D: usize>(
     });
 }
 
-/// Reflects particles that crossed the axis in a step: r -> -r, v_r -> -v_r; returns how many.
-pub(crate) fn reflect<const D: usize>(x: &mut [[Real; D]], v: &mut [[Real; D]]) -> usize {
+/// Reflects particles that crossed a mirror (bit k of `axes`: x_k = 0) in a step:
+/// x_k -> -x_k, v_k -> -v_k; returns how many.
+pub(crate) fn reflect<const D: usize>(axes: u8, x: &mut [[Real; D]], v: &mut [[Real; D]]) -> usize {
     let mut count = 0;
     for (x, v) in x.iter_mut().zip(v.iter_mut()) {
-        if x[0] < 0.0 {
-            x[0] = -x[0];
-            v[0] = -v[0];
-            count += 1;
+        for k in 0..D {
+            if axes & (1 << k) != 0 && x[k] < 0.0 {
+                x[k] = -x[k];
+                v[k] = -v[k];
+                count += 1;
+            }
         }
     }
     count

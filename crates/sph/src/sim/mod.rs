@@ -95,9 +95,11 @@ pub struct Simulation<const D: usize> {
     cells_support: Real,
     /// Positions at the last build of the list (the skin is measured from them).
     x_at_build: Vec<[Real; D]>,
-    /// Axisymmetric runs: the particles mirrored across the axis at the last build (their
-    /// images follow them until the next build; they sit after the particles in the list).
+    /// Runs with mirrors (the r-z axis, symmetry planes): the particles imaged at the last
+    /// build (their images follow them until the next build; they sit after the particles in
+    /// the list), and per image the axes it is reflected in (bit k: x_k -> -x_k).
     ghosts: Vec<u32>,
+    ghost_flip: Vec<u8>,
     /// Lists built and right-hand sides evaluated since the run began.
     pub list_builds: u64,
     pub evaluations: u64,
@@ -172,6 +174,25 @@ impl<const D: usize> Simulation<D> {
                 ));
             }
         }
+        for k in 0..3 {
+            if !options.mirror[k] {
+                continue;
+            }
+            if k >= D {
+                return Err(crate::input(
+                    &format!("options.mirror[{k}]"),
+                    format!("true in {D}-D"),
+                    &format!("planes x_k = 0 with k < {D}"),
+                ));
+            }
+            if let Some(i) = (0..n).find(|&i| particles.x[i][k] < 0.0) {
+                return Err(crate::input(
+                    &format!("particles[{i}].x[{k}]"),
+                    particles.x[i][k],
+                    &format!("[0, inf) m: the model is the half x[{k}] >= 0 of the mirror"),
+                ));
+            }
+        }
         if options.axisymmetric {
             if D != 2 {
                 return Err(crate::input(
@@ -201,6 +222,7 @@ impl<const D: usize> Simulation<D> {
             cells_support: 0.0,
             x_at_build: Vec::new(),
             ghosts: Vec::new(),
+            ghost_flip: Vec::new(),
             list_builds: 0,
             evaluations: 0,
             balsara: vec![1.0; n],
@@ -261,22 +283,53 @@ impl<const D: usize> Simulation<D> {
         self.x_at_build = x_at_build;
     }
 
-    /// Builds the pair list at positions `x` with `support` (m); in an axisymmetric run the
-    /// particles within one support of the axis get mirror images (r -> -r) after them.
+    /// The axes that are mirrors (bit k): the r-z axis and the symmetry planes.
+    pub(super) fn mirror_axes(&self) -> u8 {
+        let mut m = 0u8;
+        for k in 0..D {
+            if self.options.mirror[k] || (k == 0 && self.options.axisymmetric) {
+                m |= 1 << k;
+            }
+        }
+        m
+    }
+
+    /// Builds the pair list at positions `x` with `support` (m); with mirrors (the r-z axis,
+    /// symmetry planes) every particle within `support` of a mirror gets its image in it, and
+    /// one within `support` of two (three) mirrors its images in each and in both (all):
+    /// the images sit after the particles.
     pub(super) fn build_list(&mut self, x: &[[Real; D]], support: Real) {
         self.cells_support = support;
-        if !self.options.axisymmetric {
-            self.ghosts.clear();
+        self.ghosts.clear();
+        self.ghost_flip.clear();
+        let axes = self.mirror_axes();
+        if axes == 0 {
             self.cells.build(x, support);
             return;
         }
-        self.ghosts = (0..x.len() as u32)
-            .filter(|&i| x[i as usize][0] < support)
-            .collect();
+        for (i, q) in x.iter().enumerate() {
+            // The mirrors this particle is near; every non-empty subset of them is an image.
+            let mut near = 0u8;
+            for (k, c) in q.iter().enumerate() {
+                if axes & (1 << k) != 0 && *c < support {
+                    near |= 1 << k;
+                }
+            }
+            let mut sub = near;
+            while sub != 0 {
+                self.ghosts.push(i as u32);
+                self.ghost_flip.push(sub);
+                sub = (sub - 1) & near;
+            }
+        }
         let mut ext = x.to_vec();
-        ext.extend(self.ghosts.iter().map(|&i| {
+        ext.extend(self.ghosts.iter().zip(&self.ghost_flip).map(|(&i, &f)| {
             let mut g = x[i as usize];
-            g[0] = -g[0];
+            for (k, c) in g.iter_mut().enumerate() {
+                if f & (1 << k) != 0 {
+                    *c = -*c;
+                }
+            }
             g
         }));
         self.cells.build(&ext, support);

@@ -42,6 +42,11 @@ pub struct Options {
     /// masses are ring masses 2 pi r rho dA. Hoop terms after Petschek & Libersky (1993) in the
     /// area-density form of Brookshaw (2003); the axis is a mirror (ghost particles).
     pub axisymmetric: bool,
+    /// Symmetry planes x_k = 0 (`mirror[k]`, k < D): the model holds the half x_k >= 0 of a
+    /// scene that is mirror-symmetric about the plane, and the particles within one support of
+    /// it get images (x_k, v_k and the k-shear reversed), as the axis of an r-z run does. A
+    /// quarter model of a normal impact does a quarter of the work.
+    pub mirror: [bool; 3],
     /// The time integrator (leapfrog by default).
     pub integrator: Integrator,
     /// Sleeping particles (see `sleep.rs`): material at rest that nothing has reached does no
@@ -160,6 +165,13 @@ impl Options {
                 "[0, inf) Pa",
             )?;
         }
+        if self.mirror[0] && self.axisymmetric {
+            return Err(crate::input(
+                "options.mirror[0]",
+                "true in an axisymmetric run",
+                "false: the axis r = 0 is already a mirror",
+            ));
+        }
         if let Some(k) = self.reorder_every {
             check(
                 "options.reorder_every",
@@ -190,6 +202,7 @@ impl Default for Options {
             balsara: false,
             reorder_every: None,
             axisymmetric: false,
+            mirror: [false; 3],
             integrator: Integrator::Leapfrog,
             sleep: None,
         }

@@ -147,7 +147,7 @@ impl<const D: usize> Simulation<D> {
                 1.0
             }
         };
-        let ng = if o.axisymmetric { self.ghosts.len() } else { 0 };
+        let ng = self.ghosts.len();
         buf.core.resize(n + ng, Core::default());
         let (dmg, mats, mat) = (
             &self.particles.damage,
@@ -222,7 +222,13 @@ impl<const D: usize> Simulation<D> {
             buf.stress.clear();
         }
         if ng > 0 {
-            axi::mirror(&self.ghosts, n, &mut buf.core, &mut buf.stress);
+            axi::mirror(
+                &self.ghosts,
+                &self.ghost_flip,
+                n,
+                &mut buf.core,
+                &mut buf.stress,
+            );
         }
         let t_pack = clock.elapsed().as_secs_f64();
         let params = PassParams {
@@ -247,11 +253,13 @@ impl<const D: usize> Simulation<D> {
         );
         // The result moves out of the pool; the caller's old buffers go back in its place.
         std::mem::swap(&mut out.sums, &mut buf.pool[0]);
-        if o.axisymmetric {
-            // The images' own sums are not needed; then the hoop terms.
+        if ng > 0 {
+            // The images' own sums are not needed.
             out.sums.acc.truncate(n);
             out.sums.grad.truncate(n.min(out.sums.grad.len()));
             out.sums.xsph.truncate(n.min(out.sums.xsph.len()));
+        }
+        if o.axisymmetric {
             axi::axis_factor(
                 &self.cells,
                 &buf.core,

@@ -328,7 +328,9 @@ impl<const D: usize> Simulation<D> {
                 *e = e0[i] + 0.5 * dt * (a0.de + a1.de);
             });
         // A reflected particle's cached rates belong to its unreflected position.
-        let reflected = self.options.axisymmetric && super::axi::reflect(&mut p.x, &mut p.v) > 0;
+        let axes = self.mirror_axes();
+        let p = &mut self.particles;
+        let reflected = axes != 0 && super::axi::reflect(axes, &mut p.x, &mut p.v) > 0;
         if strength {
             p.s.par_iter_mut().enumerate().for_each(|(i, s)| {
                 for a in 0..D {
