@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use anyhow::{bail, Result};
-use ricochet_pipeline::scene::{Dimension, LatticeCells, Scene};
+use ricochet_pipeline::scene::{Dimension, LatticeCells, MirrorName, Scene};
 use ricochet_pipeline::sph_check::{
     run_scene, CheckReport, LatticeShot, SceneRun, WhippleShot, MAX_PARTICLES,
 };
@@ -118,6 +118,31 @@ pub struct Common {
     /// Print summary.json instead of the text summary.
     #[arg(long)]
     json: bool,
+    /// Symmetry planes (the scene's solver.mirror; lattice and Whipple scenes: auto): auto runs
+    /// the half (quarter) of a scene symmetric about x = 0 (and y = 0 in 3-D); none the whole.
+    #[arg(long, value_enum)]
+    mirror: Option<MirrorArg>,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum MirrorArg {
+    Auto,
+    None,
+    X,
+    Y,
+    Xy,
+}
+
+impl From<MirrorArg> for MirrorName {
+    fn from(m: MirrorArg) -> Self {
+        match m {
+            MirrorArg::Auto => MirrorName::Auto,
+            MirrorArg::None => MirrorName::None,
+            MirrorArg::X => MirrorName::X,
+            MirrorArg::Y => MirrorName::Y,
+            MirrorArg::Xy => MirrorName::Xy,
+        }
+    }
 }
 
 #[derive(clap::Args)]
@@ -241,7 +266,7 @@ pub struct WhippleArgs {
 }
 
 pub fn sph(c: &SphCommand) -> Result<()> {
-    let (scene, common) = match c {
+    let (mut scene, common) = match c {
         SphCommand::Validate(a) => return validate(a),
         SphCommand::Bench(a) => return bench(a),
         SphCommand::Run(a) => {
@@ -295,6 +320,9 @@ pub fn sph(c: &SphCommand) -> Result<()> {
             &a.common,
         ),
     };
+    if let Some(m) = common.mirror {
+        scene.solver.mirror = m.into();
+    }
     let run = SceneRun {
         scene,
         out_dir: common.out.clone(),

@@ -63,6 +63,9 @@ fn main() {
     if let Some(f) = value("--h-factor") {
         scene.solver.h_factor = f;
     }
+    // The whole scene, as PySPH runs it (the rings are symmetric about x = 0, and `auto` would
+    // run half of them).
+    scene.solver.mirror = ricochet_pipeline::scene::MirrorName::None;
     let lib = MaterialLibrary::embedded().unwrap();
     let Built::Two(mut s) = scene.build(&lib).unwrap().sim else {
         panic!("the rings are 2-D")

@@ -16,6 +16,7 @@ use ricochet_sph::Simulation;
 use ricochet_units::Real;
 use serde::{Deserialize, Serialize};
 
+use crate::mirror::Mirror;
 use crate::scene_build::{Part, PartRole};
 
 /// Grid cells by integer coordinates. The std hasher resists hostile keys, which cell indices
@@ -149,6 +150,9 @@ pub struct Debris {
     pub stop_when_spent: Option<Real>,
     /// The rear wall's lateral extent at the start (m, scene x and y; min, max).
     rear_lateral: [[Real; 2]; 2],
+    /// The symmetry planes: the particles are a half or quarter of the scene, and every sum,
+    /// extent and site here is the whole scene's (the model and its reflections).
+    mirror: Mirror,
     /// Material slower than this (m/s, 1 % of the impact speed) is not debris: plates ringing
     /// in place, fragments that cannot perforate.
     slow: Real,
@@ -234,6 +238,7 @@ impl Debris {
             stop_when_perforated: false,
             stop_when_spent: None,
             rear_lateral,
+            mirror: Mirror::default(),
             slow: 0.01 * speed,
             state,
         }
@@ -253,6 +258,17 @@ impl Debris {
             let beside = (x[k] < lo && v[k] <= 0.0) || (x[k] > hi && v[k] >= 0.0);
             !beside
         })
+    }
+
+    /// The run's symmetry planes (see [`Mirror`]): the rear wall's extent reaches across them.
+    pub fn set_mirror(&mut self, m: Mirror) {
+        for k in 0..2 {
+            if m.planes[k] {
+                let hi = self.rear_lateral[k][1];
+                self.rear_lateral[k][0] = self.rear_lateral[k][0].min(-hi);
+            }
+        }
+        self.mirror = m;
     }
 
     /// Restores the state a checkpoint kept (`observer.json`).
@@ -402,14 +418,34 @@ impl Debris {
     }
 
     /// Per cloud: particles, mass, momentum (x, z), kinetic energy, direction from +z.
+    /// With symmetry planes the whole scene's: each modelled particle also counts, reflected,
+    /// in the cloud of its reflection (`through:p1-right` reflected in x = 0 is
+    /// `through:p1-left`), so a cloud's momentum is the whole cloud's.
     pub fn cloud_totals<const D: usize>(&self, sim: &Simulation<D>) -> Vec<CloudTotals> {
         let p = &sim.particles;
-        let mut out: Vec<CloudTotals> = self
-            .state
-            .clouds
-            .iter()
-            .map(|(name, _)| CloudTotals {
-                name: name.clone(),
+        let mut names: Vec<String> = self.state.clouds.iter().map(|c| c.0.clone()).collect();
+        // Per reflection, the cloud each cloud becomes (new names join the list).
+        let reflections: Vec<u8> = self.mirror.reflections().collect();
+        let mut image: Vec<Vec<usize>> = Vec::new();
+        for &r in &reflections {
+            let mut map = Vec::new();
+            for c in 0..self.state.clouds.len() {
+                let name = self.reflected_cloud(r, &self.state.clouds[c].0);
+                let k = match names.iter().position(|n| *n == name) {
+                    Some(k) => k,
+                    None => {
+                        names.push(name);
+                        names.len() - 1
+                    }
+                };
+                map.push(k);
+            }
+            image.push(map);
+        }
+        let mut out: Vec<CloudTotals> = names
+            .into_iter()
+            .map(|name| CloudTotals {
+                name,
                 ..CloudTotals::default()
             })
             .collect();
@@ -420,16 +456,19 @@ impl Debris {
             if c == NONE {
                 continue;
             }
-            let v = to3(&p.v[i]);
-            let t = &mut out[c as usize];
-            t.particles += 1;
-            t.mass_kg += p.mass[i];
-            for k in 0..3 {
-                t.momentum[k] += p.mass[i] * v[k];
-            }
-            t.kinetic_j += 0.5 * p.mass[i] * dot3(&v, &v);
-            if self.state.clouds[c as usize].1 as usize == id {
-                rep_speed[c as usize] = dot3(&v, &v).sqrt();
+            for (r, map) in reflections.iter().zip(&image) {
+                let v = Mirror::reflect(*r, to3(&p.v[i]));
+                let k = map[c as usize];
+                let t = &mut out[k];
+                t.particles += 1;
+                t.mass_kg += p.mass[i];
+                for a in 0..3 {
+                    t.momentum[a] += p.mass[i] * v[a];
+                }
+                t.kinetic_j += 0.5 * p.mass[i] * dot3(&v, &v);
+                if self.state.clouds[c as usize].1 as usize == id && rep_speed[k].is_nan() {
+                    rep_speed[k] = dot3(&v, &v).sqrt();
+                }
             }
         }
         for (t, s) in out.iter_mut().zip(rep_speed) {
@@ -437,6 +476,17 @@ impl Debris {
             t.representative_speed_m_s = s;
         }
         out
+    }
+
+    /// The name of cloud `name` (`kind:part` or `projectile`) in the reflection `r`.
+    fn reflected_cloud(&self, r: u8, name: &str) -> String {
+        match name.split_once(':') {
+            Some((kind, part)) if r != 0 => match self.parts.iter().position(|q| q.name == part) {
+                Some(b) => format!("{kind}:{}", self.parts[self.mirror.part_of(r, b)].name),
+                None => name.to_string(),
+            },
+            _ => name.to_string(),
+        }
     }
 
     /// Mass (kg) beyond the rear wall's rear face: of other bodies, and of the wall's own failed
@@ -464,7 +514,7 @@ impl Debris {
             }
         }
         if candidates.is_empty() {
-            return (other, 0.0);
+            return (self.mirror.copies() * other, 0.0);
         }
         let wall: Vec<usize> = (0..p.len())
             .filter(|&i| self.parts[p.body[i] as usize].role == PartRole::RearWall)
@@ -482,7 +532,10 @@ impl Debris {
                 spall += p.mass[i];
             }
         }
-        (other, spall)
+        // Spall joined to the wall only across a plane is joined within the model too (a
+        // reflected neighbour is farther than the unreflected one).
+        let c = self.mirror.copies();
+        (c * other, c * spall)
     }
 
     /// The rear wall's evidence and the verdict now.
@@ -539,9 +592,12 @@ impl Debris {
             let x = to3(&p.x[i]);
             let d = sub3(&x, &self.x0[id]);
             let gone = p.damage[i] >= 1.0 || dot3(&d, &d).sqrt() > part.spacing_m;
-            let q = [self.x0[id][0] - self.aim[0], self.x0[id][1] - self.aim[1]];
-            if gone && q[0].hypot(q[1]) < 5.0 * diameter {
-                pts.push(q);
+            for r in self.mirror.reflections() {
+                let x = Mirror::reflect(r, self.x0[id]);
+                let q = [x[0] - self.aim[0], x[1] - self.aim[1]];
+                if gone && q[0].hypot(q[1]) < 5.0 * diameter {
+                    pts.push(q);
+                }
             }
         }
         if pts.is_empty() {
@@ -627,11 +683,14 @@ impl Debris {
             if self.parts[b].role == PartRole::Projectile || p.damage[i] < 0.5 {
                 continue;
             }
-            let x = self.x0[p.id[i] as usize];
-            for k in 0..3 {
-                acc[b].0[k] += p.mass[i] * x[k];
+            for r in self.mirror.reflections() {
+                let x = Mirror::reflect(r, self.x0[p.id[i] as usize]);
+                let to = self.mirror.part_of(r, b);
+                for k in 0..3 {
+                    acc[to].0[k] += p.mass[i] * x[k];
+                }
+                acc[to].1 += p.mass[i];
             }
-            acc[b].1 += p.mass[i];
         }
         let mut out: Vec<(usize, [Real; 3], Real)> = acc
             .into_iter()
@@ -723,10 +782,17 @@ impl<const D: usize> Observer<D> for Debris {
                     bulge = bulge.max(to3(&p.x[i])[2] - self.x0[id][2]);
                 }
             }
-            if p.damage[i] >= 0.5 && self.state.first_damage[b].is_none() {
-                self.state.first_damage[b] = Some(sim.time);
+            if p.damage[i] >= 0.5 {
+                for r in self.mirror.reflections() {
+                    let b = self.mirror.part_of(r, b);
+                    if self.state.first_damage[b].is_none() {
+                        self.state.first_damage[b] = Some(sim.time);
+                    }
+                }
             }
         }
+        let copies = self.mirror.copies();
+        (kp, ks, int, threat) = (copies * kp, copies * ks, copies * int, copies * threat);
         self.state.max_bulge_m = self.state.max_bulge_m.max(bulge);
         if self.state.hole_mm.is_none() && sim.time >= self.hole_time {
             self.state.hole_mm = self.bumper_hole(sim, self.diameter, self.axi);
@@ -809,7 +875,10 @@ impl<const D: usize> Observer<D> for Debris {
             self.state.next_contact_s = sim.time + self.contact_interval;
         }
         if (self.window.0..=self.window.1).contains(&sim.time) {
-            let k = (self.parts.first().map_or(0, |p| p.particles) / 20).max(3);
+            // Ranked in the whole scene: a mirrored particle stands for `copies` of them.
+            let copies = self.mirror.copies() as usize;
+            let whole = (self.parts.first().map_or(0, |p| p.particles) * copies / 20).max(3);
+            let k = whole.div_ceil(copies);
             let mut top: Vec<Real> = sim.p.iter().copied().filter(|p| *p > 0.0).collect();
             if top.len() >= k {
                 let (_, kth, _) = top.select_nth_unstable_by(k - 1, |a, b| b.total_cmp(a));

@@ -29,6 +29,7 @@ pub mod figures;
 pub mod inputs;
 pub mod lattice_optimise;
 pub mod materials;
+pub mod mirror;
 pub mod plate_fill;
 pub mod scene;
 pub mod scene_build;

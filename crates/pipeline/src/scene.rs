@@ -224,6 +224,20 @@ pub enum IntegratorName {
     Leapfrog,
 }
 
+/// Which symmetry planes a scene is run with (`solver.mirror`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MirrorName {
+    /// Every plane x = 0 (2-D and 3-D) and y = 0 (3-D) the scene is symmetric about.
+    Auto,
+    /// None: the whole scene.
+    None,
+    /// x = 0 only, y = 0 only, or both (an error when the scene is not symmetric about them).
+    X,
+    Y,
+    Xy,
+}
+
 /// The solver's settings, with the defaults a lattice check uses (docs/scene-format.md).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -275,6 +289,11 @@ pub struct Solver {
     /// stresses up to `sleep_tolerance` x rho V^2 of that body.
     pub sleep: bool,
     pub sleep_tolerance: Real,
+    /// Symmetry planes (`auto`, the default, `none`, `x`, `y`, `xy`): a scene symmetric about
+    /// x = 0 (and y = 0 in 3-D) runs as its half (quarter), the planes mirrors with images
+    /// (docs/sph.md, "Symmetry planes"). Energies, masses, clouds, holes and extents are
+    /// reported for the whole scene; `particles` counts the modelled ones.
+    pub mirror: MirrorName,
 }
 
 impl Default for Solver {
@@ -302,6 +321,7 @@ impl Default for Solver {
             stop_when_spent_fraction: Some(1e-3),
             sleep: true,
             sleep_tolerance: 1e-6,
+            mirror: MirrorName::Auto,
         }
     }
 }
@@ -526,6 +546,24 @@ impl Scene {
             ));
         }
         pos("solver.sleep_tolerance", s.sleep_tolerance, 1e-2, "")?;
+        let allowed = match self.dimension {
+            Dimension::Axi => "auto or none in an r-z scene (the axis is its mirror)",
+            Dimension::Plane => "auto, none or x in a 2-D scene",
+            Dimension::Three => "auto, none, x, y or xy",
+        };
+        let ok = match (self.dimension, s.mirror) {
+            (_, MirrorName::Auto | MirrorName::None) => true,
+            (Dimension::Axi, _) => false,
+            (Dimension::Plane, m) => m == MirrorName::X,
+            (Dimension::Three, _) => true,
+        };
+        if !ok {
+            return Err(field_err(
+                "solver.mirror",
+                format!("{:?}", s.mirror).to_lowercase(),
+                allowed,
+            ));
+        }
         if let Some(f) = s.stop_when_spent_fraction {
             pos("solver.stop_when_spent_fraction", f, 0.1, "")?;
         }

@@ -58,6 +58,8 @@ struct Fill {
     parts: Vec<Part>,
     /// Per part: points (m, scene coordinates) and the velocity (m/s).
     points: Vec<(Vec<[Real; 3]>, [Real; 3])>,
+    /// The projectile's centre (part 0; m, scene coordinates), for the symmetry planes.
+    ball: Option<[Real; 3]>,
 }
 
 /// A scene ready to run, in its dimension.
@@ -79,6 +81,9 @@ pub struct BuiltScene {
     pub initial_kinetic: Real,
     /// Time at which the projectile reaches the front face (s).
     pub contact_time: Real,
+    /// The symmetry planes the scene runs with (the masses and energies above are the whole
+    /// scene's, the particles the model's).
+    pub mirror: crate::mirror::Mirror,
 }
 
 fn mm(v: Real) -> Real {
@@ -118,6 +123,7 @@ impl Scene {
         let mut f = Fill {
             parts: Vec::new(),
             points: Vec::new(),
+            ball: None,
         };
         let aim_x = self.projectile().map_or(0.0, |p| mm(p.offset_mm));
         let aim_y = self.projectile().map_or(0.0, |p| mm(p.offset_y_mm));
@@ -360,7 +366,16 @@ impl Scene {
             ];
             let v = pb.speed_km_s * 1e3;
             contact = gap / (v * dir[2]);
+            // Off the planes x = 0 (and y = 0 in 3-D) that hold its centre and path, so that a
+            // symmetric scene can be mirrored in them (`mirror`).
+            let half = [
+                crate::mirror::in_plane(&c, &dir, 0),
+                dim == Dimension::Three && crate::mirror::in_plane(&c, &dir, 1),
+            ];
             let pts: Vec<[Real; 3]> = match dim {
+                Dimension::Three | Dimension::Plane if half != [false; 2] => {
+                    crate::mirror::ball_points(c, r, dx, dim == Dimension::Three, half)
+                }
                 Dimension::Three => ball_points::<3>(c, r, dx),
                 Dimension::Plane => ball_points::<2>([c[0], c[2]], r, dx)
                     .into_iter()
@@ -391,6 +406,7 @@ impl Scene {
                 particles: pts.len(),
                 mass_kg: 0.0,
             };
+            f.ball = Some(c);
             // The projectile is body 0: the history's first columns are its energies.
             f.parts.insert(0, p);
             f.points
@@ -472,6 +488,14 @@ impl Scene {
     pub fn build(&self, lib: &MaterialLibrary) -> Result<BuiltScene> {
         let (mut fill, aim, direction, contact) = self.fill(lib)?;
         check_overlaps(&fill, self.dimension)?;
+        let mirror = crate::mirror::apply(
+            self.solver.mirror,
+            self.dimension,
+            &mut fill.parts,
+            &mut fill.points,
+            fill.ball,
+            direction,
+        )?;
         let s = &self.solver;
         let model = MaterialModel {
             strength: s.strength,
@@ -529,6 +553,8 @@ impl Scene {
                 crate::scene::IntegratorName::Leapfrog => ricochet_sph::Integrator::Leapfrog,
             },
             axisymmetric: self.dimension == Dimension::Axi,
+            // Scene x is the solver's axis 0 in 2-D and 3-D, scene y its axis 1 in 3-D.
+            mirror: [mirror.planes[0], mirror.planes[1], false],
             ..Options::default()
         };
         let mut kinetic = 0.0;
@@ -599,14 +625,16 @@ impl Scene {
                 Built::Two(Simulation::new(p, mats, options)?)
             }
         };
+        let copies = mirror.copies();
         Ok(BuiltScene {
             sim,
             parts: fill.parts,
             aim,
             direction,
-            projectile_mass: m_proj,
-            initial_kinetic: kinetic,
+            projectile_mass: copies * m_proj,
+            initial_kinetic: copies * kinetic,
             contact_time: contact,
+            mirror,
         })
     }
 }

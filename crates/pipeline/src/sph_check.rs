@@ -15,6 +15,7 @@ use serde::{Deserialize, Serialize};
 use crate::debris::{CloudTotals, Debris, RearWall, CLOUDS_HEADER};
 use crate::error::{message, Context, Result};
 use crate::inputs::lattice_file;
+use crate::mirror::Mirror;
 use crate::scene::{
     Body, Dimension, LatticeBody, LatticeCells, ProjectileBody, Scene, Solver, WhippleBody,
     SCENE_FORMAT,
@@ -89,9 +90,16 @@ pub struct CheckReport {
     /// plate, and in panels sleeping takes the far plates out (docs/sph.md, "What else a run
     /// could skip").
     pub pruned: Vec<String>,
+    /// The parts' particles and masses are the model's: with `mirror_planes`, a half or a
+    /// quarter of the scene.
     pub parts: Vec<Part>,
+    /// The symmetry planes the scene ran with (`solver.mirror`): the particles are the half or
+    /// quarter of the scene on their positive sides; energies, masses, clouds, the hole, the
+    /// extents and the verdict are the whole scene's.
+    pub mirror_planes: Vec<&'static str>,
     /// Where each body's particles are at the end (mm, scene coordinates x, y, z).
     pub extent_mm: std::collections::BTreeMap<String, Extent>,
+    /// The particles modelled (see `mirror_planes`).
     pub particles: usize,
     pub steps: u64,
     pub time_us: Real,
@@ -115,12 +123,17 @@ pub struct CheckReport {
 impl CheckReport {
     pub fn text(&self) -> String {
         let mut s = format!(
-            "{} ({}): {} after {:.2} us, {} particles, {} steps, {:.1} s\n",
+            "{} ({}): {} after {:.2} us, {} particles{}, {} steps, {:.1} s\n",
             self.scene,
             self.dimension,
             self.stop_reason,
             self.time_us,
             self.particles,
+            if self.mirror_planes.is_empty() {
+                String::new()
+            } else {
+                format!(" (mirrored in {})", self.mirror_planes.join(" and "))
+            },
             self.steps,
             self.wall_time_s
         );
@@ -220,6 +233,7 @@ pub fn run_scene<'a>(
         projectile_mass,
         initial_kinetic,
         contact_time,
+        mirror,
     } = built;
     let p = scene.projectile().cloned();
     let (diam, speed) = p.map_or((1e-3, 1.0), |p| (p.diameter_mm * 1e-3, p.speed_km_s * 1e3));
@@ -235,6 +249,7 @@ pub fn run_scene<'a>(
         projectile_mass,
         initial_kinetic,
         traced,
+        mirror,
     };
     match sim {
         Built::Two(s) => ctx.go(s, stop, progress),
@@ -254,6 +269,7 @@ struct Ctx<'a> {
     projectile_mass: Real,
     initial_kinetic: Real,
     traced: Vec<(String, Real)>,
+    mirror: crate::mirror::Mirror,
 }
 
 impl<'a> Ctx<'a> {
@@ -273,6 +289,7 @@ impl<'a> Ctx<'a> {
             self.speed,
             self.projectile_mass,
         );
+        obs.set_mirror(self.mirror.clone());
         obs.stop_when_perforated = self.scene.solver.stop_when_perforated;
         obs.stop_when_spent = self.scene.solver.stop_when_spent_fraction;
         let t_end = self.scene.end_time_us * 1e-6;
@@ -381,7 +398,8 @@ impl<'a> Ctx<'a> {
             clouds,
             measured_angles_deg: angles,
             pruned: Vec::new(),
-            extent_mm: extents(&sim, &obs.parts),
+            extent_mm: extents(&sim, &obs.parts, &self.mirror),
+            mirror_planes: self.mirror.names(),
             parts: obs.parts.clone(),
             particles: summary.particles,
             steps: summary.steps,
@@ -397,8 +415,8 @@ impl<'a> Ctx<'a> {
                 _ => None,
             },
             energy_error_relative: summary.energy_error(),
-            kinetic_energy_final_j: summary.kinetic_final,
-            internal_energy_final_j: summary.internal_final,
+            kinetic_energy_final_j: self.mirror.copies() * summary.kinetic_final,
+            internal_energy_final_j: self.mirror.copies() * summary.internal_final,
             solver_time_s: [
                 summary.timings.search,
                 summary.timings.pack,
@@ -418,6 +436,7 @@ impl<'a> Ctx<'a> {
 fn extents<const D: usize>(
     sim: &Simulation<D>,
     parts: &[Part],
+    mirror: &Mirror,
 ) -> std::collections::BTreeMap<String, Extent> {
     let p = &sim.particles;
     let mut out: Vec<Extent> = parts
@@ -433,10 +452,13 @@ fn extents<const D: usize>(
         } else {
             [p.x[i][0], 0.0, p.x[i][D - 1]]
         };
-        let e = &mut out[p.body[i] as usize];
-        for (k, c) in x.iter().enumerate() {
-            e.min[k] = e.min[k].min(c * 1e3);
-            e.max[k] = e.max[k].max(c * 1e3);
+        // The whole scene's: the model and its reflections.
+        for r in mirror.reflections() {
+            let e = &mut out[mirror.part_of(r, p.body[i] as usize)];
+            for (k, c) in Mirror::reflect(r, x).iter().enumerate() {
+                e.min[k] = e.min[k].min(c * 1e3);
+                e.max[k] = e.max[k].max(c * 1e3);
+            }
         }
     }
     parts

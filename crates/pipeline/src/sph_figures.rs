@@ -53,7 +53,13 @@ fn velocity(dim: Dimension, v: [Real; 3]) -> (Real, Real) {
 fn snapshot_panel(
     frame: &Frame,
     time_us: Real,
-    (dim, projectile_bodies, spacing_mm, speed_m_s): (Dimension, &[bool], Real, Real),
+    (dim, projectile_bodies, spacing_mm, speed_m_s, mirror_x): (
+        Dimension,
+        &[bool],
+        Real,
+        Real,
+        bool,
+    ),
     colouring: Colouring,
     view: ((Real, Real), (Real, Real)),
 ) -> Diagram {
@@ -83,8 +89,9 @@ fn snapshot_panel(
             }
             Colouring::Speed => colormap(speed / speed_m_s),
         };
-        // r-z frames hold r >= 0: the section is drawn mirrored about the axis.
-        let mirror = if dim == Dimension::Axi {
+        // r-z frames hold r >= 0, and a run mirrored in x = 0 the half x > 0: the section is
+        // drawn with its reflection.
+        let mirror = if dim == Dimension::Axi || mirror_x {
             vec![1.0, -1.0]
         } else {
             vec![1.0]
@@ -187,6 +194,10 @@ pub fn snapshots(run: &Path, dim: Dimension, title: &str) -> Result<Vec<String>>
         .filter_map(|p| p.get("spacing_m").and_then(|s| s.as_f64()))
         .fold(0.0, Real::max)
         * 1e3;
+    let mirror_x = summary
+        .get("mirror_planes")
+        .and_then(|m| m.as_array())
+        .is_some_and(|m| m.iter().any(|p| p.as_str() == Some("x = 0")));
     let all = read_pvd(&run.join("frames.pvd"))?;
     let frames = pick_frames(&all, run, &[0.1, 0.2, 0.5, 1.0])?;
     // The view: the shield and projectile as they were at the start, with a margin.
@@ -204,7 +215,11 @@ pub fn snapshots(run: &Path, dim: Dimension, title: &str) -> Result<Vec<String>>
     for &p in &first.points {
         if let Some((x, z)) = section(dim, p, SLAB * 1e-3 * spacing_mm) {
             let x = x * 1e3;
-            let xl = if dim == Dimension::Axi { -x } else { x };
+            let xl = if dim == Dimension::Axi || mirror_x {
+                -x
+            } else {
+                x
+            };
             x0 = x0.min(xl);
             x1 = x1.max(x);
             z0 = z0.min(z * 1e3);
@@ -241,7 +256,7 @@ pub fn snapshots(run: &Path, dim: Dimension, title: &str) -> Result<Vec<String>>
                 snapshot_panel(
                     f,
                     t * 1e6,
-                    (dim, &projectile, spacing_mm, speed),
+                    (dim, &projectile, spacing_mm, speed, mirror_x),
                     colouring,
                     view,
                 )

@@ -1,15 +1,16 @@
 //! The savings of the solver: on the 2-D paper lattice at 0 and 30 deg, a run with sleeping
 //! particles and the run without give the same rear-wall verdict and the same energy history
-//! within a stated tolerance; a shot whose projectile the bumper stops ends early with the
-//! verdict of the whole run.
+//! within a stated tolerance, and so do the half model in the symmetry plane and the whole
+//! lattice; a shot whose projectile the bumper stops ends early with the verdict of the whole
+//! run.
 
-use ricochet_pipeline::scene::{Dimension, Scene};
+use ricochet_pipeline::scene::{Dimension, MirrorName, Scene};
 use ricochet_pipeline::sph_check::{run_scene, CheckReport, LatticeShot, SceneRun, WhippleShot};
 
 /// The paper's shot at `angle_deg` (5.02 mm at 6.23 / 6.33 km/s), 0.4 mm spacing (2.4
 /// particles through the thinnest plate: a coarse, quick run; the comparison needs the same
-/// scene twice, not the finest), 30 us, with `solver.sleep` as given.
-fn run(angle_deg: f64, sleep: bool) -> (CheckReport, Vec<(f64, f64)>) {
+/// scene twice, not the finest), 30 us, with `solver.sleep` and `solver.mirror` as given.
+fn run(angle_deg: f64, sleep: bool, mirror: MirrorName) -> (CheckReport, Vec<(f64, f64)>) {
     let mut scene = LatticeShot {
         lattice: "zheng2025".into(),
         angle_deg,
@@ -26,11 +27,12 @@ fn run(angle_deg: f64, sleep: bool) -> (CheckReport, Vec<(f64, f64)>) {
     .scene()
     .unwrap();
     scene.solver.sleep = sleep;
-    run_in(scene, &format!("{angle_deg}-{sleep}"))
+    scene.solver.mirror = mirror;
+    run_in(scene, &format!("{angle_deg}-{sleep}-{mirror:?}"))
 }
 
 /// Runs `scene` in a fresh temporary folder: the report and the total kinetic energy per
-/// history row.
+/// history row (the observer's columns: the whole scene's, also in a mirrored run).
 fn run_in(scene: Scene, tag: &str) -> (CheckReport, Vec<(f64, f64)>) {
     let dir = std::env::temp_dir().join(format!("ricochet-savings-{}-{tag}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
@@ -50,8 +52,9 @@ fn run_in(scene: Scene, tag: &str) -> (CheckReport, Vec<(f64, f64)>) {
     let mut lines = csv.lines();
     let head: Vec<&str> = lines.next().unwrap().split(',').collect();
     let kinetic: Vec<usize> = (0..head.len())
-        .filter(|&k| head[k].starts_with("kinetic_j_body"))
+        .filter(|&k| head[k] == "kinetic_j_projectile_material" || head[k] == "kinetic_j_shield")
         .collect();
+    assert_eq!(kinetic.len(), 2, "{head:?}");
     let rows = lines
         .map(|l| {
             let v: Vec<f64> = l.split(',').map(|c| c.parse().unwrap()).collect();
@@ -65,7 +68,10 @@ fn run_in(scene: Scene, tag: &str) -> (CheckReport, Vec<(f64, f64)>) {
 #[test]
 fn sleeping_keeps_the_lattice_verdict_and_energy_history() {
     for angle in [0.0, 30.0] {
-        let ((full, hf), (slept, hs)) = rayon::join(|| run(angle, false), || run(angle, true));
+        let ((full, hf), (slept, hs)) = rayon::join(
+            || run(angle, false, MirrorName::Auto),
+            || run(angle, true, MirrorName::Auto),
+        );
         eprintln!(
             "{angle} deg: without sleeping {} ({:.1} s, {:.4} g/m through), with {} ({:.1} s, \
              {:.4} g/m, {:.1} % of particle-steps asleep)",
@@ -98,6 +104,82 @@ fn sleeping_keeps_the_lattice_verdict_and_energy_history() {
         );
         assert!(worst < 2e-3, "{angle} deg: {worst:.2e}");
     }
+}
+
+/// The half model: at 0 deg the lattice and the shot are symmetric about x = 0, and `auto`
+/// runs the half x > 0 with the plane a mirror (docs/sph.md, "Symmetry planes"); at 30 deg
+/// there is no plane and `auto` runs the whole. The half gives the whole run's verdict and
+/// kinetic energy history (the whole scene's sums) to round-off grown by the debris: measured
+/// 8.2e-9 of the initial kinetic energy at 0.4 mm (2026-12-17); 1e-6 leaves room for another
+/// machine's round-off, far below any difference the diagnostics resolve.
+#[test]
+fn the_half_model_keeps_the_lattice_verdict_and_energy_history() {
+    let ((whole, hw), (half, hh)) = rayon::join(
+        || run(0.0, true, MirrorName::None),
+        || run(0.0, true, MirrorName::Auto),
+    );
+    eprintln!(
+        "0 deg: whole {} ({} particles, {:.1} s), half {} ({} particles, {:.1} s)",
+        whole.verdict,
+        whole.particles,
+        whole.wall_time_s,
+        half.verdict,
+        half.particles,
+        half.wall_time_s
+    );
+    assert!(whole.mirror_planes.is_empty());
+    assert_eq!(half.mirror_planes, ["x = 0"]);
+    assert_eq!(2 * half.particles, whole.particles);
+    assert_eq!(whole.verdict, half.verdict);
+    assert_eq!(whole.steps, half.steps);
+    let rel = |a: f64, b: f64| (a - b).abs() / b.abs().max(1e-300);
+    assert!(
+        rel(
+            half.initial_kinetic_energy_j,
+            whole.initial_kinetic_energy_j
+        ) < 1e-12
+    );
+    let hole = |r: &CheckReport| r.bumper_hole_mm.as_ref().unwrap().major;
+    assert!(
+        (hole(&half) - hole(&whole)).abs() < 1e-9,
+        "{} {}",
+        hole(&half),
+        hole(&whole)
+    );
+    assert!(rel(half.peak_pressure_gpa, whole.peak_pressure_gpa) < 1e-6);
+    let k0 = hw[0].1;
+    assert_eq!(hw.len(), hh.len());
+    let worst = hw
+        .iter()
+        .zip(&hh)
+        .map(|(a, b)| (b.1 - a.1).abs() / k0)
+        .fold(0.0, f64::max);
+    eprintln!("0 deg: the half's kinetic energy history differs by {worst:.2e} of the initial");
+    assert!(worst < 1e-6, "{worst:.2e}");
+    // No plane at 30 deg; asked for, a plane the scene does not have is an error naming it.
+    let mut s = LatticeShot {
+        lattice: "zheng2025".into(),
+        angle_deg: 30.0,
+        velocity_km_s: 6.33,
+        diameter_mm: 5.02,
+        offset_mm: 0.0,
+        projectile_material: "al6061-paper".into(),
+        dimension: Dimension::Plane,
+        particle_spacing_mm: Some(0.4),
+        end_time_us: Some(1.0),
+        cells: Default::default(),
+        allow_thin: true,
+    }
+    .scene()
+    .unwrap();
+    let lib = ricochet_materials::MaterialLibrary::embedded().unwrap();
+    assert_eq!(s.build(&lib).unwrap().mirror.planes, [false; 2]);
+    s.solver.mirror = MirrorName::X;
+    let e = s.build(&lib).err().unwrap().to_string();
+    assert!(
+        e.contains("solver.mirror = x") && e.contains("path is off the plane"),
+        "{e}"
+    );
 }
 
 /// A 2 mm sphere at 1 km/s into a 6 mm bumper (r-z, 30 mm stand-off, 3 mm wall): the bumper
