@@ -102,6 +102,9 @@ pub struct CheckReport {
     /// The particles modelled (see `mirror_planes`).
     pub particles: usize,
     pub steps: u64,
+    /// Right-hand sides evaluated: one a step with the leapfrog, plus one after each step in
+    /// which a particle was reflected at a mirror (its cached rates no longer apply).
+    pub right_hand_sides: u64,
     pub time_us: Real,
     pub wall_time_s: Real,
     /// `completed`, `settled` (an early stop, see `settled`), `interrupted` or `failed`.
@@ -403,6 +406,7 @@ impl<'a> Ctx<'a> {
             parts: obs.parts.clone(),
             particles: summary.particles,
             steps: summary.steps,
+            right_hand_sides: summary.evaluations,
             time_us: summary.time * 1e6,
             wall_time_s: summary.wall_time_s,
             stop_reason: summary.stop.name(),

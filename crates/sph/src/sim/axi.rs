@@ -120,20 +120,46 @@ pub(crate) fn hoop_terms<const D: usize>(
     });
 }
 
-/// Reflects particles that crossed a mirror (bit k of `axes`: x_k = 0) in a step:
-/// x_k -> -x_k, v_k -> -v_k; returns how many.
-pub(crate) fn reflect<const D: usize>(axes: u8, x: &mut [[Real; D]], v: &mut [[Real; D]]) -> usize {
-    let mut count = 0;
-    for (x, v) in x.iter_mut().zip(v.iter_mut()) {
+/// Reflects particles that crossed a mirror (bit k of `axes`: x_k = 0) in a step: x_k -> -x_k,
+/// v_k -> -v_k, and the deviator's entries across the mirror (see [`mirror`]); `out` gets
+/// each reflected particle with the axes it was reflected in.
+pub(crate) fn reflect<const D: usize>(
+    axes: u8,
+    x: &mut [[Real; D]],
+    v: &mut [[Real; D]],
+    s: &mut [Tensor<D>],
+    out: &mut Vec<(u32, u8)>,
+) {
+    out.clear();
+    for (i, (x, v)) in x.iter_mut().zip(v.iter_mut()).enumerate() {
+        let mut f = 0u8;
         for k in 0..D {
             if axes & (1 << k) != 0 && x[k] < 0.0 {
                 x[k] = -x[k];
                 v[k] = -v[k];
-                count += 1;
+                f |= 1 << k;
+            }
+        }
+        if f != 0 {
+            if let Some(t) = s.get_mut(i) {
+                flip_tensor(t, f);
+            }
+            out.push((i as u32, f));
+        }
+    }
+}
+
+/// A tensor as seen in the mirror of the axes of `f`: entry (a, b) reversed when exactly one of
+/// a, b is reflected.
+#[inline]
+pub(crate) fn flip_tensor<const D: usize>(t: &mut Tensor<D>, f: u8) {
+    for a in 0..D {
+        for b in 0..D {
+            if ((f >> a) ^ (f >> b)) & 1 != 0 {
+                t[a][b] = -t[a][b];
             }
         }
     }
-    count
 }
 
 /// The factor G_i (see the module's doc) of the `n` particles: summed over the list for those

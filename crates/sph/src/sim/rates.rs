@@ -22,6 +22,30 @@ pub(crate) struct Rates<const D: usize> {
     pub(crate) xsph_eps: Real,
 }
 
+impl<const D: usize> Rates<D> {
+    /// Particle `i`'s rates as those of its mirror image in the axes of `f`: after a particle
+    /// is reflected at a mirror it stands where its image stood, and its image's rates are its
+    /// own rates reflected, so a leapfrog's cached rates stay those of the reflected state.
+    pub(crate) fn reflect(&mut self, i: usize, f: u8) {
+        let sign = |a: usize| if f & (1 << a) != 0 { -1.0 } else { 1.0 };
+        for a in 0..D {
+            self.sums.acc[i].a[a] *= sign(a);
+        }
+        if let Some(x) = self.sums.xsph.get_mut(i) {
+            for (a, c) in x.iter_mut().enumerate() {
+                *c *= sign(a);
+            }
+        }
+        if let Some(g) = self.sums.grad.get_mut(i) {
+            axi::flip_tensor(&mut g.l, f);
+            axi::flip_tensor(&mut g.m, f);
+        }
+        if let Some(ds) = self.ds.get_mut(i) {
+            axi::flip_tensor(ds, f);
+        }
+    }
+}
+
 /// Buffers of the pair pass: the packed per-particle records and one set of sums per thread.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct PassBuffers<const D: usize> {

@@ -23,6 +23,8 @@ pub(crate) struct StepBuffers<const D: usize> {
     e1: Vec<Real>,
     s1: Vec<Tensor<D>>,
     rate: Vec<Real>,
+    /// The particles reflected at a mirror in the last step, with their axes.
+    reflected: Vec<(u32, u8)>,
     r0: Rates<D>,
     r1: Rates<D>,
     /// Leapfrog: the fingerprint of the state that `r0` serves as the first kick of (the end
@@ -327,10 +329,6 @@ impl<const D: usize> Simulation<D> {
                 *rho = rho0[i] + 0.5 * dt * (a0.drho + a1.drho);
                 *e = e0[i] + 0.5 * dt * (a0.de + a1.de);
             });
-        // A reflected particle's cached rates belong to its unreflected position.
-        let axes = self.mirror_axes();
-        let p = &mut self.particles;
-        let reflected = axes != 0 && super::axi::reflect(axes, &mut p.x, &mut p.v) > 0;
         if strength {
             p.s.par_iter_mut().enumerate().for_each(|(i, s)| {
                 for a in 0..D {
@@ -348,6 +346,18 @@ impl<const D: usize> Simulation<D> {
                 .extend((0..n).map(|i| 0.5 * (r0.strain_rate[i] + r1.strain_rate[i])));
             self.plasticity(&mut s, &e, &b.rate, true);
             (self.particles.s, self.particles.e) = (s, e);
+        }
+        // A particle that crossed a mirror comes back reflected (with its deviator); its
+        // rates for the next step's first kick are its image's (`Rates::reflect`).
+        let axes = self.mirror_axes();
+        if axes != 0 {
+            let p = &mut self.particles;
+            super::axi::reflect(axes, &mut p.x, &mut p.v, &mut p.s, &mut b.reflected);
+            if leapfrog {
+                for &(i, f) in &b.reflected {
+                    b.r1.reflect(i as usize, f);
+                }
+            }
         }
         self.time += dt;
         self.steps += 1;
@@ -369,7 +379,7 @@ impl<const D: usize> Simulation<D> {
         );
         self.update_eos(&rho, &e);
         (self.particles.rho, self.particles.e) = (rho, e);
-        if leapfrog && !reflected {
+        if leapfrog {
             // The second evaluation's rates are the next step's first kick.
             std::mem::swap(&mut b.r0, &mut b.r1);
             b.r0_for = Some(fingerprint(&self.particles));
@@ -392,5 +402,89 @@ impl<const D: usize> Simulation<D> {
             self.step_toward(t_end)?;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{Options, Particles, Simulation};
+    use crate::fixtures::block;
+    use crate::{BodyId, MaterialId, ParticleInit};
+
+    /// A 2-D elastic-plastic block against the mirror x = 0, its first column 0.02 dx from it and
+    /// moving into it (so it crosses in the first step); `whole`: with its mirror image instead of
+    /// the mirror.
+    fn against_mirror(whole: bool) -> Simulation<2> {
+        let src = block::<2>(12, true).unwrap();
+        let dx = 1.0 / 12.0;
+        let mut p = Particles::<2>::default();
+        for i in 0..src.particles.len() {
+            let [x, y] = src.particles.x[i];
+            let x = x - 0.48 * dx;
+            let v = if x < dx {
+                [-0.5, 0.02 * y]
+            } else {
+                [-0.1 * x, 0.01 * y]
+            };
+            for s in if whole { vec![1.0, -1.0] } else { vec![1.0] } {
+                p.add(ParticleInit {
+                    x: [s * x, y],
+                    v: [s * v[0], v[1]],
+                    mass: src.particles.mass[i],
+                    rho: 1.0,
+                    e: 0.0,
+                    h: 1.3 * dx,
+                    body: BodyId(0),
+                    material: MaterialId(0),
+                });
+            }
+        }
+        let o = Options {
+            mirror: [!whole, false, false],
+            ..src.options
+        };
+        Simulation::new(p, src.materials.clone(), o).unwrap()
+    }
+
+    /// Particles that cross a mirror in a leapfrog step come back reflected, deviator included,
+    /// and keep their rates (reflected) as the next step's first kick: the mirrored run follows
+    /// the whole one to round-off and spends no extra evaluation. (Dropping the rates, as the
+    /// r-z axis did before, re-evaluates them at the corrected state: off by 1e-4 here.)
+    #[test]
+    fn reflected_particles_keep_their_rates() {
+        let (mut half, mut whole) = (against_mirror(false), against_mirror(true));
+        let mut crossed = 0;
+        for _ in 0..4 {
+            half.step().unwrap();
+            whole.step().unwrap();
+            crossed += half.step_buf.reflected.len();
+        }
+        assert!(crossed > 0, "no particle crossed the mirror");
+        assert_eq!(half.evaluations, whole.evaluations);
+        assert_eq!(half.evaluations, half.steps + 1);
+        // The whole run's half x > 0 against the mirrored run, matched by position.
+        let key = |x: &[f64; 2]| ((x[0] * 1e6).round() as i64, (x[1] * 1e6).round() as i64);
+        let pick = |s: &Simulation<2>, right: bool| {
+            let p = &s.particles;
+            let mut v: Vec<usize> = (0..p.len())
+                .filter(|&i| !right || p.x[i][0] > 0.0)
+                .collect();
+            v.sort_by_key(|&i| key(&p.x[i]));
+            v
+        };
+        let (a, b) = (pick(&half, false), pick(&whole, true));
+        assert_eq!(a.len(), b.len());
+        let (ph, pw) = (&half.particles, &whole.particles);
+        let mut worst = 0.0f64;
+        for (&i, &k) in a.iter().zip(&b) {
+            for c in 0..2 {
+                worst = worst.max((ph.x[i][c] - pw.x[k][c]).abs() * 12.0);
+                worst = worst.max((ph.v[i][c] - pw.v[k][c]).abs() / 0.5);
+                for d in 0..2 {
+                    worst = worst.max((ph.s[i][c][d] - pw.s[k][c][d]).abs() / 0.01);
+                }
+            }
+        }
+        assert!(worst < 1e-9, "{worst:e} ({crossed} reflections)");
     }
 }
