@@ -11,7 +11,15 @@ use ricochet_pipeline::sph_check::{run_scene, CheckReport, LatticeShot, SceneRun
 /// particles through the thinnest plate: a coarse, quick run; the comparison needs the same
 /// scene twice, not the finest), 30 us, with `solver.sleep` and `solver.mirror` as given.
 fn run(angle_deg: f64, sleep: bool, mirror: MirrorName) -> (CheckReport, Vec<(f64, f64)>) {
-    let mut scene = LatticeShot {
+    let mut scene = shot(angle_deg, None);
+    scene.solver.sleep = sleep;
+    scene.solver.mirror = mirror;
+    run_in(scene, &format!("{angle_deg}-{sleep}-{mirror:?}"))
+}
+
+/// The paper's shot at `angle_deg` in 2-D at 0.4 mm, to `end_time_us` (30 by default).
+fn shot(angle_deg: f64, end_time_us: Option<f64>) -> Scene {
+    LatticeShot {
         lattice: "zheng2025".into(),
         angle_deg,
         velocity_km_s: if angle_deg == 0.0 { 6.23 } else { 6.33 },
@@ -20,15 +28,12 @@ fn run(angle_deg: f64, sleep: bool, mirror: MirrorName) -> (CheckReport, Vec<(f6
         projectile_material: "al6061-paper".into(),
         dimension: Dimension::Plane,
         particle_spacing_mm: Some(0.4),
-        end_time_us: None,
+        end_time_us,
         cells: Default::default(),
         allow_thin: true,
     }
     .scene()
-    .unwrap();
-    scene.solver.sleep = sleep;
-    scene.solver.mirror = mirror;
-    run_in(scene, &format!("{angle_deg}-{sleep}-{mirror:?}"))
+    .unwrap()
 }
 
 /// Runs `scene` in a fresh temporary folder: the report and the total kinetic energy per
@@ -157,21 +162,7 @@ fn the_half_model_keeps_the_lattice_verdict_and_energy_history() {
     eprintln!("0 deg: the half's kinetic energy history differs by {worst:.2e} of the initial");
     assert!(worst < 1e-6, "{worst:.2e}");
     // No plane at 30 deg; asked for, a plane the scene does not have is an error naming it.
-    let mut s = LatticeShot {
-        lattice: "zheng2025".into(),
-        angle_deg: 30.0,
-        velocity_km_s: 6.33,
-        diameter_mm: 5.02,
-        offset_mm: 0.0,
-        projectile_material: "al6061-paper".into(),
-        dimension: Dimension::Plane,
-        particle_spacing_mm: Some(0.4),
-        end_time_us: Some(1.0),
-        cells: Default::default(),
-        allow_thin: true,
-    }
-    .scene()
-    .unwrap();
+    let mut s = shot(30.0, Some(1.0));
     let lib = ricochet_materials::MaterialLibrary::embedded().unwrap();
     assert_eq!(s.build(&lib).unwrap().mirror.planes, [false; 2]);
     s.solver.mirror = MirrorName::X;

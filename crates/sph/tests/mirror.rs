@@ -131,10 +131,10 @@ fn compare<const D: usize>(mirror: [bool; 3], copies: f64) -> (f64, f64, f64) {
 /// half model cut without the images is off by 5 dx and 0.8 of the speed.)
 const TOL: f64 = 1e-9;
 
-#[test]
-fn a_half_model_follows_the_full_one_in_2d() {
-    let (dx, dv, dk) = compare::<2>([true, false, false], 2.0);
-    eprintln!("2d dx {dx:e} dv {dv:e} dKE {dk:e}");
+/// The mirrored model against the full one, within `TOL`.
+fn follows<const D: usize>(mirror: [bool; 3], copies: f64) {
+    let (dx, dv, dk) = compare::<D>(mirror, copies);
+    eprintln!("{D}-D: dx {dx:e} dv {dv:e} dKE {dk:e}");
     assert!(
         dx < TOL && dv < TOL && dk < TOL,
         "dx {dx:e} dv {dv:e} dKE {dk:e}"
@@ -142,13 +142,13 @@ fn a_half_model_follows_the_full_one_in_2d() {
 }
 
 #[test]
+fn a_half_model_follows_the_full_one_in_2d() {
+    follows::<2>([true, false, false], 2.0);
+}
+
+#[test]
 fn a_quarter_model_follows_the_full_one_in_3d() {
-    let (dx, dv, dk) = compare::<3>([true, true, false], 4.0);
-    eprintln!("3d dx {dx:e} dv {dv:e} dKE {dk:e}");
-    assert!(
-        dx < TOL && dv < TOL && dk < TOL,
-        "dx {dx:e} dv {dv:e} dKE {dk:e}"
-    );
+    follows::<3>([true, true, false], 4.0);
 }
 
 #[test]
