@@ -154,31 +154,22 @@ fn a_quarter_model_follows_the_full_one_in_3d() {
 #[test]
 fn a_mirror_the_scene_cannot_have_is_refused() {
     let (sim, _) = impact::<2>([false; 3]);
-    let (p, m) = (sim.particles.clone(), sim.materials.clone());
-    // Particles on both sides of the plane.
-    let o = Options {
-        mirror: [true, false, false],
-        ..Options::default()
+    let refused = |mirror: [bool; 3], axisymmetric: bool| {
+        let o = Options {
+            mirror,
+            axisymmetric,
+            ..Options::default()
+        };
+        let (p, m) = (sim.particles.clone(), sim.materials.clone());
+        Simulation::new(p, m, o).unwrap_err().to_string()
     };
-    let e = Simulation::new(p.clone(), m.clone(), o)
-        .unwrap_err()
-        .to_string();
+    // Particles on both sides of the plane.
+    let e = refused([true, false, false], false);
     assert!(e.contains(".x[0]") && e.contains("[0, inf)"), "{e}");
     // A plane beyond the dimension.
-    let o = Options {
-        mirror: [false, false, true],
-        ..Options::default()
-    };
-    let e = Simulation::new(p.clone(), m.clone(), o)
-        .unwrap_err()
-        .to_string();
+    let e = refused([false, false, true], false);
     assert!(e.contains("options.mirror[2]"), "{e}");
     // The r-z axis is already a mirror.
-    let o = Options {
-        mirror: [true, false, false],
-        axisymmetric: true,
-        ..Options::default()
-    };
-    let e = Simulation::new(p, m, o).unwrap_err().to_string();
+    let e = refused([true, false, false], true);
     assert!(e.contains("options.mirror[0]"), "{e}");
 }
