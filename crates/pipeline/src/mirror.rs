@@ -222,26 +222,15 @@ pub fn ball_points(
     three_d: bool,
     half: [bool; 2],
 ) -> Vec<[Real; 3]> {
-    let n = (radius / dx).ceil() as i64 + 1;
-    let offs = |axis: usize| -> Vec<Real> {
-        let h = axis < 2 && half[axis];
-        (-n..=n)
-            .map(|i| (i as Real + if h { 0.5 } else { 0.0 }) * dx)
+    use ricochet_sph::setup::ball_points_offset;
+    if three_d {
+        ball_points_offset(centre, radius, dx, [half[0], half[1], false])
+    } else {
+        ball_points_offset([centre[0], centre[2]], radius, dx, [half[0], false])
+            .into_iter()
+            .map(|q| [q[0], centre[1], q[1]])
             .collect()
-    };
-    let (ox, oz) = (offs(0), offs(2));
-    let oy = if three_d { offs(1) } else { vec![0.0] };
-    let mut out = Vec::new();
-    for &a in &ox {
-        for &b in &oy {
-            for &c in &oz {
-                if a * a + b * b + c * c <= radius * radius {
-                    out.push([centre[0] + a, centre[1] + b, centre[2] + c]);
-                }
-            }
-        }
     }
-    out
 }
 
 #[cfg(test)]

@@ -118,15 +118,30 @@ pub fn block_points<const D: usize>(lo: [Real; D], counts: [usize; D], dx: Real)
 /// The points of the lattice centre + i dx (i integer in every axis) within `radius` of the
 /// centre (a segment, disk or ball), the last axis running fastest.
 pub fn ball_points<const D: usize>(centre: [Real; D], radius: Real, dx: Real) -> Vec<[Real; D]> {
+    ball_points_offset(centre, radius, dx, [false; D])
+}
+
+/// As [`ball_points`], with the lattice offset by half a spacing along the axes of `half`
+/// (centre + (i + 1/2) dx there): no point on a plane through the centre across those axes,
+/// which a symmetry plane needs.
+pub fn ball_points_offset<const D: usize>(
+    centre: [Real; D],
+    radius: Real,
+    dx: Real,
+    half: [bool; D],
+) -> Vec<[Real; D]> {
     let nr = (radius / dx).ceil() as i64;
-    let side = (2 * nr + 1) as usize;
+    // Per axis the offsets (i - nr) dx, or (i - nr - 1/2) dx for i in 0..=2nr+1.
+    let side = |k: usize| (2 * nr + 1 + half[k] as i64) as usize;
+    let count: usize = (0..D).map(side).product();
     let mut out = Vec::new();
-    for flat in 0..side.pow(D as u32) {
+    for flat in 0..count {
         let mut o = [0.0; D];
         let mut rem = flat;
         for k in (0..D).rev() {
-            o[k] = ((rem % side) as i64 - nr) as Real * dx;
-            rem /= side;
+            let shift = if half[k] { 0.5 } else { 0.0 };
+            o[k] = ((rem % side(k)) as i64 - nr) as Real * dx - shift * dx;
+            rem /= side(k);
         }
         if o.iter().map(|c| c * c).sum::<Real>() <= radius * radius {
             let mut x = centre;
