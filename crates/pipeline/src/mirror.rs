@@ -6,8 +6,9 @@
 //! them mirrored by a point of the same material and reflected velocity, none on the plane:
 //! a point-in-solid fill can differ by a boundary point between a plate and its mirror) and the
 //! projectile's centre and path lie in the plane. Such a projectile is filled on a grid offset
-//! by half a spacing across the plane whether or not the plane is used (`ball_points`), so no
-//! particle sits on it and the half model is the whole one's half, point for point.
+//! by half a spacing across the plane whether or not the plane is used
+//! (`ricochet_sph::setup::ball_points_offset`, in `scene_build.rs`), so no particle sits on it
+//! and the half model is the whole one's half, point for point.
 
 use std::collections::HashMap;
 
@@ -213,26 +214,6 @@ pub fn symmetric(
         .collect())
 }
 
-/// The points of a ball (scene coordinates; y = 0 in 2-D) on the grid centre + i dx, offset by
-/// half a spacing along the axes of `half` (so none lies on a plane through the centre).
-pub fn ball_points(
-    centre: [Real; 3],
-    radius: Real,
-    dx: Real,
-    three_d: bool,
-    half: [bool; 2],
-) -> Vec<[Real; 3]> {
-    use ricochet_sph::setup::ball_points_offset;
-    if three_d {
-        ball_points_offset(centre, radius, dx, [half[0], half[1], false])
-    } else {
-        ball_points_offset([centre[0], centre[2]], radius, dx, [half[0], false])
-            .into_iter()
-            .map(|q| [q[0], centre[1], q[1]])
-            .collect()
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -290,7 +271,12 @@ mod tests {
 
     #[test]
     fn the_offset_ball_is_symmetric_and_off_the_planes() {
-        let pts = ball_points([0.0, 0.0, -3e-3], 2.5e-3, 0.5e-3, true, [true, true]);
+        let pts = ricochet_sph::setup::ball_points_offset(
+            [0.0, 0.0, -3e-3],
+            2.5e-3,
+            0.5e-3,
+            [true, true, false],
+        );
         assert!(pts.iter().all(|p| p[0].abs() > 1e-5 && p[1].abs() > 1e-5));
         let key = |p: &[Real; 3]| {
             [

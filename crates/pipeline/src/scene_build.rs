@@ -10,7 +10,7 @@ use std::f64::consts::TAU;
 
 use ricochet_lattice::{Lattice, Role};
 use ricochet_materials::MaterialLibrary;
-use ricochet_sph::setup::{ball_points, block_points, MaterialModel};
+use ricochet_sph::setup::{ball_points_offset, block_points, MaterialModel};
 use ricochet_sph::{
     ArtificialStress, BodyId, Eos, MaterialId, Options, ParticleInit, Particles, Simulation, Sleep,
     SphMaterial, Strength, Yield,
@@ -373,11 +373,8 @@ impl Scene {
                 dim == Dimension::Three && crate::mirror::in_plane(&c, &dir, 1),
             ];
             let pts: Vec<[Real; 3]> = match dim {
-                Dimension::Three | Dimension::Plane if half != [false; 2] => {
-                    crate::mirror::ball_points(c, r, dx, dim == Dimension::Three, half)
-                }
-                Dimension::Three => ball_points::<3>(c, r, dx),
-                Dimension::Plane => ball_points::<2>([c[0], c[2]], r, dx)
+                Dimension::Three => ball_points_offset::<3>(c, r, dx, [half[0], half[1], false]),
+                Dimension::Plane => ball_points_offset::<2>([c[0], c[2]], r, dx, [half[0], false])
                     .into_iter()
                     .map(|q| [q[0], 0.0, q[1]])
                     .collect(),
