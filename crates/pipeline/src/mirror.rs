@@ -63,7 +63,8 @@ pub(crate) fn apply(
             }
             Err(e) if choice != MirrorName::Auto => {
                 return Err(message(format!(
-                    "solver.mirror = {}: the scene is not symmetric about {} = 0: {e} (use auto                      or none)",
+                    "solver.mirror = {}: the scene is not symmetric about {} = 0: {e} (use auto \
+                     or none)",
                     format!("{choice:?}").to_lowercase(),
                     ["x", "y"][k]
                 )));
