@@ -65,13 +65,8 @@ pub(crate) fn mirror<const D: usize>(
         core[n + k] = g;
         if !stress.is_empty() {
             let mut t = stress[i as usize];
-            for a in 0..D {
-                for b in 0..D {
-                    let s = sign(a) * sign(b);
-                    t.t[a][b] *= s;
-                    t.r[a][b] *= s;
-                }
-            }
+            flip_tensor(&mut t.t, f);
+            flip_tensor(&mut t.r, f);
             stress[n + k] = t;
         }
     }
