@@ -122,6 +122,10 @@ pub struct Common {
     /// the half (quarter) of a scene symmetric about x = 0 (and y = 0 in 3-D); none the whole.
     #[arg(long, value_enum)]
     mirror: Option<MirrorArg>,
+    /// Keep every plate: no trace-driven pruning (the scene's solver.prune = false; by default
+    /// lattice plates the debris cannot reach by the end time are left out).
+    #[arg(long)]
+    no_prune: bool,
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -322,6 +326,9 @@ pub fn sph(c: &SphCommand) -> Result<()> {
     };
     if let Some(m) = common.mirror {
         scene.solver.mirror = m.into();
+    }
+    if common.no_prune {
+        scene.solver.prune = false;
     }
     let run = SceneRun {
         scene,

@@ -31,6 +31,7 @@ pub mod lattice_optimise;
 pub mod materials;
 pub mod mirror;
 pub mod plate_fill;
+pub mod prune;
 pub mod scene;
 pub mod scene_build;
 pub mod sph_check;

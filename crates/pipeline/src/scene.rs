@@ -294,6 +294,12 @@ pub struct Solver {
     /// (docs/sph.md, "Symmetry planes"). Energies, masses, clouds, holes and extents are
     /// reported for the whole scene; `particles` counts the modelled ones.
     pub mirror: MirrorName,
+    /// Trace-driven pruning (on by default; lattice scenes in 2-D and 3-D): the plates the
+    /// debris cannot reach before the end time get no particles, listed in `pruned`
+    /// (docs/sph.md, "Trace-driven pruning").
+    pub prune: bool,
+    /// The debris cloud's spread over its travel speed that widens the traced rays' reach.
+    pub prune_spread: Real,
 }
 
 impl Default for Solver {
@@ -322,6 +328,8 @@ impl Default for Solver {
             sleep: true,
             sleep_tolerance: 1e-6,
             mirror: MirrorName::Auto,
+            prune: true,
+            prune_spread: 0.7,
         }
     }
 }
@@ -546,6 +554,7 @@ impl Scene {
             ));
         }
         pos("solver.sleep_tolerance", s.sleep_tolerance, 1e-2, "")?;
+        pos("solver.prune_spread", s.prune_spread, 0.95, "")?;
         let allowed = match self.dimension {
             Dimension::Axi => "auto or none in an r-z scene (the axis is its mirror)",
             Dimension::Plane => "auto, none or x in a 2-D scene",

@@ -60,6 +60,9 @@ struct Fill {
     points: Vec<(Vec<[Real; 3]>, [Real; 3])>,
     /// The projectile's centre (part 0; m, scene coordinates), for the symmetry planes.
     ball: Option<[Real; 3]>,
+    /// Each lattice body's name and its lattice as filled (its repeat the cells that got
+    /// particles), for the pruning's trace.
+    lattices: Vec<(String, Lattice)>,
 }
 
 /// A scene ready to run, in its dimension.
@@ -84,6 +87,8 @@ pub struct BuiltScene {
     /// The symmetry planes the scene runs with (the masses and energies above are the whole
     /// scene's, the particles the model's).
     pub mirror: crate::mirror::Mirror,
+    /// The plates left out by the trace-driven pruning (`solver.prune`).
+    pub pruned: Vec<crate::prune::PrunedPart>,
 }
 
 fn mm(v: Real) -> Real {
@@ -124,6 +129,7 @@ impl Scene {
             parts: Vec::new(),
             points: Vec::new(),
             ball: None,
+            lattices: Vec::new(),
         };
         let aim_x = self.projectile().map_or(0.0, |p| mm(p.offset_mm));
         let aim_y = self.projectile().map_or(0.0, |p| mm(p.offset_y_mm));
@@ -261,6 +267,9 @@ impl Scene {
                                 LatticeCells::Panel => l.cells_x(),
                             };
                             let multi = lb.cells == LatticeCells::Panel;
+                            let mut traced = l.clone();
+                            traced.repeat = (if multi { l.repeat.0 } else { 1 }, 1);
+                            f.lattices.push((lb.name.clone(), traced));
                             let mut by: BTreeMap<(i32, usize), Vec<[Real; 3]>> = BTreeMap::new();
                             for c in cells.clone() {
                                 for pp in section_points(&l, c..=c, dx) {
@@ -302,6 +311,7 @@ impl Scene {
                             if lb.cells == LatticeCells::One {
                                 l.repeat = (1, 1);
                             }
+                            f.lattices.push((lb.name.clone(), l.clone()));
                             let panel = l.panel();
                             let aim2 = Vec2::new(aim_x, panel.front_z);
                             for pp in panel_points(&panel, dx) {
@@ -485,6 +495,7 @@ impl Scene {
     pub fn build(&self, lib: &MaterialLibrary) -> Result<BuiltScene> {
         let (mut fill, aim, direction, contact) = self.fill(lib)?;
         check_overlaps(&fill, self.dimension)?;
+        let pruned = self.prune(lib, &mut fill, aim, direction, contact)?;
         let mirror = crate::mirror::apply(
             self.solver.mirror,
             self.dimension,
@@ -632,7 +643,61 @@ impl Scene {
             initial_kinetic: copies * kinetic,
             contact_time: contact,
             mirror,
+            pruned,
         })
+    }
+
+    /// Trace-driven pruning (`solver.prune`, `prune.rs`): lattice plates out of the debris'
+    /// reach by the end time are left out. Only 2-D and 3-D scenes with a projectile.
+    fn prune(
+        &self,
+        lib: &MaterialLibrary,
+        fill: &mut Fill,
+        aim: [Real; 3],
+        direction: [Real; 3],
+        contact: Real,
+    ) -> Result<Vec<crate::prune::PrunedPart>> {
+        let Some(p) = self.projectile() else {
+            return Ok(Vec::new());
+        };
+        if !self.solver.prune || self.dimension == Dimension::Axi || fill.lattices.is_empty() {
+            return Ok(Vec::new());
+        }
+        let (_, density) = self.solver_material(lib, &p.material, MaterialModel::default())?;
+        let names: Vec<String> = fill.lattices.iter().map(|(n, _)| n.clone()).collect();
+        let spacing = fill
+            .parts
+            .iter()
+            .filter(|q| names.contains(&q.body))
+            .map(|q| q.spacing_m)
+            .fold(0.0, Real::max);
+        let shot = crate::prune::Shot {
+            aim,
+            direction,
+            speed: p.speed_km_s * 1e3,
+            diameter: mm(p.diameter_mm),
+            density,
+            horizon: (self.end_time_us * 1e-6 - contact).max(0.0),
+            spacing,
+            spread: self.solver.prune_spread,
+            three_d: self.dimension == Dimension::Three,
+            symmetric: fill.ball.map_or([false; 2], |c| {
+                [
+                    crate::mirror::in_plane(&c, &direction, 0),
+                    self.dimension == Dimension::Three
+                        && crate::mirror::in_plane(&c, &direction, 1),
+                ]
+            }),
+        };
+        let lattices: Vec<Lattice> = fill.lattices.iter().map(|(_, l)| l.clone()).collect();
+        let reach = crate::prune::Reach::trace(&lattices, lib, &shot)?;
+        Ok(crate::prune::apply(
+            &reach,
+            &names,
+            &mut fill.parts,
+            &mut fill.points,
+            self.end_time_us,
+        ))
     }
 }
 

@@ -86,10 +86,9 @@ pub struct CheckReport {
     pub bumper_hole_mm: Option<Hole>,
     pub clouds: Vec<CloudReport>,
     pub measured_angles_deg: Vec<MeasuredAngle>,
-    /// What was left out of the scene and why. Empty: within one cell the debris reaches every
-    /// plate, and in panels sleeping takes the far plates out (docs/sph.md, "What else a run
-    /// could skip").
-    pub pruned: Vec<String>,
+    /// The plates left out of the scene and why (`solver.prune`, docs/sph.md, "Trace-driven
+    /// pruning").
+    pub pruned: Vec<crate::prune::PrunedPart>,
     /// The parts' particles and masses are the model's: with `mirror_planes`, a half or a
     /// quarter of the scene.
     pub parts: Vec<Part>,
@@ -145,6 +144,15 @@ impl CheckReport {
         }
         if let Some(e) = &self.settled {
             s += &format!("  stopped early: {e}\n");
+        }
+        if !self.pruned.is_empty() {
+            let n: usize = self.pruned.iter().map(|p| p.particles).sum();
+            let names: Vec<&str> = self.pruned.iter().map(|p| p.part.as_str()).collect();
+            s += &format!(
+                "  pruned {} plates ({n} particles) beyond the debris' reach: {}\n",
+                names.len(),
+                names.join(", ")
+            );
         }
         let u = self.energy_unit;
         s += &format!(
@@ -212,7 +220,31 @@ pub fn run_scene<'a>(
     r.scene.check()?;
     let scene = r.scene.resolved();
     let lib = MaterialLibrary::embedded()?;
-    let built = scene.build(&lib)?;
+    // A restart prunes for the run's first end time, so the particles match its checkpoint.
+    let first_end = r
+        .restart
+        .then(|| std::fs::read_to_string(r.out_dir.join("scene.json")).ok())
+        .flatten()
+        .and_then(|t| serde_json::from_str::<Scene>(&t).ok())
+        .map(|s| s.end_time_us);
+    let built = match first_end {
+        Some(end) if end != scene.end_time_us => {
+            let mut first = scene.clone();
+            first.end_time_us = end;
+            let b = first.build(&lib)?;
+            if !b.pruned.is_empty() && scene.end_time_us > end {
+                return Err(message(format!(
+                    "--restart: the run left out {} plates beyond the debris' reach by {end} us \
+                     (`pruned` in summary.json), so it cannot go on to {} us; run it again \
+                     from the start with that end time, or with solver.prune false",
+                    b.pruned.len(),
+                    scene.end_time_us
+                )));
+            }
+            b
+        }
+        _ => scene.build(&lib)?,
+    };
     let n = match &built.sim {
         Built::Two(s) => s.particles.len(),
         Built::Three(s) => s.particles.len(),
@@ -237,6 +269,7 @@ pub fn run_scene<'a>(
         initial_kinetic,
         contact_time,
         mirror,
+        pruned,
     } = built;
     let p = scene.projectile().cloned();
     let (diam, speed) = p.map_or((1e-3, 1.0), |p| (p.diameter_mm * 1e-3, p.speed_km_s * 1e3));
@@ -253,6 +286,7 @@ pub fn run_scene<'a>(
         initial_kinetic,
         traced,
         mirror,
+        pruned,
     };
     match sim {
         Built::Two(s) => ctx.go(s, stop, progress),
@@ -273,6 +307,7 @@ struct Ctx<'a> {
     initial_kinetic: Real,
     traced: Vec<(String, Real)>,
     mirror: crate::mirror::Mirror,
+    pruned: Vec<crate::prune::PrunedPart>,
 }
 
 impl<'a> Ctx<'a> {
@@ -400,7 +435,7 @@ impl<'a> Ctx<'a> {
             bumper_hole_mm: hole,
             clouds,
             measured_angles_deg: angles,
-            pruned: Vec::new(),
+            pruned: self.pruned.clone(),
             extent_mm: extents(&sim, &obs.parts, &self.mirror),
             mirror_planes: self.mirror.names(),
             parts: obs.parts.clone(),

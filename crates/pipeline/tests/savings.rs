@@ -1,10 +1,10 @@
 //! The savings of the solver: on the 2-D paper lattice at 0 and 30 deg, a run with sleeping
 //! particles and the run without give the same rear-wall verdict and the same energy history
 //! within a stated tolerance, and so do the half model in the symmetry plane and the whole
-//! lattice; a shot whose projectile the bumper stops ends early with the verdict of the whole
-//! run.
+//! lattice, and the pruned panel and the whole panel; a shot whose projectile the bumper stops
+//! ends early with the verdict of the whole run.
 
-use ricochet_pipeline::scene::{Dimension, MirrorName, Scene};
+use ricochet_pipeline::scene::{Dimension, LatticeCells, MirrorName, Scene};
 use ricochet_pipeline::sph_check::{run_scene, CheckReport, LatticeShot, SceneRun, WhippleShot};
 
 /// The paper's shot at `angle_deg` (5.02 mm at 6.23 / 6.33 km/s), 0.4 mm spacing (2.4
@@ -19,6 +19,16 @@ fn run(angle_deg: f64, sleep: bool, mirror: MirrorName) -> (CheckReport, Vec<(f6
 
 /// The paper's shot at `angle_deg` in 2-D at 0.4 mm, to `end_time_us` (30 by default).
 fn shot(angle_deg: f64, end_time_us: Option<f64>) -> Scene {
+    shot_in(angle_deg, end_time_us, LatticeCells::One, 0.4)
+}
+
+/// [`shot`] on one cell or the panel, at `spacing_mm`.
+fn shot_in(
+    angle_deg: f64,
+    end_time_us: Option<f64>,
+    cells: LatticeCells,
+    spacing_mm: f64,
+) -> Scene {
     LatticeShot {
         lattice: "zheng2025".into(),
         angle_deg,
@@ -27,9 +37,9 @@ fn shot(angle_deg: f64, end_time_us: Option<f64>) -> Scene {
         offset_mm: 0.0,
         projectile_material: "al6061-paper".into(),
         dimension: Dimension::Plane,
-        particle_spacing_mm: Some(0.4),
+        particle_spacing_mm: Some(spacing_mm),
         end_time_us,
-        cells: Default::default(),
+        cells,
         allow_thin: true,
     }
     .scene()
@@ -171,6 +181,108 @@ fn the_half_model_keeps_the_lattice_verdict_and_energy_history() {
         e.contains("solver.mirror = x") && e.contains("path is off the plane"),
         "{e}"
     );
+}
+
+/// Trace-driven pruning on the paper's panel (three cells in 2-D): the plates the debris
+/// cannot reach by 30 us are left out, and the run gives the whole panel's verdict, rear-wall
+/// results and kinetic energy history. Measured at 0.4 mm (2026-12-18, release build): the
+/// history within 7e-8 (0 deg, 4 plates left out) and 1.5e-6 (30 deg, 10 plates) of the
+/// initial kinetic energy with the default spread 0.7; the bound is the solver's energy-budget
+/// bound, 1e-3. Without the cone of rays and with a spread of 0.5, the 0-deg run left out
+/// p3-left[1], which the debris reaches through p3-right at 13.5 us, and its history was off by
+/// 1.7e-2: this test fails there.
+#[test]
+fn pruning_keeps_the_panel_verdict_and_energy_history() {
+    for angle in [0.0, 30.0] {
+        let panel = |prune: bool| {
+            let mut s = shot_in(angle, None, LatticeCells::Panel, 0.4);
+            s.solver.prune = prune;
+            run_in(s, &format!("panel-{angle}-{prune}"))
+        };
+        let ((full, hf), (pruned, hp)) = rayon::join(|| panel(false), || panel(true));
+        eprintln!(
+            "{angle} deg panel: whole {} ({} particles, {:.1} s), pruned {} ({} particles, \
+             {:.1} s, {} plates left out)",
+            full.verdict,
+            full.particles,
+            full.wall_time_s,
+            pruned.verdict,
+            pruned.particles,
+            pruned.wall_time_s,
+            pruned.pruned.len()
+        );
+        assert!(full.pruned.is_empty());
+        assert!(pruned.pruned.len() >= 4, "{:?}", pruned.pruned);
+        assert!(pruned
+            .pruned
+            .iter()
+            .all(|p| p.outside_reach_mm > 0.0 && p.particles > 0));
+        // `pruned` counts the whole scene's particles, `particles` the half's at 0 deg (twice
+        // the half is the whole up to the few apex points the mirror check allows, 1e-3).
+        let copies = 1 << full.mirror_planes.len();
+        assert_eq!(pruned.mirror_planes, full.mirror_planes);
+        let left_out: usize = pruned.pruned.iter().map(|p| p.particles).sum();
+        let (kept, whole) = (
+            copies * pruned.particles + left_out,
+            copies * full.particles,
+        );
+        assert!(kept.abs_diff(whole) <= whole / 1000, "{kept} {whole}");
+        assert_eq!(full.verdict, pruned.verdict, "{angle} deg");
+        let (a, b) = (full.rear_wall.unwrap(), pruned.rear_wall.unwrap());
+        assert_eq!(a.perforated, b.perforated);
+        assert!((a.mass_through_g - b.mass_through_g).abs() <= 1e-9 + 0.01 * a.mass_through_g);
+        // Bulge: measured equal to 1e-9 mm; one hundredth of a millimetre is far below the
+        // particle spacing the bulge is resolved to.
+        assert!(
+            (a.max_bulge_mm - b.max_bulge_mm).abs() < 1e-2,
+            "{a:?} {b:?}"
+        );
+        assert_eq!(hf.len(), hp.len());
+        let k0 = hf[0].1;
+        let worst = hf
+            .iter()
+            .zip(&hp)
+            .map(|(a, b)| (b.1 - a.1).abs() / k0)
+            .fold(0.0, f64::max);
+        eprintln!("{angle} deg panel: the pruned history differs by {worst:.2e} of the initial");
+        assert!(worst < 1e-3, "{angle} deg: {worst:.2e}");
+    }
+}
+
+/// A pruned run cannot be restarted to a later end time: the plates it left out may be
+/// reached by then. At its own end time (an interrupted run) the restart rebuilds the same
+/// particles as the checkpoint's, and only finds nothing left to run.
+#[test]
+fn a_pruned_run_refuses_a_restart_past_its_reach() {
+    let dir = std::env::temp_dir().join(format!("ricochet-prune-restart-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut scene = shot_in(0.0, Some(0.5), LatticeCells::One, 0.75);
+    let run = |scene: &Scene, restart| {
+        run_scene(
+            &SceneRun {
+                scene: scene.clone(),
+                out_dir: dir.clone(),
+                restart,
+                max_particles: 1_000_000,
+            },
+            None,
+            None,
+        )
+    };
+    let first = run(&scene, false).unwrap();
+    let names: Vec<&str> = first.pruned.iter().map(|p| p.part.as_str()).collect();
+    assert!(names.contains(&"p5-left"), "{names:?}");
+    assert!(!names.contains(&"rear_wall"), "{names:?}");
+    scene.end_time_us = 1.0;
+    let e = run(&scene, true).err().unwrap().to_string();
+    assert!(
+        e.contains("--restart") && e.contains("cannot go on to 1 us") && e.contains("solver.prune"),
+        "{e}"
+    );
+    scene.end_time_us = 0.5;
+    let e = run(&scene, true).err().unwrap().to_string();
+    assert!(e.contains("nothing to run"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// A 2 mm sphere at 1 km/s into a 6 mm bumper (r-z, 30 mm stand-off, 3 mm wall): the bumper
