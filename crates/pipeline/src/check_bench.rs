@@ -1,7 +1,8 @@
 //! Run time against error of the lattice check: the 2-D paper lattice at 0 deg and the r-z
 //! Whipple shot of the test database (HD9920116), each at several particle spacings with and
 //! without the solver's savings (sleeping particles, the early stop and, for the lattice, its
-//! symmetry plane x = 0), and at the default
+//! symmetry plane x = 0 and the trace-driven pruning, which within one cell keeps every plate
+//! at 30 us), and at the default
 //! spacing with Heun; errors against the finest leapfrog run of the same family. Writes
 //! `bench.csv` and a Pareto plot (PNG and SVG) of wall time against error
 //! (docs/perf/lattice-check-bench.md). Finished runs are kept and reused, so an interrupted
@@ -25,8 +26,8 @@ use crate::sph_runs::{kinetic_fractions, run_kept};
 pub struct BenchRow {
     pub family: &'static str,
     pub integrator: &'static str,
-    /// `on`: sleeping particles, the early stop and the symmetry planes as the scene defaults
-    /// have them; `off`: none of them.
+    /// `on`: sleeping particles, the early stop, the symmetry planes and pruning as the scene
+    /// defaults have them; `off`: none of them.
     pub savings: &'static str,
     pub spacing_mm: Real,
     pub particles: usize,
@@ -116,6 +117,7 @@ fn scene(family: &str, integrator: IntegratorName, dx: Real, savings: bool) -> R
         s.solver.stop_when_spent_fraction = None;
         // The whole lattice, not its half in x = 0 (r-z has no plane to add).
         s.solver.mirror = crate::scene::MirrorName::None;
+        s.solver.prune = false;
     }
     Ok(s)
 }
