@@ -20,7 +20,8 @@
 //!   for the kernel's support.
 //!
 //! A plate is kept whole when any of its particles lies in the reach, and left out whole
-//! otherwise, so no plate is cut. Left out are only plates: never the projectile or another
+//! otherwise, so no plate is cut. When the tracer cannot follow a ray of the bundle (an
+//! offset into a gap, a first plate that is not a bumper), nothing is left out. Left out are only plates: never the projectile or another
 //! body, and never every rear-wall part (the verdict is the wall's).
 
 use rayon::prelude::*;
@@ -30,7 +31,7 @@ use ricochet_raytrace::{trace, PlugModel, Scene as TraceScene, SegmentKind, Trac
 use ricochet_units::Real;
 use serde::Serialize;
 
-use crate::error::{message, Result};
+use crate::error::Result;
 use crate::scene_build::{Part, PartRole};
 
 /// A plate left out of the run.
@@ -99,8 +100,14 @@ fn dot(a: [Real; 3], b: [Real; 3]) -> Real {
 }
 
 impl Reach {
-    /// Traces the bundle of `shot` through each lattice (a scene may hold several).
-    pub(crate) fn trace(lattices: &[Lattice], lib: &MaterialLibrary, shot: &Shot) -> Result<Self> {
+    /// Traces the bundle of `shot` through each lattice (a scene may hold several); `None`
+    /// when the tracer cannot follow one of its rays (an offset into a gap between bumpers,
+    /// a first plate that is no bumper): then nothing is left out.
+    pub(crate) fn trace(
+        lattices: &[Lattice],
+        lib: &MaterialLibrary,
+        shot: &Shot,
+    ) -> Result<Option<Self>> {
         let coefficients = ricochet_schonberg::coefficient_set("printed")?;
         let model = PlugModel::default();
         let opts = TraceOptions::new(
@@ -164,18 +171,13 @@ impl Reach {
                     (shot.aim[0] + ox).clamp(x0, x1),
                     (shot.aim[1] + oy).clamp(y0, y1),
                 );
-                // The tracer takes incidences below 89 deg: a cone edge beyond is left out.
-                let incidence = dir[2].clamp(-1.0, 1.0).acos();
-                if incidence >= 88.0_f64.to_radians() {
-                    continue;
-                }
+                // The tracer takes incidences below 89 deg: a cone edge beyond it (an oblique
+                // shot's) is traced grazing, along the bumper.
+                let incidence = dir[2].clamp(-1.0, 1.0).acos().min(87.0_f64.to_radians());
                 let azimuth = dir[1].atan2(dir[0]);
-                let t = trace(&scene, &opts, incidence, azimuth, at).map_err(|e| {
-                    message(format!(
-                        "solver.prune: the ray trace of the shot failed ({e}); set \
-                         solver.prune false to run without it"
-                    ))
-                })?;
+                let Ok(t) = trace(&scene, &opts, incidence, azimuth, at) else {
+                    return Ok(None);
+                };
                 // Per segment id: (time, path length) at its end, from the first contact.
                 let mut ends: Vec<(Real, Real)> = vec![(0.0, 0.0); t.segments.len()];
                 for seg in &t.segments {
@@ -226,12 +228,12 @@ impl Reach {
             }
         }
         let spread = shot.spread;
-        Ok(Self {
+        Ok(Some(Self {
             tubes,
             r0: 2.0 * shot.diameter + 4.0 * shot.spacing,
             spread,
             lean: 1.0 / (1.0 - spread * spread).sqrt(),
-        })
+        }))
     }
 
     /// How far `p` lies outside tube `t` (m; <= 0 inside).

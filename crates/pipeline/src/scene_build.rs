@@ -690,7 +690,9 @@ impl Scene {
             }),
         };
         let lattices: Vec<Lattice> = fill.lattices.iter().map(|(_, l)| l.clone()).collect();
-        let reach = crate::prune::Reach::trace(&lattices, lib, &shot)?;
+        let Some(reach) = crate::prune::Reach::trace(&lattices, lib, &shot)? else {
+            return Ok(Vec::new());
+        };
         Ok(crate::prune::apply(
             &reach,
             &names,
