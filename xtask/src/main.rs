@@ -345,6 +345,13 @@ fn bench_rings(venv: Option<PathBuf>) -> Result<()> {
         let out = c.output().context("running the rings bench")?;
         let text = String::from_utf8_lossy(&out.stdout).to_string();
         print!("{text}");
+        if !out.status.success() {
+            bail!(
+                "the rings bench {flags:?} failed ({}): {}",
+                out.status,
+                String::from_utf8_lossy(&out.stderr)
+            );
+        }
         // "... one thread: 5.28 s (...": the wall time.
         text.split("one thread: ")
             .nth(1)
@@ -369,6 +376,13 @@ fn bench_rings(venv: Option<PathBuf>) -> Result<()> {
             .output()
             .context("running PySPH (give the virtual environment that holds bin/pysph)")?;
         let text = String::from_utf8_lossy(&out.stdout).to_string();
+        if !out.status.success() {
+            bail!(
+                "PySPH's solid_mech.rings failed ({}): {}",
+                out.status,
+                String::from_utf8_lossy(&out.stderr)
+            );
+        }
         let secs = text
             .split("Run took: ")
             .nth(1)

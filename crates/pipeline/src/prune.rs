@@ -368,9 +368,15 @@ pub(crate) fn apply(
 mod tests {
     use super::*;
 
-    fn reach(tubes: Vec<Tube>) -> Reach {
+    /// One tube along +z from the origin.
+    fn reach(len: Real, s0: Real) -> Reach {
         Reach {
-            tubes,
+            tubes: vec![Tube {
+                a: [0.0, 0.0, 0.0],
+                e: [0.0, 0.0, 1.0],
+                len,
+                s0,
+            }],
             r0: 1.0,
             spread: 0.5,
             lean: 1.0 / (0.75 as Real).sqrt(),
@@ -380,12 +386,7 @@ mod tests {
     /// The closed-form nearest point of a widening tube against a fine scan along it.
     #[test]
     fn the_tube_distance_is_the_minimum_along_the_tube() {
-        let r = reach(vec![Tube {
-            a: [0.0, 0.0, 0.0],
-            e: [0.0, 0.0, 1.0],
-            len: 10.0,
-            s0: 2.0,
-        }]);
+        let r = reach(10.0, 2.0);
         let t = r.tubes[0];
         let points: [[Real; 3]; 5] = [
             [3.0, 0.0, 5.0],
@@ -413,12 +414,7 @@ mod tests {
     /// A part is kept when one point is inside, and reported with its distance otherwise.
     #[test]
     fn only_plates_wholly_outside_are_left_out() {
-        let r = reach(vec![Tube {
-            a: [0.0, 0.0, 0.0],
-            e: [0.0, 0.0, 1.0],
-            len: 4.0,
-            s0: 0.0,
-        }]);
+        let r = reach(4.0, 0.0);
         let part = |name: &str, role| Part {
             name: name.into(),
             body: "lattice".into(),

@@ -80,6 +80,17 @@ fn run_in(scene: Scene, tag: &str) -> (CheckReport, Vec<(f64, f64)>) {
     (r, rows)
 }
 
+/// The largest difference between two kinetic energy histories of the same rows, over the
+/// first one's initial kinetic energy.
+fn worst_difference(a: &[(f64, f64)], b: &[(f64, f64)]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    let k0 = a[0].1;
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (y.1 - x.1).abs() / k0)
+        .fold(0.0, f64::max)
+}
+
 #[test]
 fn sleeping_keeps_the_lattice_verdict_and_energy_history() {
     for angle in [0.0, 30.0] {
@@ -107,13 +118,7 @@ fn sleeping_keeps_the_lattice_verdict_and_energy_history() {
         // the run without sleeping (twice the solver's energy-budget bound, 1e-3). A sleeper
         // misses only tolerance-sized (1e-6) forces, but the debris amplifies differences:
         // measured 7e-6 at 0 deg and 8.4e-4 at 30 deg (2026-12-17).
-        assert_eq!(hf.len(), hs.len());
-        let k0 = hf[0].1;
-        let worst = hf
-            .iter()
-            .zip(&hs)
-            .map(|(a, b)| (b.1 - a.1).abs() / k0)
-            .fold(0.0, f64::max);
+        let worst = worst_difference(&hf, &hs);
         eprintln!(
             "{angle} deg: kinetic energy history differs by at most {worst:.2e} of the initial"
         );
@@ -162,13 +167,7 @@ fn the_half_model_keeps_the_lattice_verdict_and_energy_history() {
         hole(&whole)
     );
     assert!(rel(half.peak_pressure_gpa, whole.peak_pressure_gpa) < 1e-6);
-    let k0 = hw[0].1;
-    assert_eq!(hw.len(), hh.len());
-    let worst = hw
-        .iter()
-        .zip(&hh)
-        .map(|(a, b)| (b.1 - a.1).abs() / k0)
-        .fold(0.0, f64::max);
+    let worst = worst_difference(&hw, &hh);
     eprintln!("0 deg: the half's kinetic energy history differs by {worst:.2e} of the initial");
     assert!(worst < 1e-6, "{worst:.2e}");
     // No plane at 30 deg; asked for, a plane the scene does not have is an error naming it.
@@ -237,13 +236,7 @@ fn pruning_keeps_the_panel_verdict_and_energy_history() {
             (a.max_bulge_mm - b.max_bulge_mm).abs() < 1e-2,
             "{a:?} {b:?}"
         );
-        assert_eq!(hf.len(), hp.len());
-        let k0 = hf[0].1;
-        let worst = hf
-            .iter()
-            .zip(&hp)
-            .map(|(a, b)| (b.1 - a.1).abs() / k0)
-            .fold(0.0, f64::max);
+        let worst = worst_difference(&hf, &hp);
         eprintln!("{angle} deg panel: the pruned history differs by {worst:.2e} of the initial");
         assert!(worst < 1e-3, "{angle} deg: {worst:.2e}");
     }
