@@ -28,7 +28,7 @@ use rayon::prelude::*;
 use ricochet_lattice::Lattice;
 use ricochet_materials::MaterialLibrary;
 use ricochet_raytrace::{trace, PlugModel, Scene as TraceScene, SegmentKind, TraceOptions};
-use ricochet_units::Real;
+use ricochet_units::{Real, Vec3};
 use serde::Serialize;
 
 use crate::error::Result;
@@ -68,8 +68,8 @@ pub(crate) struct Shot {
 /// the bumper at `a`.
 #[derive(Debug, Clone, Copy)]
 struct Tube {
-    a: [Real; 3],
-    e: [Real; 3],
+    a: Vec3,
+    e: Vec3,
     len: Real,
     s0: Real,
 }
@@ -83,28 +83,12 @@ pub(crate) struct Reach {
     lean: Real,
 }
 
-fn sub(a: [Real; 3], b: [Real; 3]) -> [Real; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-fn add(a: [Real; 3], b: [Real; 3]) -> [Real; 3] {
-    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
-}
-
-fn scale(a: [Real; 3], k: Real) -> [Real; 3] {
-    [a[0] * k, a[1] * k, a[2] * k]
-}
-
-fn dot(a: [Real; 3], b: [Real; 3]) -> Real {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
 impl Reach {
     /// Traces the bundle of `shot` through each lattice (a scene may hold several); `None`
     /// when the tracer cannot follow one of its rays (an offset into a gap between bumpers,
     /// a first plate that is no bumper): then nothing is left out.
-    pub(crate) fn trace(
-        lattices: &[Lattice],
+    pub(crate) fn trace<'l>(
+        lattices: impl IntoIterator<Item = &'l Lattice>,
         lib: &MaterialLibrary,
         shot: &Shot,
     ) -> Result<Option<Self>> {
@@ -117,7 +101,7 @@ impl Reach {
             coefficients,
             &model,
         );
-        let d = shot.direction;
+        let d = Vec3::from(shot.direction);
         let r = 0.5 * shot.diameter;
         let mut offsets = vec![(0.0, 0.0)];
         if shot.three_d {
@@ -132,21 +116,14 @@ impl Reach {
         // the centre ray misses, and the tracer follows what they transmit.
         let cone = shot.spread.atan();
         let mut dirs = vec![d];
-        let (u, w) = {
-            let u = if shot.three_d && d[0].abs() > 0.9 {
-                [0.0, 1.0, 0.0]
-            } else {
-                [1.0, 0.0, 0.0]
-            };
-            let u = sub(u, scale(d, dot(u, d)));
-            let u = scale(u, 1.0 / dot(u, u).sqrt());
-            let w = [
-                d[1] * u[2] - d[2] * u[1],
-                d[2] * u[0] - d[0] * u[2],
-                d[0] * u[1] - d[1] * u[0],
-            ];
-            (u, w)
+        // Two unit vectors across d: the cone's axes (u alone in 2-D's x-z plane).
+        let seed = if shot.three_d && d.x.abs() > 0.9 {
+            Vec3::y()
+        } else {
+            Vec3::x()
         };
+        let u = (seed - d * seed.dot(&d)).normalize();
+        let w = d.cross(&u);
         for a in [0.5 * cone, cone] {
             let azimuths = if shot.three_d { 8 } else { 2 };
             for k in 0..azimuths {
@@ -155,8 +132,8 @@ impl Reach {
                 } else {
                     k as Real * std::f64::consts::PI
                 };
-                let side = add(scale(u, phi.cos()), scale(w, phi.sin()));
-                dirs.push(add(scale(d, a.cos()), scale(side, a.sin())));
+                let side = u * phi.cos() + w * phi.sin();
+                dirs.push(d * a.cos() + side * a.sin());
             }
         }
         let mut tubes = Vec::new();
@@ -173,8 +150,8 @@ impl Reach {
                 );
                 // The tracer takes incidences below 89 deg: a cone edge beyond it (an oblique
                 // shot's) is traced grazing, along the bumper.
-                let incidence = dir[2].clamp(-1.0, 1.0).acos().min(87.0_f64.to_radians());
-                let azimuth = dir[1].atan2(dir[0]);
+                let incidence = dir.z.clamp(-1.0, 1.0).acos().min(87.0_f64.to_radians());
+                let azimuth = dir.y.atan2(dir.x);
                 let Ok(t) = trace(&scene, &opts, incidence, azimuth, at) else {
                     return Ok(None);
                 };
@@ -197,8 +174,8 @@ impl Reach {
                     ends[seg.id as usize] = (t0 + full / v.max(1e-300), s0 + full);
                     if reach > 0.0 {
                         tubes.push(Tube {
-                            a: seg.start.into(),
-                            e: seg.direction.into(),
+                            a: seg.start,
+                            e: seg.direction,
                             len: reach,
                             s0,
                         });
@@ -206,7 +183,7 @@ impl Reach {
                 }
                 // The impact point itself, so a tree without children still has a reach.
                 tubes.push(Tube {
-                    a: [at.0, at.1, shot.aim[2]],
+                    a: Vec3::new(at.0, at.1, shot.aim[2]),
                     e: d,
                     len: 0.0,
                     s0: 0.0,
@@ -237,10 +214,10 @@ impl Reach {
     }
 
     /// How far `p` lies outside tube `t` (m; <= 0 inside).
-    fn outside(&self, t: &Tube, p: [Real; 3]) -> Real {
-        let w = sub(p, t.a);
-        let x = dot(w, t.e);
-        let y = (dot(w, w) - x * x).max(0.0).sqrt();
+    fn outside(&self, t: &Tube, p: Vec3) -> Real {
+        let w = p - t.a;
+        let x = w.dot(&t.e);
+        let y = (w.norm_squared() - x * x).max(0.0).sqrt();
         // The distance minus the growing radius is convex along the tube: its minimum.
         let l = (x + self.spread * y * self.lean).clamp(0.0, t.len);
         ((x - l) * (x - l) + y * y).sqrt() - (self.r0 + self.spread * (t.s0 + l))
@@ -251,7 +228,7 @@ impl Reach {
     fn distance(&self, p: [Real; 3]) -> Real {
         self.tubes
             .iter()
-            .map(|t| self.outside(t, p))
+            .map(|t| self.outside(t, Vec3::from(p)))
             .fold(Real::INFINITY, Real::min)
     }
 
@@ -259,20 +236,15 @@ impl Reach {
     /// bound of it. Tubes that cannot come within the points' bounding sphere are only bounded
     /// (the distance is 1-Lipschitz in the point).
     fn nearest(&self, pts: &[[Real; 3]]) -> Real {
-        let mut lo = [Real::INFINITY; 3];
-        let mut hi = [Real::NEG_INFINITY; 3];
+        let mut lo = Vec3::repeat(Real::INFINITY);
+        let mut hi = Vec3::repeat(Real::NEG_INFINITY);
         for p in pts {
-            for k in 0..3 {
-                lo[k] = lo[k].min(p[k]);
-                hi[k] = hi[k].max(p[k]);
-            }
+            let p = Vec3::from(*p);
+            lo = lo.inf(&p);
+            hi = hi.sup(&p);
         }
-        let c = [
-            0.5 * (lo[0] + hi[0]),
-            0.5 * (lo[1] + hi[1]),
-            0.5 * (lo[2] + hi[2]),
-        ];
-        let rho = 0.5 * dot(sub(hi, lo), sub(hi, lo)).sqrt();
+        let c = 0.5 * (lo + hi);
+        let rho = 0.5 * (hi - lo).norm();
         let mut best = Real::INFINITY;
         let mut near = Vec::new();
         for t in &self.tubes {
@@ -284,8 +256,9 @@ impl Reach {
             }
         }
         for p in pts {
+            let p = Vec3::from(*p);
             for t in &near {
-                let d = self.outside(t, *p);
+                let d = self.outside(t, p);
                 if d <= 0.0 {
                     return d;
                 }
@@ -372,8 +345,8 @@ mod tests {
     fn reach(len: Real, s0: Real) -> Reach {
         Reach {
             tubes: vec![Tube {
-                a: [0.0, 0.0, 0.0],
-                e: [0.0, 0.0, 1.0],
+                a: Vec3::zeros(),
+                e: Vec3::z(),
                 len,
                 s0,
             }],

@@ -689,8 +689,8 @@ impl Scene {
                 ]
             }),
         };
-        let lattices: Vec<Lattice> = fill.lattices.iter().map(|(_, l)| l.clone()).collect();
-        let Some(reach) = crate::prune::Reach::trace(&lattices, lib, &shot)? else {
+        let lattices = fill.lattices.iter().map(|(_, l)| l);
+        let Some(reach) = crate::prune::Reach::trace(lattices, lib, &shot)? else {
             return Ok(Vec::new());
         };
         Ok(crate::prune::apply(
