@@ -300,6 +300,10 @@ pub struct Solver {
     pub prune: bool,
     /// The debris cloud's spread over its travel speed that widens the traced rays' reach.
     pub prune_spread: Real,
+    /// Multi-rate (block) time steps: a particle steps at the smallest step times a power of
+    /// two, up to 2^`block_levels`, as its own limit allows (docs/sph.md, "Multi-rate block
+    /// steps"); 0 steps everyone together. Leapfrog only.
+    pub block_levels: u8,
 }
 
 impl Default for Solver {
@@ -330,6 +334,7 @@ impl Default for Solver {
             mirror: MirrorName::Auto,
             prune: true,
             prune_spread: 0.7,
+            block_levels: 0,
         }
     }
 }
@@ -587,6 +592,23 @@ impl Scene {
                 "solver.reorder_every",
                 0,
                 "1 or more steps, or null",
+            ));
+        }
+        if s.block_levels > ricochet_sph::MAX_BLOCK_LEVELS {
+            return Err(field_err(
+                "solver.block_levels",
+                s.block_levels,
+                &format!("0..={}", ricochet_sph::MAX_BLOCK_LEVELS),
+            ));
+        }
+        if s.block_levels > 0 && s.integrator == IntegratorName::Heun {
+            return Err(message(
+                "solver.block_levels > 0 needs solver.integrator = leapfrog (block steps are built on it)",
+            ));
+        }
+        if s.block_levels > 0 && s.reorder_every.is_some() {
+            return Err(message(
+                "solver.block_levels > 0 needs solver.reorder_every = null (a reordering falls between whole steps)",
             ));
         }
         if s.damage && !s.strength {

@@ -556,6 +556,7 @@ impl Scene {
             xsph: s.xsph,
             balsara: s.balsara,
             reorder_every: s.reorder_every,
+            block_levels: s.block_levels,
             integrator: match s.integrator {
                 crate::scene::IntegratorName::Heun => ricochet_sph::Integrator::Heun,
                 crate::scene::IntegratorName::Leapfrog => ricochet_sph::Integrator::Leapfrog,

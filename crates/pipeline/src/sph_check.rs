@@ -120,6 +120,9 @@ pub struct CheckReport {
     pub mean_neighbours: Real,
     /// The share of particle-steps that slept (`solver.sleep`).
     pub slept_fraction: Real,
+    /// Block steps (`solver.block_levels`; absent without them): cycles, substeps, cycles
+    /// ended early, and the evaluated particle-substeps over the awake ones.
+    pub block_steps: Option<ricochet_sph::run::BlockStepsFile>,
 }
 
 impl CheckReport {
@@ -465,6 +468,7 @@ impl<'a> Ctx<'a> {
             ],
             mean_neighbours: summary.mean_neighbours,
             slept_fraction: summary.slept_fraction,
+            block_steps: ricochet_sph::run::SummaryFile::from(&summary).block_steps,
         };
         crate::write_json(&dir.join("summary.json"), &report)?;
         Ok(report)

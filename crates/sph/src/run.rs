@@ -112,6 +112,8 @@ pub struct Summary {
     pub timings: crate::Timings,
     /// The share of particle-steps that slept (sleeping particles; 0 without).
     pub slept_fraction: Real,
+    /// What the block steps did (all zero without them).
+    pub block: crate::BlockStats,
 }
 
 impl Summary {
@@ -165,7 +167,20 @@ pub struct SummaryFile {
     pub mean_neighbours: Real,
     /// The share of particle-steps that slept (sleeping particles).
     pub slept_fraction: Real,
+    /// Block steps (absent without them): cycles, substeps, cycles ended early for a particle
+    /// whose limit fell below the substep, and the evaluated particle-substeps over the awake
+    /// ones (the share of the single-rate work).
+    pub block_steps: Option<BlockStepsFile>,
     pub time_in_s: TimingsFile,
+}
+
+/// What the block steps did.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BlockStepsFile {
+    pub cycles: u64,
+    pub substeps: u64,
+    pub synchronisations: u64,
+    pub work_fraction: Real,
 }
 
 impl From<&Summary> for SummaryFile {
@@ -204,6 +219,12 @@ impl From<&Summary> for SummaryFile {
             neighbour_list_builds: s.list_builds,
             mean_neighbours: s.mean_neighbours,
             slept_fraction: s.slept_fraction,
+            block_steps: (s.block.cycles > 0).then(|| BlockStepsFile {
+                cycles: s.block.cycles,
+                substeps: s.block.substeps,
+                synchronisations: s.block.syncs,
+                work_fraction: s.block.work_fraction(),
+            }),
             time_in_s: TimingsFile {
                 search: s.timings.search,
                 pack: s.timings.pack,
@@ -364,6 +385,15 @@ pub fn run_observed<const D: usize>(
             stop = StopReason::Interrupted;
             break;
         }
+        // Block steps synchronise at the next output.
+        let mut horizon = next_row;
+        if control.frame_interval.is_some() {
+            horizon = horizon.min(next_frame);
+        }
+        if control.out_dir.is_some() && control.checkpoint_interval.is_some() {
+            horizon = horizon.min(next_ckpt);
+        }
+        sim.set_block_horizon(horizon);
         if let Err(e) = sim.step_toward(control.t_end) {
             stop = StopReason::Failed(e.to_string());
             break;
@@ -412,6 +442,7 @@ pub fn run_observed<const D: usize>(
         timings: sim.timings,
         slept_fraction: sim.slept as Real
             / (sim.steps.max(1) as Real * sim.particles.len().max(1) as Real),
+        block: sim.block_stats(),
     };
     if let Some(dir) = control.out_dir {
         write_atomic(&dir.join("summary.json"), summary.to_json().as_bytes())?;

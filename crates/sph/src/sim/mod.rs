@@ -12,9 +12,11 @@
 //!
 //! One file per job: `particles.rs` (the arrays), `material.rs`, `options.rs`, `rates.rs` (the
 //! right-hand side), `axi.rs` (the axisymmetric hoop terms and axis images), `step.rs` (the
-//! integrator), `check.rs`, `plasticity.rs`, `reorder.rs`, `sleep.rs` (sleeping particles).
+//! integrator), `check.rs`, `plasticity.rs`, `reorder.rs`, `sleep.rs` (sleeping particles), `block.rs` (multi-rate
+//! block steps).
 
 mod axi;
+mod block;
 mod check;
 mod material;
 mod options;
@@ -28,8 +30,9 @@ mod step;
 use rayon::prelude::*;
 use ricochet_units::Real;
 
+pub use block::BlockStats;
 pub use material::{ArtificialStress, SphMaterial};
-pub use options::{Integrator, Options};
+pub use options::{Integrator, Options, MAX_BLOCK_LEVELS};
 pub use particles::Particles;
 pub use sleep::{Sleep, WAKE_SUPPORTS};
 
@@ -113,6 +116,7 @@ pub struct Simulation<const D: usize> {
     /// counts one), for the report of what sleeping saved.
     pub slept: u64,
     sleep: sleep::SleepState<D>,
+    block: block::BlockState<D>,
     step_buf: StepBuffers<D>,
     pass_buf: PassBuffers<D>,
 }
@@ -230,6 +234,7 @@ impl<const D: usize> Simulation<D> {
             timings: Timings::default(),
             slept: 0,
             sleep: sleep::SleepState::default(),
+            block: block::BlockState::default(),
             step_buf: StepBuffers::default(),
             pass_buf: PassBuffers::default(),
         })

@@ -5,6 +5,9 @@ use ricochet_units::Real;
 use super::ArtificialStress;
 use crate::SphError;
 
+/// The most levels of block steps: particle steps up to 2^6 = 64 times the smallest.
+pub const MAX_BLOCK_LEVELS: u8 = 6;
+
 /// Numerical parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Options {
@@ -52,6 +55,10 @@ pub struct Options {
     /// Sleeping particles (see `sleep.rs`): material at rest that nothing has reached does no
     /// work (`None`: everyone is stepped).
     pub sleep: Option<super::Sleep>,
+    /// Multi-rate (block) time steps (see `block.rs`): a particle steps at the smallest step
+    /// times a power of two up to 2^`block_levels`, as its own limit allows (0: one step for all;
+    /// leapfrog only).
+    pub block_levels: u8,
 }
 
 /// How a step advances the state; both are second order and take the same time step.
@@ -172,6 +179,28 @@ impl Options {
                 "false: the axis r = 0 is already a mirror",
             ));
         }
+        if self.block_levels > 0 {
+            check(
+                "options.block_levels",
+                self.block_levels as Real,
+                self.block_levels <= MAX_BLOCK_LEVELS,
+                &format!("0..={MAX_BLOCK_LEVELS}"),
+            )?;
+            if self.integrator != Integrator::Leapfrog {
+                return Err(crate::input(
+                    "options.block_levels",
+                    self.block_levels,
+                    "0 with the Heun integrator: block steps are built on the leapfrog",
+                ));
+            }
+            if self.reorder_every.is_some() {
+                return Err(crate::input(
+                    "options.block_levels",
+                    self.block_levels,
+                    "0 with reorder_every set: a reordering happens between whole steps",
+                ));
+            }
+        }
         if let Some(k) = self.reorder_every {
             check(
                 "options.reorder_every",
@@ -205,6 +234,7 @@ impl Default for Options {
             mirror: [false; 3],
             integrator: Integrator::Leapfrog,
             sleep: None,
+            block_levels: 0,
         }
     }
 }

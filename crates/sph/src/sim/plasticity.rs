@@ -19,7 +19,12 @@ impl<const D: usize> Simulation<D> {
     ) {
         let p = &mut self.particles;
         let (mats, mat, pressure) = (&self.materials, &p.material, &self.p);
-        let sleepers = self.sleep.mask();
+        // With strain recorded in a block step, only the particles whose step ends now.
+        let sleepers = if record && !self.block.passive.is_empty() {
+            &self.block.passive
+        } else {
+            self.sleep.mask()
+        };
         s.par_iter_mut()
             .zip(p.eps_p.par_iter_mut())
             .zip(p.damage.par_iter_mut())

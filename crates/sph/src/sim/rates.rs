@@ -137,6 +137,7 @@ impl<const D: usize> Simulation<D> {
         }
         self.evaluations += 1;
         self.refresh_awake_list();
+        self.refresh_block_list();
         let t_search = clock.elapsed().as_secs_f64();
         let strength = self.has_strength();
         let o = self.options;
@@ -262,7 +263,9 @@ impl<const D: usize> Simulation<D> {
             as_spacing: o.artificial_stress.map_or(0.0, |a| a.spacing),
             as_exponent: o.artificial_stress.map_or(0, |a| a.exponent),
         };
-        let list = if sleepers.is_empty() {
+        let list = if let Some(l) = self.block.level {
+            &self.block.lists[l].0
+        } else if sleepers.is_empty() {
             &self.cells
         } else {
             &self.sleep.list
@@ -306,6 +309,12 @@ impl<const D: usize> Simulation<D> {
             );
         }
         let t_pairs = clock.elapsed().as_secs_f64();
+        // Not evaluated: sleepers, and in a block step the particles between their steps.
+        let passive: &[bool] = if self.block.passive.is_empty() {
+            sleepers
+        } else {
+            &self.block.passive
+        };
         out.ds.clear();
         out.strain_rate.clear();
         if strength {
@@ -320,7 +329,7 @@ impl<const D: usize> Simulation<D> {
                 .zip(out.strain_rate.par_iter_mut())
                 .enumerate()
                 .for_each(|(i, (ds, rate))| {
-                    if sleep::asleep(sleepers, i) {
+                    if sleep::asleep(passive, i) {
                         return;
                     }
                     if let Some(st) = mats[mat[i] as usize].strength {
@@ -348,7 +357,7 @@ impl<const D: usize> Simulation<D> {
             .zip(fixed.par_iter())
             .enumerate()
             .map(|(i, (a, &f))| {
-                if sleep::asleep(sleepers, i) {
+                if sleep::asleep(passive, i) {
                     (a.a, a.drho, a.de) = ([0.0; D], 0.0, 0.0);
                 } else if f {
                     a.a = [0.0; D];
@@ -356,9 +365,9 @@ impl<const D: usize> Simulation<D> {
                 a.neighbours as Real
             })
             .sum();
-        if !sleepers.is_empty() {
+        if !passive.is_empty() {
             for (i, x) in out.sums.xsph.iter_mut().enumerate() {
-                if sleepers[i] {
+                if passive[i] {
                     *x = [0.0; D];
                 }
             }
@@ -367,7 +376,12 @@ impl<const D: usize> Simulation<D> {
         if o.balsara {
             let (h, c) = (&self.particles.h, &self.c);
             let grad = &out.sums.grad;
+            let passive = &self.block.passive;
             self.balsara.iter_mut().enumerate().for_each(|(i, f)| {
+                // A partial sum is no gradient: the factor of the last full one stays.
+                if sleep::asleep(passive, i) {
+                    return;
+                }
                 let l = &grad[i].l;
                 let div: Real = (0..D).map(|k| l[k][k]).sum::<Real>().abs();
                 let mut curl2 = 0.0;
@@ -379,7 +393,9 @@ impl<const D: usize> Simulation<D> {
                 *f = div / (div + curl2.sqrt() + 1e-4 * c[i] / h[i]);
             });
         }
-        self.mean_neighbours = neighbours / n as Real;
+        if self.block.passive.is_empty() {
+            self.mean_neighbours = neighbours / n as Real;
+        }
         let t_end = clock.elapsed().as_secs_f64();
         let t = &mut self.timings;
         t.search += t_search;

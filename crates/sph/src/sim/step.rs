@@ -12,21 +12,21 @@ use crate::SphError;
 /// Buffers a step reuses, so that a warm run allocates nothing per step.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct StepBuffers<const D: usize> {
-    x0: Vec<[Real; D]>,
-    v0: Vec<[Real; D]>,
-    rho0: Vec<Real>,
-    e0: Vec<Real>,
-    s0: Vec<Tensor<D>>,
-    x1: Vec<[Real; D]>,
-    v1: Vec<[Real; D]>,
-    rho1: Vec<Real>,
-    e1: Vec<Real>,
-    s1: Vec<Tensor<D>>,
-    rate: Vec<Real>,
+    pub(super) x0: Vec<[Real; D]>,
+    pub(super) v0: Vec<[Real; D]>,
+    pub(super) rho0: Vec<Real>,
+    pub(super) e0: Vec<Real>,
+    pub(super) s0: Vec<Tensor<D>>,
+    pub(super) x1: Vec<[Real; D]>,
+    pub(super) v1: Vec<[Real; D]>,
+    pub(super) rho1: Vec<Real>,
+    pub(super) e1: Vec<Real>,
+    pub(super) s1: Vec<Tensor<D>>,
+    pub(super) rate: Vec<Real>,
     /// The particles reflected at a mirror in the last step, with their axes.
-    reflected: Vec<(u32, u8)>,
-    r0: Rates<D>,
-    r1: Rates<D>,
+    pub(super) reflected: Vec<(u32, u8)>,
+    pub(super) r0: Rates<D>,
+    pub(super) r1: Rates<D>,
     /// Leapfrog: the fingerprint of the state that `r0` serves as the first kick of (the end
     /// state of the last step); `None` when `r0` must be evaluated afresh.
     pub(crate) r0_for: Option<u64>,
@@ -103,24 +103,63 @@ pub(crate) fn fingerprint<const D: usize>(p: &super::Particles<D>) -> u64 {
 
 /// The velocity a particle moves with: its own, plus the XSPH correction when on.
 #[inline]
-fn drift<const D: usize>(r: &Rates<D>, v: &[[Real; D]], i: usize, k: usize) -> Real {
+pub(super) fn drift<const D: usize>(r: &Rates<D>, v: &[[Real; D]], i: usize, k: usize) -> Real {
     v[i][k] + r.xsph_eps * r.sums.xsph.get(i).map_or(0.0, |x| x[k])
 }
 
+/// Each particle's own stable step (s): CFL on the signal speed (sound speed plus the AV term)
+/// and the acceleration limit; a free particle's on its speed relative to the centre of mass.
+pub(super) struct Limits<'a, const D: usize> {
+    pub(super) o: super::Options,
+    pub(super) h: &'a [Real],
+    pub(super) c: &'a [Real],
+    pub(super) v: &'a [[Real; D]],
+    pub(super) v_cm: [Real; D],
+    pub(super) sleepers: &'a [bool],
+    pub(super) r: &'a Rates<D>,
+}
+
+impl<const D: usize> Limits<'_, D> {
+    pub(super) fn of(&self, i: usize) -> Real {
+        let (o, h, c, v, v_cm) = (&self.o, self.h, self.c, self.v, &self.v_cm);
+        if super::sleep::asleep(self.sleepers, i) {
+            // A sleeper at rest: its own limit with neighbours and no approach, as if awake.
+            let signal = c[i] * (1.0 + 1.2 * o.av_alpha);
+            return if signal > 0.0 {
+                o.cfl * h[i] / signal
+            } else {
+                Real::INFINITY
+            };
+        }
+        let acc = &self.r.sums.acc[i];
+        if acc.neighbours == 0 {
+            let rel = dot(&sub(&v[i], v_cm), &sub(&v[i], v_cm)).sqrt();
+            return if rel > 0.0 {
+                o.cfl * h[i] / rel
+            } else {
+                Real::INFINITY
+            };
+        }
+        let signal = c[i] + 1.2 * (o.av_alpha * c[i] + o.av_beta * acc.mu_max);
+        let mut dt = if signal > 0.0 {
+            o.cfl * h[i] / signal
+        } else {
+            Real::INFINITY
+        };
+        let a = dot(&acc.a, &acc.a).sqrt();
+        if a > 0.0 {
+            dt = dt.min(o.accel_factor * (h[i] / a).sqrt());
+        }
+        dt
+    }
+}
+
 impl<const D: usize> Simulation<D> {
-    /// The stable time step for the current rates: CFL on the signal speed (sound speed plus
-    /// the AV term) and the acceleration limit, over particles that have neighbours.
-    pub(super) fn time_step(&self, r: &Rates<D>) -> (Real, usize) {
-        let o = self.options;
-        let (h, c, v, m) = (
-            &self.particles.h,
-            &self.c,
-            &self.particles.v,
-            &self.particles.mass,
-        );
-        // Free particles (no neighbours: debris in flight) feel no force, but must not cross a
-        // plate in one step: they move at most a CFL fraction of h per step relative to the
-        // centre of mass (a frame-independent speed).
+    /// The centre-of-mass velocity: free particles (no neighbours: debris in flight) feel no
+    /// force, but must not cross a plate in one step, so they move at most a CFL fraction of h
+    /// per step relative to it (a frame-independent speed).
+    pub(super) fn v_cm(&self) -> [Real; D] {
+        let (v, m) = (&self.particles.v, &self.particles.mass);
         let (mv, mass) = (0..v.len())
             .into_par_iter()
             .map(|i| {
@@ -144,38 +183,28 @@ impl<const D: usize> Simulation<D> {
         for k in 0..D {
             v_cm[k] = mv[k] / mass;
         }
-        let sleepers = self.sleep.mask();
-        let limit = |i: usize| -> Real {
-            if super::sleep::asleep(sleepers, i) {
-                // A sleeper at rest: its own limit with neighbours and no approach, as if awake.
-                let signal = c[i] * (1.0 + 1.2 * o.av_alpha);
-                return if signal > 0.0 {
-                    o.cfl * h[i] / signal
-                } else {
-                    Real::INFINITY
-                };
-            }
-            let acc = &r.sums.acc[i];
-            if acc.neighbours == 0 {
-                let rel = dot(&sub(&v[i], &v_cm), &sub(&v[i], &v_cm)).sqrt();
-                return if rel > 0.0 {
-                    o.cfl * h[i] / rel
-                } else {
-                    Real::INFINITY
-                };
-            }
-            let signal = c[i] + 1.2 * (o.av_alpha * c[i] + o.av_beta * acc.mu_max);
-            let mut dt = if signal > 0.0 {
-                o.cfl * h[i] / signal
-            } else {
-                Real::INFINITY
-            };
-            let a = dot(&acc.a, &acc.a).sqrt();
-            if a > 0.0 {
-                dt = dt.min(o.accel_factor * (h[i] / a).sqrt());
-            }
-            dt
-        };
+        v_cm
+    }
+
+    /// The per-particle step limits for rates `r` at the current state.
+    pub(super) fn limits<'a>(&'a self, r: &'a Rates<D>, v_cm: [Real; D]) -> Limits<'a, D> {
+        Limits {
+            o: self.options,
+            h: &self.particles.h,
+            c: &self.c,
+            v: &self.particles.v,
+            v_cm,
+            sleepers: self.sleep.mask(),
+            r,
+        }
+    }
+
+    /// The stable time step for the current rates: CFL on the signal speed (sound speed plus
+    /// the AV term) and the acceleration limit, over particles that have neighbours.
+    pub(super) fn time_step(&self, r: &Rates<D>) -> (Real, usize) {
+        let o = self.options;
+        let limits = self.limits(r, self.v_cm());
+        let limit = |i: usize| limits.of(i);
         // The smallest, ties to the lower index, so the answer does not depend on the threads;
         // a NaN limit wins (it must stop the run, not be skipped).
         let pick = |a: (Real, usize), b: (Real, usize)| {
@@ -265,6 +294,18 @@ impl<const D: usize> Simulation<D> {
                 body: self.particles.body[i],
             });
         }
+        if leapfrog && self.options.block_levels > 0 {
+            if let Some(taken) = self.block_cycle(b, dt)? {
+                return Ok(taken);
+            }
+        }
+        self.single_step(b, dt)
+    }
+
+    /// The rest of one step of `dt` from the start state in `b` (rates `b.r0` current).
+    fn single_step(&mut self, b: &mut StepBuffers<D>, dt: Real) -> Result<Real, SphError> {
+        let leapfrog = self.options.integrator == Integrator::Leapfrog;
+        let n = b.x0.len();
         // Predictor: state 1 = state 0 + dt rates 0, written in one pass; the leapfrog's
         // positions are already the step's final ones.
         b.x1.resize(n, [0.0; D]);
