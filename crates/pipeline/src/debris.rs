@@ -492,28 +492,33 @@ impl Debris {
     /// Mass (kg) beyond the rear wall's rear face: of other bodies, and of the wall's own failed
     /// material that has come off (detached spall: no chain of wall particles, each within a
     /// support of the next, joins it to the wall's intact material). Failed material still
-    /// joined to the wall is a crack or attached spall: critical, not fail.
+    /// joined to the wall is a crack or attached spall: critical, not fail. Likewise intact
+    /// material of another shield part joined through intact material to the intact wall is a
+    /// plate joined to the wall and carried by its bulge, not material through it (on the
+    /// paper lattice the third plate's joint particles lie within the wall's thickness, and a
+    /// 1.5 mm bulge carried them past the rear face plus a spacing: a false `fail`). The
+    /// projectile's material, failed shield material and other bodies beyond the face always
+    /// count.
     fn through<const D: usize>(&self, sim: &Simulation<D>) -> (Real, Real) {
         let p = &sim.particles;
         let (mut other, mut spall) = (0.0, 0.0);
         if !self.rear_z.is_finite() {
             return (0.0, 0.0);
         }
-        let mut candidates = Vec::new();
+        let (mut candidates, mut attached) = (Vec::new(), Vec::new());
         for i in 0..p.len() {
             let part = &self.parts[p.body[i] as usize];
             let z = to3(&p.x[i])[2];
             if z > self.rear_z + part.spacing_m {
-                if part.role == PartRole::RearWall {
-                    if p.damage[i] >= 1.0 {
-                        candidates.push(i);
-                    }
-                } else {
-                    other += p.mass[i];
+                match part.role {
+                    PartRole::RearWall if p.damage[i] >= 1.0 => candidates.push(i),
+                    PartRole::RearWall => {}
+                    PartRole::Bumper | PartRole::Plate if p.damage[i] < 1.0 => attached.push(i),
+                    _ => other += p.mass[i],
                 }
             }
         }
-        if candidates.is_empty() {
+        if candidates.is_empty() && attached.is_empty() {
             return (self.mirror.copies() * other, 0.0);
         }
         let wall: Vec<usize> = (0..p.len())
@@ -523,13 +528,30 @@ impl Debris {
             .iter()
             .map(|&i| ricochet_sph::kernel::SUPPORT * p.h[i])
             .fold(0.0, Real::max);
-        let points: Vec<[Real; 3]> = wall.iter().map(|&i| to3(&p.x[i])).collect();
-        let intact: Vec<bool> = wall.iter().map(|&i| p.damage[i] < 1.0).collect();
-        let joined = joined_to(&points, &intact, link);
-        let at: HashMap<usize, usize> = wall.iter().enumerate().map(|(k, &i)| (i, k)).collect();
-        for i in candidates {
-            if !joined[at[&i]] {
-                spall += p.mass[i];
+        if !candidates.is_empty() {
+            let points: Vec<[Real; 3]> = wall.iter().map(|&i| to3(&p.x[i])).collect();
+            let intact: Vec<bool> = wall.iter().map(|&i| p.damage[i] < 1.0).collect();
+            let joined = joined_to(&points, &intact, link);
+            let at: HashMap<usize, usize> = wall.iter().enumerate().map(|(k, &i)| (i, k)).collect();
+            for i in candidates {
+                if !joined[at[&i]] {
+                    spall += p.mass[i];
+                }
+            }
+        }
+        if !attached.is_empty() {
+            // Chains through intact material only: the intact wall (seeds) and the intact
+            // material of other parts beyond the face.
+            let wall_intact: Vec<usize> = wall.into_iter().filter(|&i| p.damage[i] < 1.0).collect();
+            let mut points: Vec<[Real; 3]> = wall_intact.iter().map(|&i| to3(&p.x[i])).collect();
+            let mut seeds = vec![true; points.len()];
+            points.extend(attached.iter().map(|&i| to3(&p.x[i])));
+            seeds.resize(points.len(), false);
+            let joined = joined_to(&points, &seeds, link);
+            for (k, &i) in attached.iter().enumerate() {
+                if !joined[wall_intact.len() + k] {
+                    other += p.mass[i];
+                }
             }
         }
         // Spall joined to the wall only across a plane is joined within the model too (a
