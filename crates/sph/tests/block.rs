@@ -132,3 +132,35 @@ fn impossible_block_steps_are_refused() {
         );
     }
 }
+
+/// A block-stepped run checkpointed between two cycles (every particle synchronised) and
+/// restarted ends where the uninterrupted run ends, to the bit (one thread).
+#[test]
+fn a_block_stepped_run_restarts_to_the_bit() {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        let mut whole = impact(3);
+        for _ in 0..240 {
+            whole.step().unwrap();
+        }
+        let mut first = impact(3);
+        for _ in 0..120 {
+            first.step().unwrap();
+        }
+        assert!(first.block_stats().cycles > 0, "block steps ran");
+        let bytes = ricochet_sph::output::checkpoint(&first, "");
+        let mut resumed = impact(3);
+        ricochet_sph::output::restore(&mut resumed, &bytes).unwrap();
+        for _ in 0..120 {
+            resumed.step().unwrap();
+        }
+        assert_eq!(resumed.time, whole.time);
+        assert!(
+            resumed.particles == whole.particles,
+            "the restarted run differs"
+        );
+    });
+}
