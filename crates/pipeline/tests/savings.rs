@@ -395,3 +395,56 @@ fn block_steps_keep_the_lattice_verdict_and_energy_history() {
         }
     }
 }
+
+/// Block steps in r-z, where the projectile (24 across) is finer than the shield and the work
+/// falls furthest, with the axis as a mirror: the Whipple shot HD9920116 of the bench at its
+/// coarsest shield spacing (0.39 mm), 21 us, levels 3 against one step for all. The same
+/// verdict, and the kinetic energy history within 1e-2 of the initial (measured 2026-12-18:
+/// both `fail`, 1.3e-3, work 0.48, 8 synchronisations in 1156 cycles).
+#[test]
+fn block_steps_keep_the_whipple_verdict_in_r_z() {
+    let shot = || {
+        WhippleShot {
+            bumper_thickness_mm: 0.787,
+            spacing_mm: 50.8,
+            wall_thickness_mm: 4.57,
+            bumper_material: "al6061-t6".into(),
+            wall_material: "al6061-t6".into(),
+            projectile_material: "al2017-t4".into(),
+            diameter_mm: 3.175,
+            velocity_km_s: 6.9,
+            angle_deg: 0.0,
+            dimension: Dimension::Axi,
+            particle_spacing_mm: Some(0.39),
+            end_time_us: None,
+            radius_mm: None,
+            allow_thin: true,
+        }
+        .scene()
+        .unwrap()
+    };
+    let mut block = shot();
+    block.solver.block_levels = 3;
+    let ((a, ha), (b, hb)) = rayon::join(
+        || run_in(shot(), "whipple-single"),
+        || run_in(block, "whipple-block"),
+    );
+    let stats = b.block_steps.clone().expect("block steps ran");
+    let worst = worst_difference(&ha, &hb);
+    eprintln!(
+        "r-z Whipple: single rate {} ({} steps, {:.1} s), block {} ({} substeps, {} cycles, {} \
+         synchronisations, work {:.3}, {:.1} s); kinetic energy history within {worst:.2e}",
+        a.verdict,
+        a.steps,
+        a.wall_time_s,
+        b.verdict,
+        stats.substeps,
+        stats.cycles,
+        stats.synchronisations,
+        stats.work_fraction,
+        b.wall_time_s
+    );
+    assert!(stats.work_fraction < 0.8, "{stats:?}");
+    assert_eq!(a.verdict, b.verdict);
+    assert!(worst < 1e-2, "{worst:.2e}");
+}
