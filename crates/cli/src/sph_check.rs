@@ -126,6 +126,10 @@ pub struct Common {
     /// lattice plates the debris cannot reach by the end time are left out).
     #[arg(long)]
     no_prune: bool,
+    /// Multi-rate block steps (the scene's solver.block_levels, 0 by default, 0-6): particles
+    /// step at the smallest step times 2^b, b up to N, as their own limits allow.
+    #[arg(long, value_name = "N")]
+    block_levels: Option<u8>,
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -329,6 +333,9 @@ pub fn sph(c: &SphCommand) -> Result<()> {
     }
     if common.no_prune {
         scene.solver.prune = false;
+    }
+    if let Some(l) = common.block_levels {
+        scene.solver.block_levels = l;
     }
     let run = SceneRun {
         scene,
