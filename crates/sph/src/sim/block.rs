@@ -161,7 +161,11 @@ impl<const D: usize> Simulation<D> {
         let strength = !b.r0.ds.is_empty();
         b.rate.resize(n, 0.0);
         let mut end = nsub;
+        let (t0, steps0) = (self.time, self.steps);
         for j in 1..=nsub {
+            // The clock of the substep under way, so an error names its time and step.
+            self.time = t0 + (j - 1) as Real * delta;
+            self.steps = steps0 + (j - 1) as u64;
             self.predict(b, j, delta, strength);
             {
                 let (mut rho, e) = (
@@ -208,8 +212,8 @@ impl<const D: usize> Simulation<D> {
                 break;
             }
         }
-        self.time += end as Real * delta;
-        self.steps += end as u64;
+        self.time = t0 + end as Real * delta;
+        self.steps = steps0 + end as u64;
         self.dt_range = (self.dt_range.0.min(delta), self.dt_range.1.max(delta));
         let (rho, e) = (
             std::mem::take(&mut self.particles.rho),
