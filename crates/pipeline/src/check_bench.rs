@@ -75,7 +75,14 @@ pub fn plan(quick: bool) -> Vec<(&'static str, IntegratorName, Real, bool)> {
     v
 }
 
-fn scene(family: &str, integrator: IntegratorName, dx: Real, savings: bool) -> Result<Scene> {
+/// The bench's scene of `family` (`lattice-2d`: the paper's 0-deg shot on one cell in 2-D;
+/// `whipple-axi`: HD9920116 in r-z) at spacing `dx` (mm), with the savings on or off.
+pub fn bench_scene(
+    family: &str,
+    integrator: IntegratorName,
+    dx: Real,
+    savings: bool,
+) -> Result<Scene> {
     let mut s = if family == "lattice-2d" {
         LatticeShot {
             lattice: "zheng2025".into(),
@@ -147,7 +154,7 @@ pub fn run(
             if savings { "" } else { "-nosave" }
         );
         progress(&case, k, plan.len());
-        let sc = scene(family, integrator, dx, savings)?;
+        let sc = bench_scene(family, integrator, dx, savings)?;
         let dir = out.join(&case);
         let (summary, _) = run_kept(&dir, &sc, stop)?;
         let stopped = summary.get("stop_reason").and_then(|v| v.as_str());

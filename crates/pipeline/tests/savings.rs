@@ -5,7 +5,11 @@
 //! time-step error); a shot whose projectile the bumper stops ends early with the verdict of
 //! the whole run.
 
-use ricochet_pipeline::scene::{Dimension, LatticeCells, MirrorName, Scene};
+mod common;
+
+use common::{run_in, worst_difference};
+use ricochet_pipeline::check_bench::bench_scene;
+use ricochet_pipeline::scene::{Dimension, IntegratorName, LatticeCells, MirrorName, Scene};
 use ricochet_pipeline::sph_check::{run_scene, CheckReport, LatticeShot, SceneRun, WhippleShot};
 
 /// The paper's shot at `angle_deg` (5.02 mm at 6.23 / 6.33 km/s), 0.4 mm spacing (2.4
@@ -45,51 +49,6 @@ fn shot_in(
     }
     .scene()
     .unwrap()
-}
-
-/// Runs `scene` in a fresh temporary folder: the report and the total kinetic energy per
-/// history row (the observer's columns: the whole scene's, also in a mirrored run).
-fn run_in(scene: Scene, tag: &str) -> (CheckReport, Vec<(f64, f64)>) {
-    let dir = std::env::temp_dir().join(format!("ricochet-savings-{}-{tag}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    let r = run_scene(
-        &SceneRun {
-            scene,
-            out_dir: dir.clone(),
-            restart: false,
-            max_particles: 1_000_000,
-        },
-        None,
-        None,
-    )
-    .unwrap();
-    // The total kinetic energy per history row (the sum over the bodies' columns).
-    let csv = std::fs::read_to_string(dir.join("history.csv")).unwrap();
-    let mut lines = csv.lines();
-    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let kinetic: Vec<usize> = (0..head.len())
-        .filter(|&k| head[k] == "kinetic_j_projectile_material" || head[k] == "kinetic_j_shield")
-        .collect();
-    assert_eq!(kinetic.len(), 2, "{head:?}");
-    let rows = lines
-        .map(|l| {
-            let v: Vec<f64> = l.split(',').map(|c| c.parse().unwrap()).collect();
-            (v[0], kinetic.iter().map(|&k| v[k]).sum())
-        })
-        .collect();
-    let _ = std::fs::remove_dir_all(&dir);
-    (r, rows)
-}
-
-/// The largest difference between two kinetic energy histories of the same rows, over the
-/// first one's initial kinetic energy.
-fn worst_difference(a: &[(f64, f64)], b: &[(f64, f64)]) -> f64 {
-    assert_eq!(a.len(), b.len());
-    let k0 = a[0].1;
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| (y.1 - x.1).abs() / k0)
-        .fold(0.0, f64::max)
 }
 
 #[test]
@@ -403,26 +362,7 @@ fn block_steps_keep_the_lattice_verdict_and_energy_history() {
 /// both `fail`, 1.3e-3, work 0.48, 8 synchronisations in 1156 cycles).
 #[test]
 fn block_steps_keep_the_whipple_verdict_in_r_z() {
-    let shot = || {
-        WhippleShot {
-            bumper_thickness_mm: 0.787,
-            spacing_mm: 50.8,
-            wall_thickness_mm: 4.57,
-            bumper_material: "al6061-t6".into(),
-            wall_material: "al6061-t6".into(),
-            projectile_material: "al2017-t4".into(),
-            diameter_mm: 3.175,
-            velocity_km_s: 6.9,
-            angle_deg: 0.0,
-            dimension: Dimension::Axi,
-            particle_spacing_mm: Some(0.39),
-            end_time_us: None,
-            radius_mm: None,
-            allow_thin: true,
-        }
-        .scene()
-        .unwrap()
-    };
+    let shot = || bench_scene("whipple-axi", IntegratorName::Leapfrog, 0.39, true).unwrap();
     let mut block = shot();
     block.solver.block_levels = 3;
     let ((a, ha), (b, hb)) = rayon::join(

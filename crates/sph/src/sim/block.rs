@@ -30,7 +30,7 @@ use rayon::prelude::*;
 use ricochet_units::Real;
 
 use super::sleep::{asleep, filter_pairs};
-use super::step::StepBuffers;
+use super::step::{Start, StepBuffers};
 use super::Simulation;
 use crate::math::Tensor;
 use crate::neighbours::CellList;
@@ -304,8 +304,7 @@ impl<const D: usize> Simulation<D> {
     /// Every particle predicted to substep `j` from the start of its own step.
     fn predict(&mut self, b: &StepBuffers<D>, j: u32, delta: Real, strength: bool) {
         let j0 = &self.block.j0;
-        let r0 = &b.r0;
-        let (x0, v0, rho0, e0, s0) = (&b.x0, &b.v0, &b.rho0, &b.e0, &b.s0);
+        let st = Start::of(b);
         let p = &mut self.particles;
         p.x.par_iter_mut()
             .zip(p.v.par_iter_mut())
@@ -313,30 +312,18 @@ impl<const D: usize> Simulation<D> {
             .zip(p.e.par_iter_mut())
             .enumerate()
             .for_each(|(i, (((x, v), rho), e))| {
-                let t = (j - j0[i]) as Real * delta;
-                let acc = &r0.sums.acc[i];
-                for k in 0..D {
-                    x[k] = x0[i][k] + t * (super::step::drift(r0, v0, i, k) + 0.5 * t * acc.a[k]);
-                    v[k] = v0[i][k] + t * acc.a[k];
-                }
-                *rho = rho0[i] + t * acc.drho;
-                *e = e0[i] + t * acc.de;
+                (*x, *v, *rho, *e) = st.predicted(i, (j - j0[i]) as Real * delta, true);
             });
         if strength {
             p.s.par_iter_mut().enumerate().for_each(|(i, s)| {
-                let t = (j - j0[i]) as Real * delta;
-                for a in 0..D {
-                    for c in 0..D {
-                        s[a][c] = s0[i][a][c] + t * r0.ds[i][a][c];
-                    }
-                }
+                *s = st.predicted_deviator(i, (j - j0[i]) as Real * delta);
             });
             // The predicted deviator is returned to the yield surface (no strain recorded).
             let (mut s, e) = (
                 std::mem::take(&mut self.particles.s),
                 std::mem::take(&mut self.particles.e),
             );
-            self.plasticity(&mut s, &e, &r0.strain_rate, false);
+            self.plasticity(&mut s, &e, &b.r0.strain_rate, false);
             (self.particles.s, self.particles.e) = (s, e);
         }
     }
@@ -398,8 +385,15 @@ impl<const D: usize> Simulation<D> {
     ) -> Result<bool, SphError> {
         {
             let (due, j0) = (&self.block.due, &self.block.j0);
+            let st = Start {
+                x0: &b.x0,
+                v0: &b.v0,
+                rho0: &b.rho0,
+                e0: &b.e0,
+                s0: &b.s0,
+                r0: &b.r0,
+            };
             let (r0, r1) = (&b.r0, &b.r1);
-            let (v0, rho0, e0, s0) = (&b.v0, &b.rho0, &b.e0, &b.s0);
             let p = &mut self.particles;
             p.v.par_iter_mut()
                 .zip(p.rho.par_iter_mut())
@@ -410,27 +404,15 @@ impl<const D: usize> Simulation<D> {
                     if !due[i] {
                         return;
                     }
-                    let dt = (j - j0[i]) as Real * delta;
-                    let (a0, a1) = (&r0.sums.acc[i], &r1.sums.acc[i]);
-                    for k in 0..D {
-                        v[k] = v0[i][k] + 0.5 * dt * (a0.a[k] + a1.a[k]);
-                    }
-                    *rho = rho0[i] + 0.5 * dt * (a0.drho + a1.drho);
-                    *e = e0[i] + 0.5 * dt * (a0.de + a1.de);
+                    (*v, *rho, *e) = st.corrected(r1, i, (j - j0[i]) as Real * delta);
                     if strength {
                         *rate = 0.5 * (r0.strain_rate[i] + r1.strain_rate[i]);
                     }
                 });
             if strength {
                 p.s.par_iter_mut().enumerate().for_each(|(i, s)| {
-                    if !due[i] {
-                        return;
-                    }
-                    let dt = (j - j0[i]) as Real * delta;
-                    for a in 0..D {
-                        for c in 0..D {
-                            s[a][c] = s0[i][a][c] + 0.5 * dt * (r0.ds[i][a][c] + r1.ds[i][a][c]);
-                        }
+                    if due[i] {
+                        *s = st.corrected_deviator(r1, i, (j - j0[i]) as Real * delta);
                     }
                 });
             }

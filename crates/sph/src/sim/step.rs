@@ -107,6 +107,88 @@ pub(super) fn drift<const D: usize>(r: &Rates<D>, v: &[[Real; D]], i: usize, k: 
     v[i][k] + r.xsph_eps * r.sums.xsph.get(i).map_or(0.0, |x| x[k])
 }
 
+/// A step's start state and rates, as the predictor and the corrector read them.
+pub(super) struct Start<'a, const D: usize> {
+    pub(super) x0: &'a [[Real; D]],
+    pub(super) v0: &'a [[Real; D]],
+    pub(super) rho0: &'a [Real],
+    pub(super) e0: &'a [Real],
+    pub(super) s0: &'a [Tensor<D>],
+    pub(super) r0: &'a Rates<D>,
+}
+
+impl<'a, const D: usize> Start<'a, D> {
+    pub(super) fn of(b: &'a StepBuffers<D>) -> Self {
+        Self {
+            x0: &b.x0,
+            v0: &b.v0,
+            rho0: &b.rho0,
+            e0: &b.e0,
+            s0: &b.s0,
+            r0: &b.r0,
+        }
+    }
+
+    /// Particle i's position, velocity, density and energy a time t after the start by the
+    /// start's rates (the leapfrog's positions with the half kick: `kick`).
+    #[inline]
+    pub(super) fn predicted(
+        &self,
+        i: usize,
+        t: Real,
+        kick: bool,
+    ) -> ([Real; D], [Real; D], Real, Real) {
+        let acc = &self.r0.sums.acc[i];
+        let (mut x, mut v) = ([0.0; D], [0.0; D]);
+        for k in 0..D {
+            let half = if kick { 0.5 * t * acc.a[k] } else { 0.0 };
+            x[k] = self.x0[i][k] + t * (drift(self.r0, self.v0, i, k) + half);
+            v[k] = self.v0[i][k] + t * acc.a[k];
+        }
+        (x, v, self.rho0[i] + t * acc.drho, self.e0[i] + t * acc.de)
+    }
+
+    /// Particle i's deviator a time t after the start (before the radial return).
+    #[inline]
+    pub(super) fn predicted_deviator(&self, i: usize, t: Real) -> Tensor<D> {
+        let mut s = [[0.0; D]; D];
+        for a in 0..D {
+            for c in 0..D {
+                s[a][c] = self.s0[i][a][c] + t * self.r0.ds[i][a][c];
+            }
+        }
+        s
+    }
+
+    /// The trapezoidal corrector over `dt` with the rates `r1` at the end: velocity, density
+    /// and energy.
+    #[inline]
+    pub(super) fn corrected(&self, r1: &Rates<D>, i: usize, dt: Real) -> ([Real; D], Real, Real) {
+        let (a0, a1) = (&self.r0.sums.acc[i], &r1.sums.acc[i]);
+        let mut v = [0.0; D];
+        for k in 0..D {
+            v[k] = self.v0[i][k] + 0.5 * dt * (a0.a[k] + a1.a[k]);
+        }
+        (
+            v,
+            self.rho0[i] + 0.5 * dt * (a0.drho + a1.drho),
+            self.e0[i] + 0.5 * dt * (a0.de + a1.de),
+        )
+    }
+
+    /// The corrected deviator (before the radial return).
+    #[inline]
+    pub(super) fn corrected_deviator(&self, r1: &Rates<D>, i: usize, dt: Real) -> Tensor<D> {
+        let mut s = [[0.0; D]; D];
+        for a in 0..D {
+            for c in 0..D {
+                s[a][c] = self.s0[i][a][c] + 0.5 * dt * (self.r0.ds[i][a][c] + r1.ds[i][a][c]);
+            }
+        }
+        s
+    }
+}
+
 /// Each particle's own stable step (s): CFL on the signal speed (sound speed plus the AV term)
 /// and the acceleration limit; a free particle's on its speed relative to the centre of mass.
 pub(super) struct Limits<'a, const D: usize> {
@@ -312,35 +394,30 @@ impl<const D: usize> Simulation<D> {
         b.v1.resize(n, [0.0; D]);
         b.rho1.resize(n, 0.0);
         b.e1.resize(n, 0.0);
-        let r0 = &b.r0;
-        let strength = !r0.ds.is_empty();
-        let (x0, v0, rho0, e0) = (&b.x0, &b.v0, &b.rho0, &b.e0);
+        let strength = !b.r0.ds.is_empty();
+        let st = Start {
+            x0: &b.x0,
+            v0: &b.v0,
+            rho0: &b.rho0,
+            e0: &b.e0,
+            s0: &b.s0,
+            r0: &b.r0,
+        };
         b.x1.par_iter_mut()
             .zip(b.v1.par_iter_mut())
             .zip(b.rho1.par_iter_mut())
             .zip(b.e1.par_iter_mut())
             .enumerate()
             .for_each(|(i, (((x1, v1), rho1), e1))| {
-                let acc = &r0.sums.acc[i];
-                for k in 0..D {
-                    let kick = if leapfrog { 0.5 * dt * acc.a[k] } else { 0.0 };
-                    x1[k] = x0[i][k] + dt * (drift(r0, v0, i, k) + kick);
-                    v1[k] = v0[i][k] + dt * acc.a[k];
-                }
-                *rho1 = rho0[i] + dt * acc.drho;
-                *e1 = e0[i] + dt * acc.de;
+                (*x1, *v1, *rho1, *e1) = st.predicted(i, dt, leapfrog);
             });
         if strength {
             b.s1.resize(n, [[0.0; D]; D]);
-            b.s1.par_iter_mut().enumerate().for_each(|(i, s1)| {
-                for a in 0..D {
-                    for c in 0..D {
-                        s1[a][c] = b.s0[i][a][c] + dt * r0.ds[i][a][c];
-                    }
-                }
-            });
+            b.s1.par_iter_mut()
+                .enumerate()
+                .for_each(|(i, s1)| *s1 = st.predicted_deviator(i, dt));
             // The predicted deviator is returned to the yield surface too (no strain recorded).
-            self.plasticity(&mut b.s1, &b.e1, &r0.strain_rate, false);
+            self.plasticity(&mut b.s1, &b.e1, &b.r0.strain_rate, false);
         } else {
             b.s1.clone_from(&b.s0);
         }
@@ -349,35 +426,29 @@ impl<const D: usize> Simulation<D> {
         self.update_eos(&b.rho1, &b.e1);
         self.rates(&b.x1, &b.v1, &b.rho1, &b.s1, &mut b.r1);
         // Corrector: the trapezoidal average of the two rates.
+        let st = Start::of(b);
         let (r0, r1) = (&b.r0, &b.r1);
         let p = &mut self.particles;
-        let (x0, x1, v0, v1, rho0, e0, s0) = (&b.x0, &b.x1, &b.v0, &b.v1, &b.rho0, &b.e0, &b.s0);
+        let (x0, x1, v0, v1) = (&b.x0, &b.x1, &b.v0, &b.v1);
         p.x.par_iter_mut()
             .zip(p.v.par_iter_mut())
             .zip(p.rho.par_iter_mut())
             .zip(p.e.par_iter_mut())
             .enumerate()
             .for_each(|(i, (((x, v), rho), e))| {
-                let (a0, a1) = (&r0.sums.acc[i], &r1.sums.acc[i]);
                 for k in 0..D {
                     x[k] = if leapfrog {
                         x1[i][k]
                     } else {
                         x0[i][k] + 0.5 * dt * (drift(r0, v0, i, k) + drift(r1, v1, i, k))
                     };
-                    v[k] = v0[i][k] + 0.5 * dt * (a0.a[k] + a1.a[k]);
                 }
-                *rho = rho0[i] + 0.5 * dt * (a0.drho + a1.drho);
-                *e = e0[i] + 0.5 * dt * (a0.de + a1.de);
+                (*v, *rho, *e) = st.corrected(r1, i, dt);
             });
         if strength {
-            p.s.par_iter_mut().enumerate().for_each(|(i, s)| {
-                for a in 0..D {
-                    for c in 0..D {
-                        s[a][c] = s0[i][a][c] + 0.5 * dt * (r0.ds[i][a][c] + r1.ds[i][a][c]);
-                    }
-                }
-            });
+            p.s.par_iter_mut()
+                .enumerate()
+                .for_each(|(i, s)| *s = st.corrected_deviator(r1, i, dt));
         }
         if strength {
             let mut s = std::mem::take(&mut self.particles.s);
