@@ -62,3 +62,18 @@ pub fn block<const D: usize>(per_side: usize, solid: bool) -> Result<Simulation<
     }
     Simulation::new(p, vec![mat], o)
 }
+
+/// Al 6061-T6 of the embedded material library as an elastic-plastic SPH material (density
+/// held within 0.5-2 of the reference), and its density (kg/m3): the flyer-on-bar tests'.
+pub fn al6061_t6() -> (SphMaterial, Real) {
+    let lib = ricochet_materials::MaterialLibrary::embedded().expect("the embedded library");
+    let al = lib
+        .get("al6061-t6")
+        .expect("al6061-t6 in the embedded library");
+    let model = crate::MaterialModel {
+        strength: true,
+        density_bounds: (0.5, 2.0),
+        ..crate::MaterialModel::default()
+    };
+    (SphMaterial::from_record("al6061-t6", al, model), al.density)
+}

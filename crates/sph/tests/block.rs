@@ -2,10 +2,8 @@
 //! conserves momentum to the bound measured here and energy within the solver's 1e-3, and
 //! follows the single-rate run to a time-step error.
 
-use ricochet_materials::MaterialLibrary;
 use ricochet_sph::{
-    ArtificialStress, BodyId, MaterialId, MaterialModel, Options, ParticleInit, Particles,
-    Simulation, SphMaterial,
+    ArtificialStress, BodyId, MaterialId, Options, ParticleInit, Particles, Simulation,
 };
 
 const DX: f64 = 0.25e-3;
@@ -15,21 +13,14 @@ const FLYER_SPEED: f64 = 1500.0;
 /// rest (2-D, elastic-plastic with artificial stress): the flyer's finer particles set the
 /// smallest step, the bar's may take twice that and more.
 fn impact(block_levels: u8) -> Simulation<2> {
-    let lib = MaterialLibrary::embedded().unwrap();
-    let al = lib.get("al6061-t6").unwrap();
-    let model = MaterialModel {
-        strength: true,
-        density_bounds: (0.5, 2.0),
-        ..MaterialModel::default()
-    };
-    let mat = SphMaterial::from_record("al6061-t6", al, model);
+    let (mat, density) = ricochet_sph::fixtures::al6061_t6();
     let mut p = Particles::<2>::default();
     let mut add = |x: f64, y: f64, v: f64, dx: f64, body: u16| {
         p.add(ParticleInit {
             x: [x, y],
             v: [v, 0.0],
-            mass: al.density * dx * dx,
-            rho: al.density,
+            mass: density * dx * dx,
+            rho: density,
             e: 0.0,
             h: 1.3 * dx,
             body: BodyId(body),

@@ -2,10 +2,8 @@
 //! does without sleeping, and no sleeper is disturbed in the run without sleeping), and a run
 //! with sleepers restarts to the bit.
 
-use ricochet_materials::MaterialLibrary;
 use ricochet_sph::{
-    ArtificialStress, BodyId, MaterialId, MaterialModel, Options, ParticleInit, Particles,
-    Simulation, Sleep, SphMaterial,
+    ArtificialStress, BodyId, MaterialId, Options, ParticleInit, Particles, Simulation, Sleep,
 };
 
 const DX: f64 = 0.25e-3;
@@ -18,21 +16,14 @@ const TOLERANCE: f64 = 1e-6;
 /// A 2 mm x 4 mm Al 6061-T6 flyer at 300 m/s on a 40 mm x 4 mm bar at rest (2-D, elastic-plastic
 /// with artificial stress), with or without sleeping.
 fn bar(sleep: bool) -> Simulation<2> {
-    let lib = MaterialLibrary::embedded().unwrap();
-    let al = lib.get("al6061-t6").unwrap();
-    let model = MaterialModel {
-        strength: true,
-        density_bounds: (0.5, 2.0),
-        ..MaterialModel::default()
-    };
-    let mat = SphMaterial::from_record("al6061-t6", al, model);
+    let (mat, density) = ricochet_sph::fixtures::al6061_t6();
     let mut p = Particles::<2>::default();
     let mut add = |x: f64, y: f64, v: f64, body: u16| {
         p.add(ParticleInit {
             x: [x, y],
             v: [v, 0.0],
-            mass: al.density * DX * DX,
-            rho: al.density,
+            mass: density * DX * DX,
+            rho: density,
             e: 0.0,
             h: 1.3 * DX,
             body: BodyId(body),
@@ -51,7 +42,7 @@ fn bar(sleep: bool) -> Simulation<2> {
     let o = Options {
         artificial_stress: Some(ArtificialStress::gray(DX)),
         dt_max: DT,
-        sleep: sleep.then(|| Sleep::for_impact(TOLERANCE, FLYER_SPEED, al.density)),
+        sleep: sleep.then(|| Sleep::for_impact(TOLERANCE, FLYER_SPEED, density)),
         ..Options::default()
     };
     Simulation::new(p, vec![mat], o).unwrap()

@@ -30,7 +30,7 @@ use rayon::prelude::*;
 use ricochet_units::Real;
 
 use super::sleep::{asleep, filter_pairs};
-use super::step::{Start, StepBuffers};
+use super::step::{start_of, StepBuffers};
 use super::Simulation;
 use crate::math::Tensor;
 use crate::neighbours::CellList;
@@ -304,20 +304,12 @@ impl<const D: usize> Simulation<D> {
     /// Every particle predicted to substep `j` from the start of its own step.
     fn predict(&mut self, b: &StepBuffers<D>, j: u32, delta: Real, strength: bool) {
         let j0 = &self.block.j0;
-        let st = Start::of(b);
+        let st = start_of!(b);
         let p = &mut self.particles;
-        p.x.par_iter_mut()
-            .zip(p.v.par_iter_mut())
-            .zip(p.rho.par_iter_mut())
-            .zip(p.e.par_iter_mut())
-            .enumerate()
-            .for_each(|(i, (((x, v), rho), e))| {
-                (*x, *v, *rho, *e) = st.predicted(i, (j - j0[i]) as Real * delta, true);
-            });
+        let t = |i: usize| (j - j0[i]) as Real * delta;
+        st.predict_all((&mut p.x, &mut p.v, &mut p.rho, &mut p.e), t, true);
         if strength {
-            p.s.par_iter_mut().enumerate().for_each(|(i, s)| {
-                *s = st.predicted_deviator(i, (j - j0[i]) as Real * delta);
-            });
+            st.predict_deviators(&mut p.s, t);
             // The predicted deviator is returned to the yield surface (no strain recorded).
             let (mut s, e) = (
                 std::mem::take(&mut self.particles.s),
@@ -385,14 +377,7 @@ impl<const D: usize> Simulation<D> {
     ) -> Result<bool, SphError> {
         {
             let (due, j0) = (&self.block.due, &self.block.j0);
-            let st = Start {
-                x0: &b.x0,
-                v0: &b.v0,
-                rho0: &b.rho0,
-                e0: &b.e0,
-                s0: &b.s0,
-                r0: &b.r0,
-            };
+            let st = start_of!(b);
             let (r0, r1) = (&b.r0, &b.r1);
             let p = &mut self.particles;
             p.v.par_iter_mut()

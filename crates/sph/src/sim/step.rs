@@ -107,6 +107,14 @@ pub(super) fn drift<const D: usize>(r: &Rates<D>, v: &[[Real; D]], i: usize, k: 
     v[i][k] + r.xsph_eps * r.sums.xsph.get(i).map_or(0.0, |x| x[k])
 }
 
+/// Positions, velocities, densities and energies to write.
+pub(super) type StateMut<'a, const D: usize> = (
+    &'a mut [[Real; D]],
+    &'a mut [[Real; D]],
+    &'a mut [Real],
+    &'a mut [Real],
+);
+
 /// A step's start state and rates, as the predictor and the corrector read them.
 pub(super) struct Start<'a, const D: usize> {
     pub(super) x0: &'a [[Real; D]],
@@ -117,16 +125,46 @@ pub(super) struct Start<'a, const D: usize> {
     pub(super) r0: &'a Rates<D>,
 }
 
-impl<'a, const D: usize> Start<'a, D> {
-    pub(super) fn of(b: &'a StepBuffers<D>) -> Self {
-        Self {
-            x0: &b.x0,
-            v0: &b.v0,
-            rho0: &b.rho0,
-            e0: &b.e0,
-            s0: &b.s0,
-            r0: &b.r0,
+/// The [`Start`] of step buffers `b`, borrowing only its start fields (a macro, so the
+/// caller may write the others meanwhile).
+macro_rules! start_of {
+    ($b:expr) => {
+        $crate::sim::step::Start {
+            x0: &$b.x0,
+            v0: &$b.v0,
+            rho0: &$b.rho0,
+            e0: &$b.e0,
+            s0: &$b.s0,
+            r0: &$b.r0,
         }
+    };
+}
+pub(super) use start_of;
+
+impl<const D: usize> Start<'_, D> {
+    /// Every particle's predicted position, velocity, density and energy into the arrays,
+    /// `t(i)` the time since particle i's start.
+    pub(super) fn predict_all(
+        &self,
+        (x, v, rho, e): StateMut<'_, D>,
+        t: impl Fn(usize) -> Real + Sync,
+        kick: bool,
+    ) {
+        x.par_iter_mut()
+            .zip(v.par_iter_mut())
+            .zip(rho.par_iter_mut())
+            .zip(e.par_iter_mut())
+            .enumerate()
+            .for_each(|(i, (((x, v), rho), e))| {
+                (*x, *v, *rho, *e) = self.predicted(i, t(i), kick);
+            });
+    }
+
+    /// Every particle's predicted deviator (before the radial return) into `s`.
+    pub(super) fn predict_deviators(&self, s: &mut [Tensor<D>], t: impl Fn(usize) -> Real + Sync) {
+        s.par_iter_mut()
+            .enumerate()
+            .for_each(|(i, s)| *s = self.predicted_deviator(i, t(i)));
     }
 
     /// Particle i's position, velocity, density and energy a time t after the start by the
@@ -395,27 +433,15 @@ impl<const D: usize> Simulation<D> {
         b.rho1.resize(n, 0.0);
         b.e1.resize(n, 0.0);
         let strength = !b.r0.ds.is_empty();
-        let st = Start {
-            x0: &b.x0,
-            v0: &b.v0,
-            rho0: &b.rho0,
-            e0: &b.e0,
-            s0: &b.s0,
-            r0: &b.r0,
-        };
-        b.x1.par_iter_mut()
-            .zip(b.v1.par_iter_mut())
-            .zip(b.rho1.par_iter_mut())
-            .zip(b.e1.par_iter_mut())
-            .enumerate()
-            .for_each(|(i, (((x1, v1), rho1), e1))| {
-                (*x1, *v1, *rho1, *e1) = st.predicted(i, dt, leapfrog);
-            });
+        let st = start_of!(b);
+        st.predict_all(
+            (&mut b.x1, &mut b.v1, &mut b.rho1, &mut b.e1),
+            |_| dt,
+            leapfrog,
+        );
         if strength {
             b.s1.resize(n, [[0.0; D]; D]);
-            b.s1.par_iter_mut()
-                .enumerate()
-                .for_each(|(i, s1)| *s1 = st.predicted_deviator(i, dt));
+            st.predict_deviators(&mut b.s1, |_| dt);
             // The predicted deviator is returned to the yield surface too (no strain recorded).
             self.plasticity(&mut b.s1, &b.e1, &b.r0.strain_rate, false);
         } else {
@@ -426,7 +452,7 @@ impl<const D: usize> Simulation<D> {
         self.update_eos(&b.rho1, &b.e1);
         self.rates(&b.x1, &b.v1, &b.rho1, &b.s1, &mut b.r1);
         // Corrector: the trapezoidal average of the two rates.
-        let st = Start::of(b);
+        let st = start_of!(b);
         let (r0, r1) = (&b.r0, &b.r1);
         let p = &mut self.particles;
         let (x0, x1, v0, v1) = (&b.x0, &b.x1, &b.v0, &b.v1);
