@@ -6,6 +6,7 @@
 //! so then the occupied cells are sorted by key and found by search instead: a binary search
 //! for the first cell of a share, then cursors that only move forward.
 
+use rayon::prelude::*;
 use ricochet_units::Real;
 
 /// Cells per axis at most (keys stay in 63 bits in 3-D); wider boxes get wider cells.
@@ -21,6 +22,62 @@ const SUBDIV: usize = 2;
 
 /// Particles below which one thread scans the cells (a split costs more than it saves).
 const PARALLEL_PARTICLES: usize = 20_000;
+
+/// Particles a parallel item of the bounding box takes.
+const BLOCK: usize = 4096;
+
+/// The bounding box of `x` (min and max are exact, so the blocks' boxes combine to the same
+/// box in any order).
+fn bounds<const D: usize>(x: &[[Real; D]]) -> ([Real; D], [Real; D]) {
+    let mut lo = [Real::INFINITY; D];
+    let mut hi = [Real::NEG_INFINITY; D];
+    for p in x {
+        for k in 0..D {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    (lo, hi)
+}
+
+fn widen<const D: usize>(
+    a: ([Real; D], [Real; D]),
+    b: ([Real; D], [Real; D]),
+) -> ([Real; D], [Real; D]) {
+    let (mut lo, mut hi) = a;
+    for k in 0..D {
+        lo[k] = lo[k].min(b.0[k]);
+        hi[k] = hi[k].max(b.1[k]);
+    }
+    (lo, hi)
+}
+
+/// The parts' rows, starts (shifted by `base` and the neighbours before them) and neighbours
+/// into `rows`, `start` and `nbr`, which hold exactly theirs: halved recursively, each half
+/// on its own thread (no allocation, so a warm step allocates nothing).
+fn copy_parts(parts: &[Part], rows: &mut [u32], start: &mut [u32], nbr: &mut [u32], base: u32) {
+    if parts.is_empty() {
+        return;
+    }
+    if let [q] = parts {
+        rows.copy_from_slice(&q.rows);
+        for (d, &s) in start.iter_mut().zip(&q.start) {
+            *d = s + base;
+        }
+        nbr.copy_from_slice(&q.nbr);
+        return;
+    }
+    let (left, right) = parts.split_at(parts.len() / 2);
+    let r: usize = left.iter().map(|q| q.rows.len()).sum();
+    let p: usize = left.iter().map(|q| q.nbr.len()).sum();
+    let (rows_l, rows_r) = rows.split_at_mut(r);
+    let (start_l, start_r) = start.split_at_mut(r);
+    let (nbr_l, nbr_r) = nbr.split_at_mut(p);
+    rayon::join(
+        || copy_parts(left, rows_l, start_l, nbr_l, base),
+        || copy_parts(right, rows_r, start_r, nbr_r, base + p as u32),
+    );
+}
 
 /// The rows one thread found for its share of the cells, with its scratch.
 #[derive(Debug, Default, Clone)]
@@ -222,29 +279,27 @@ impl<const D: usize> CellList<D> {
     /// closer than the support, once. Pairs come out in a deterministic order.
     pub fn build(&mut self, x: &[[Real; D]], support: Real) {
         let n = x.len();
-        self.rows.clear();
-        self.start.clear();
-        self.nbr.clear();
         self.order.clear();
         self.keys.clear();
         self.runs.clear();
         if n == 0 {
+            self.rows.clear();
+            self.nbr.clear();
+            self.start.clear();
             self.start.push(0);
             return;
         }
-        // At most one occupied cell and one row per particle.
+        // At most one occupied cell per particle.
         self.keys.reserve(n);
         self.runs.reserve(n + 1);
-        self.rows.reserve(n);
-        self.start.reserve(n + 1);
-        let mut lo = [Real::INFINITY; D];
-        let mut hi = [Real::NEG_INFINITY; D];
-        for p in x {
-            for k in 0..D {
-                lo[k] = lo[k].min(p[k]);
-                hi[k] = hi[k].max(p[k]);
-            }
-        }
+        let parallel = n >= PARALLEL_PARTICLES;
+        let (lo, hi) = if parallel {
+            x.par_chunks(BLOCK)
+                .map(bounds)
+                .reduce(|| bounds(&[]), widen)
+        } else {
+            bounds(x)
+        };
         // Cells at least a half support wide, so every neighbour is in the 5^D block around.
         let mut cell = [support; D];
         let mut dims = [1u64; D];
@@ -267,12 +322,15 @@ impl<const D: usize> CellList<D> {
         self.sparse = cells > (DENSE_CELLS_PER_PARTICLE * n).max(64) as u64;
         if self.sparse {
             self.key_of.clear();
-            self.key_of.extend(
-                x.iter()
-                    .enumerate()
-                    .map(|(i, p)| (linear(&coord(p)), i as u32)),
-            );
-            self.key_of.sort_unstable();
+            let key = |(i, p): (usize, &[Real; D])| (linear(&coord(p)), i as u32);
+            if parallel {
+                self.key_of.par_extend(x.par_iter().enumerate().map(key));
+                // The keys are distinct (they hold the index): any sort gives this order.
+                self.key_of.par_sort_unstable();
+            } else {
+                self.key_of.extend(x.iter().enumerate().map(key));
+                self.key_of.sort_unstable();
+            }
             for (r, &(k, i)) in self.key_of.iter().enumerate() {
                 if self.keys.last() != Some(&k) {
                     self.keys.push(k);
@@ -291,9 +349,13 @@ impl<const D: usize> CellList<D> {
             }
             self.starts.resize(cells + 1, 0);
             self.key_of.clear();
-            for (i, p) in x.iter().enumerate() {
-                let c = linear(&coord(p));
-                self.key_of.push((c, i as u32));
+            let key = |(i, p): (usize, &[Real; D])| (linear(&coord(p)), i as u32);
+            if parallel {
+                self.key_of.par_extend(x.par_iter().enumerate().map(key));
+            } else {
+                self.key_of.extend(x.iter().enumerate().map(key));
+            }
+            for &(c, _) in &self.key_of {
                 self.starts[c as usize + 1] += 1;
             }
             for c in 0..cells {
@@ -316,8 +378,13 @@ impl<const D: usize> CellList<D> {
         let s2 = support * support;
         // Positions in cell order, for locality.
         self.sorted.clear();
-        self.sorted
-            .extend(self.order.iter().map(|&i| x[i as usize]));
+        if parallel {
+            self.sorted
+                .par_extend(self.order.par_iter().map(|&i| x[i as usize]));
+        } else {
+            self.sorted
+                .extend(self.order.iter().map(|&i| x[i as usize]));
+        }
         // The forward half of the (2 SUBDIV + 1)^D stencil, by rows along axis 0: each pair of
         // cells is visited once. On the slower axes, offsets lexicographically positive
         // (reading from the slowest) take the whole row; the zero offset takes x > 0.
@@ -375,26 +442,92 @@ impl<const D: usize> CellList<D> {
             let target = (n * t / threads) as u32;
             runs[..cells].partition_point(|&r| r < target)
         };
-        {
-            use rayon::prelude::*;
-            self.parts[..threads]
-                .par_iter_mut()
-                .enumerate()
-                .for_each(|(t, part)| grid.scan(cut(t)..cut(t + 1), part));
-        }
-        // The shares in order, their starts shifted by the neighbours before them.
-        for part in &self.parts[..threads] {
-            let base = self.nbr.len() as u32;
-            self.rows.extend_from_slice(&part.rows);
-            self.start.extend(part.start.iter().map(|&s| s + base));
-            self.nbr.extend_from_slice(&part.nbr);
-        }
-        self.start.push(self.nbr.len() as u32);
+        self.parts[..threads]
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(t, part)| grid.scan(cut(t)..cut(t + 1), part));
+        self.join_parts(threads);
         // Headroom for the pair list, which grows a little as material compresses.
         let pairs = self.nbr.len();
         if self.nbr.capacity() < pairs + pairs / 8 {
             self.nbr.reserve(pairs / 4);
         }
+    }
+
+    /// The list of `full`'s pairs (i, j) but those of two `skip`ped particles, without the
+    /// rows left empty: the pass's list while some particles sleep, or a block step's level.
+    /// Filtered in parallel by shares of rows with equal pairs and joined in row order: the
+    /// same list whatever the threads. The order, and so the particles, are `full`'s.
+    pub fn filter_from(&mut self, full: &CellList<D>, skip: impl Fn(u32) -> bool + Sync) {
+        let rows = full.rows.len();
+        let pairs = full.nbr.len();
+        let threads = if pairs < 4 * PARALLEL_PARTICLES {
+            1
+        } else {
+            rayon::current_num_threads().max(1)
+        };
+        if self.parts.len() < threads {
+            self.parts.resize_with(threads, Part::default);
+        }
+        let cut = |t: usize| -> usize {
+            if t >= threads {
+                return rows;
+            }
+            let target = (pairs * t / threads) as u32;
+            full.start[..rows].partition_point(|&s| s < target)
+        };
+        self.parts[..threads]
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(t, part)| {
+                part.rows.clear();
+                part.start.clear();
+                part.nbr.clear();
+                for r in cut(t)..cut(t + 1) {
+                    let i = full.rows[r];
+                    let list = &full.nbr[full.start[r] as usize..full.start[r + 1] as usize];
+                    let s0 = part.nbr.len();
+                    if skip(i) {
+                        part.nbr.extend(list.iter().copied().filter(|&j| !skip(j)));
+                    } else {
+                        part.nbr.extend_from_slice(list);
+                    }
+                    if part.nbr.len() > s0 {
+                        part.rows.push(i);
+                        part.start.push(s0 as u32);
+                    }
+                }
+            });
+        self.order.clone_from(&full.order);
+        self.sparse = full.sparse;
+        self.join_parts(threads);
+    }
+
+    /// The parts' rows one after another into the list, their starts shifted by the
+    /// neighbours before them; copied in parallel, each part into its own slice (one thread's
+    /// copy of a 3-D list, tens of millions of entries, left the other core idle).
+    fn join_parts(&mut self, threads: usize) {
+        let parts = &self.parts[..threads];
+        let rows: usize = parts.iter().map(|q| q.rows.len()).sum();
+        let pairs: usize = parts.iter().map(|q| q.nbr.len()).sum();
+        // Every entry is overwritten below: truncated first, so that a list as long as the last
+        // one is not zeroed.
+        for (v, len) in [
+            (&mut self.rows, rows),
+            (&mut self.start, rows + 1),
+            (&mut self.nbr, pairs),
+        ] {
+            v.truncate(len);
+            v.resize(len, 0);
+        }
+        self.start[rows] = pairs as u32;
+        copy_parts(
+            parts,
+            &mut self.rows[..],
+            &mut self.start[..rows],
+            &mut self.nbr[..],
+            0,
+        );
     }
 }
 
@@ -534,5 +667,65 @@ mod tests {
         let key = |cl: &CellList<3>| (cl.rows.clone(), cl.start.clone(), cl.nbr.clone());
         assert_eq!(key(&sparse), key(&build_on(2, &x)));
         assert_eq!(key(&sparse), key(&build_on(3, &x)));
+    }
+
+    /// A list rebuilt in place, over a longer one, is the fresh build's; and the filtered list
+    /// (pairs not both skipped, empty rows dropped) is the serial filter of the full list, in
+    /// its order, on one, two and three threads.
+    #[test]
+    fn rebuilt_and_filtered_lists_are_the_serial_ones() {
+        let big = random_points::<3>(40_000, 1.0);
+        let small = random_points::<3>(30_000, 1.0);
+        let fresh = build_on(1, &small);
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap();
+        let reused = pool.install(|| {
+            let mut cl = CellList::<3>::default();
+            cl.build(&big, 0.06);
+            cl.build(&small, 0.06);
+            cl
+        });
+        assert_eq!(
+            (&fresh.rows, &fresh.start, &fresh.nbr),
+            (&reused.rows, &reused.start, &reused.nbr)
+        );
+        // Every third particle skipped.
+        let skip = |j: u32| j.is_multiple_of(3);
+        let mut want = (Vec::new(), vec![], Vec::new());
+        for (r, &i) in fresh.rows.iter().enumerate() {
+            let list = &fresh.nbr[fresh.start[r] as usize..fresh.start[r + 1] as usize];
+            let kept: Vec<u32> = list
+                .iter()
+                .copied()
+                .filter(|&j| !(skip(i) && skip(j)))
+                .collect();
+            if !kept.is_empty() {
+                want.0.push(i);
+                want.1.push(want.2.len() as u32);
+                want.2.extend(kept);
+            }
+        }
+        want.1.push(want.2.len() as u32);
+        assert!(want.2.len() < fresh.nbr.len() && want.2.len() > 100_000);
+        for threads in 1..=3 {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let got = pool.install(|| {
+                let mut out = CellList::<3>::default();
+                // Over an earlier, longer list.
+                out.filter_from(&fresh, |_| false);
+                out.filter_from(&fresh, skip);
+                out
+            });
+            assert_eq!(
+                (&got.rows, &got.start, &got.nbr),
+                (&want.0, &want.1, &want.2)
+            );
+            assert_eq!(got.order, fresh.order);
+        }
     }
 }

@@ -31,7 +31,7 @@ use ricochet_units::Real;
 
 use super::sleep::{asleep, filter_pairs};
 use super::step::{start_of, StepBuffers};
-use super::Simulation;
+use super::{par_copy, Simulation};
 use crate::math::Tensor;
 use crate::neighbours::CellList;
 use crate::SphError;
@@ -359,10 +359,10 @@ impl<const D: usize> Simulation<D> {
         }
         // Copies (rates reads the particles' other arrays, and their count, from `self`).
         let p = &self.particles;
-        b.x1.clone_from(&p.x);
-        b.v1.clone_from(&p.v);
-        b.rho1.clone_from(&p.rho);
-        b.s1.clone_from(&p.s);
+        par_copy(&mut b.x1, &p.x);
+        par_copy(&mut b.v1, &p.v);
+        par_copy(&mut b.rho1, &p.rho);
+        par_copy(&mut b.s1, &p.s);
         self.rates(&b.x1, &b.v1, &b.rho1, &b.s1, &mut b.r1);
     }
 

@@ -43,6 +43,23 @@ use rates::PassBuffers;
 pub(crate) use rates::Rates;
 use step::StepBuffers;
 
+/// `dst` = `src`, in parallel blocks: a step copies the whole start state, and in 3-D one
+/// thread's copy of it left the other core idle.
+pub(super) fn par_copy<T: Copy + Send + Sync>(dst: &mut Vec<T>, src: &[T]) {
+    const BLOCK: usize = 1 << 14;
+    if src.len() < 4 * BLOCK {
+        dst.clear();
+        dst.extend_from_slice(src);
+        return;
+    }
+    // Every entry is overwritten: truncated first, so that a buffer as long is not filled.
+    dst.truncate(src.len());
+    dst.resize(src.len(), src[0]);
+    dst.par_chunks_mut(BLOCK)
+        .zip(src.par_chunks(BLOCK))
+        .for_each(|(d, s)| d.copy_from_slice(s));
+}
+
 /// Wall time spent in each part of the step since the run began (s), for the throughput
 /// report: where the time goes.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -103,6 +120,8 @@ pub struct Simulation<const D: usize> {
     /// the list), and per image the axes it is reflected in (bit k: x_k -> -x_k).
     ghosts: Vec<u32>,
     ghost_flip: Vec<u8>,
+    /// Scratch of a build with mirrors: the positions followed by their images.
+    ext_buf: Vec<[Real; D]>,
     /// Lists built and right-hand sides evaluated since the run began.
     pub list_builds: u64,
     pub evaluations: u64,
@@ -227,6 +246,7 @@ impl<const D: usize> Simulation<D> {
             x_at_build: Vec::new(),
             ghosts: Vec::new(),
             ghost_flip: Vec::new(),
+            ext_buf: Vec::new(),
             list_builds: 0,
             evaluations: 0,
             balsara: vec![1.0; n],
@@ -327,7 +347,9 @@ impl<const D: usize> Simulation<D> {
                 sub = (sub - 1) & near;
             }
         }
-        let mut ext = x.to_vec();
+        // The positions with their images, in a buffer kept between builds.
+        let mut ext = std::mem::take(&mut self.ext_buf);
+        par_copy(&mut ext, x);
         ext.extend(self.ghosts.iter().zip(&self.ghost_flip).map(|(&i, &f)| {
             let mut g = x[i as usize];
             for (k, c) in g.iter_mut().enumerate() {
@@ -338,6 +360,7 @@ impl<const D: usize> Simulation<D> {
             g
         }));
         self.cells.build(&ext, support);
+        self.ext_buf = ext;
     }
 
     /// Pressure and sound speed from the current density and energy (after a restore, or after
@@ -401,7 +424,7 @@ impl<const D: usize> Simulation<D> {
                 // damaged shear modulus (1 - D) G that the stress carries. (Failed debris at the
                 // density floor signalled at 36 km/s on G alone and set the time step of a
                 // whole Whipple shot.)
-                *c = match m.strength {
+                *c = match &m.strength {
                     Some(st) => {
                         let g = (1.0 - dmg[i].clamp(0.0, 1.0)) * st.shear_modulus;
                         (c2 + 4.0 * g / (3.0 * rho[i])).sqrt()

@@ -33,9 +33,17 @@ impl<const D: usize> Simulation<D> {
                 if super::sleep::asleep(sleepers, i) {
                     return;
                 }
-                let Some(st) = mats[mat[i] as usize].strength else {
+                let Some(st) = &mats[mat[i] as usize].strength else {
                     return;
                 };
+                // A failed particle carries no deviator: the forces take (1 - D) S = 0 already,
+                // so its S is zeroed and the flow stress is skipped. (In the 2-D paper-lattice
+                // check failed debris made a third of the radial returns and most of the
+                // Johnson-Cook evaluations, with their powers and logarithms.)
+                if *damage >= 1.0 {
+                    *s = [[0.0; D]; D];
+                    return;
+                }
                 let eq = crate::strength::von_mises(s);
                 // Below a cheap floor of the yield stress the radial return does nothing: skip
                 // the flow stress's powers and logarithms (the same result).

@@ -131,8 +131,7 @@ impl<const D: usize> Simulation<D> {
         let reuse = self.cells_support >= need + 2.0 * moved;
         if !reuse {
             self.build_list(x, need * (1.0 + SKIN));
-            self.x_at_build.clear();
-            self.x_at_build.extend_from_slice(x);
+            super::par_copy(&mut self.x_at_build, x);
             self.list_builds += 1;
         }
         self.evaluations += 1;
@@ -322,6 +321,7 @@ impl<const D: usize> Simulation<D> {
             let mat = &self.particles.material;
             let grad = &out.sums.grad;
             let axis = &self.pass_buf.axis;
+            let dmg = &self.particles.damage;
             out.ds.resize(n, [[0.0; D]; D]);
             out.strain_rate.resize(n, 0.0);
             out.ds
@@ -329,10 +329,11 @@ impl<const D: usize> Simulation<D> {
                 .zip(out.strain_rate.par_iter_mut())
                 .enumerate()
                 .for_each(|(i, (ds, rate))| {
-                    if sleep::asleep(passive, i) {
+                    // A failed particle's deviator stays zero (see `plasticity`).
+                    if sleep::asleep(passive, i) || dmg[i] >= 1.0 {
                         return;
                     }
-                    if let Some(st) = mats[mat[i] as usize].strength {
+                    if let Some(st) = &mats[mat[i] as usize].strength {
                         let g = &grad[i];
                         // With the linear correction L M^-1, exact for linear velocity fields,
                         // also at free surfaces (Randles & Libersky 1996); only in the stress rate.

@@ -17,7 +17,6 @@
 //! of the order of the tolerances. The test `a_wave_reaches_sleepers_on_time` measures it: an
 //! elastic wave entering a sleeping bar arrives when it does without sleeping.
 
-use rayon::prelude::*;
 use ricochet_units::Real;
 
 use super::Simulation;
@@ -305,8 +304,8 @@ impl<const D: usize> Simulation<D> {
 }
 
 /// `out` = the pairs of `full` with at least one particle not `skip`ped (an image counts as
-/// its particle). Filtered in parallel by blocks of rows, then joined in row order (the same
-/// list as one serial pass; in 3-D the refresh runs at every wake, as often as the list build).
+/// its particle), in parallel ([`CellList::filter_from`]; in 3-D the refresh runs at every
+/// wake, as often as the list build).
 pub(super) fn filter_pairs<const D: usize>(
     full: &CellList<D>,
     ghosts: &[u32],
@@ -314,48 +313,14 @@ pub(super) fn filter_pairs<const D: usize>(
     skip: &[bool],
     out: &mut CellList<D>,
 ) {
-    let skipped = |j: u32| {
+    out.filter_from(full, |j: u32| {
         let j = j as usize;
         if j < n {
             skip[j]
         } else {
             skip[ghosts[j - n] as usize]
         }
-    };
-    let rows = full.rows.len();
-    let per = rows
-        .div_ceil(4 * rayon::current_num_threads().max(1))
-        .max(1024);
-    let blocks: Vec<(Vec<u32>, Vec<u32>, Vec<u32>)> = (0..rows.div_ceil(per))
-        .into_par_iter()
-        .map(|b| {
-            let (mut keep, mut start, mut nbr) = (Vec::new(), Vec::new(), Vec::new());
-            for r in b * per..((b + 1) * per).min(rows) {
-                let i = full.rows[r];
-                let si = skipped(i);
-                let s0 = nbr.len();
-                let list = &full.nbr[full.start[r] as usize..full.start[r + 1] as usize];
-                nbr.extend(list.iter().copied().filter(|&j| !si || !skipped(j)));
-                if nbr.len() > s0 {
-                    keep.push(i);
-                    start.push(s0 as u32);
-                }
-            }
-            (keep, start, nbr)
-        })
-        .collect();
-    out.order.clone_from(&full.order);
-    out.sparse = full.sparse;
-    out.rows.clear();
-    out.start.clear();
-    out.nbr.clear();
-    for (keep, start, nbr) in blocks {
-        let base = out.nbr.len() as u32;
-        out.rows.extend_from_slice(&keep);
-        out.start.extend(start.iter().map(|s| s + base));
-        out.nbr.extend_from_slice(&nbr);
-    }
-    out.start.push(out.nbr.len() as u32);
+    });
 }
 
 fn strides<const D: usize>(dims: &[usize; D]) -> [usize; D] {

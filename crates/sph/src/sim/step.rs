@@ -5,7 +5,7 @@ use rayon::prelude::*;
 use ricochet_units::Real;
 
 use super::rates::Rates;
-use super::{Integrator, Simulation};
+use super::{par_copy, Integrator, Simulation};
 use crate::math::{dot, sub, Tensor};
 use crate::SphError;
 
@@ -377,11 +377,12 @@ impl<const D: usize> Simulation<D> {
             let p = &self.particles;
             self.check(&p.rho, &p.e, &p.x, &p.v)?;
         }
-        b.x0.clone_from(&self.particles.x);
-        b.v0.clone_from(&self.particles.v);
-        b.rho0.clone_from(&self.particles.rho);
-        b.e0.clone_from(&self.particles.e);
-        b.s0.clone_from(&self.particles.s);
+        let p = &self.particles;
+        par_copy(&mut b.x0, &p.x);
+        par_copy(&mut b.v0, &p.v);
+        par_copy(&mut b.rho0, &p.rho);
+        par_copy(&mut b.e0, &p.e);
+        par_copy(&mut b.s0, &p.s);
         let leapfrog = self.options.integrator == Integrator::Leapfrog;
         let n = b.x0.len();
         let cached = leapfrog
