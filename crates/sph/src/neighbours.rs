@@ -40,6 +40,7 @@ fn bounds<const D: usize>(x: &[[Real; D]]) -> ([Real; D], [Real; D]) {
     (lo, hi)
 }
 
+/// The box around two boxes.
 fn widen<const D: usize>(
     a: ([Real; D], [Real; D]),
     b: ([Real; D], [Real; D]),
