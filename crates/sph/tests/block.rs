@@ -2,9 +2,9 @@
 //! conserves momentum to the bound measured here and energy within the solver's 1e-3, and
 //! follows the single-rate run to a time-step error.
 
-use ricochet_sph::{
-    ArtificialStress, BodyId, MaterialId, Options, ParticleInit, Particles, Simulation,
-};
+mod common;
+
+use ricochet_sph::{ArtificialStress, Options, Simulation};
 
 const DX: f64 = 0.25e-3;
 const FLYER_SPEED: f64 = 1500.0;
@@ -13,32 +13,8 @@ const FLYER_SPEED: f64 = 1500.0;
 /// rest (2-D, elastic-plastic with artificial stress): the flyer's finer particles set the
 /// smallest step, the bar's may take twice that and more.
 fn impact(block_levels: u8) -> Simulation<2> {
-    let (mat, density) = ricochet_sph::fixtures::al6061_t6();
-    let mut p = Particles::<2>::default();
-    let mut add = |x: f64, y: f64, v: f64, dx: f64, body: u16| {
-        p.add(ParticleInit {
-            x: [x, y],
-            v: [v, 0.0],
-            mass: density * dx * dx,
-            rho: density,
-            e: 0.0,
-            h: 1.3 * dx,
-            body: BodyId(body),
-            material: MaterialId(0),
-        })
-    };
     let fine = 0.5 * DX;
-    for j in 0..32 {
-        for i in 0..16 {
-            let (x, y) = ((i as f64 + 0.5) * fine, (j as f64 + 0.5) * fine);
-            add(-2e-3 + x, y, FLYER_SPEED, fine, 0);
-        }
-    }
-    for j in 0..16 {
-        for i in 0..80 {
-            add((i as f64 + 0.5) * DX, (j as f64 + 0.5) * DX, 0.0, DX, 1);
-        }
-    }
+    let (p, mat) = common::flyer_on_bar([16, 32], fine, FLYER_SPEED, [80, 16], DX);
     let o = Options {
         artificial_stress: Some(ArtificialStress::gray(fine)),
         block_levels,

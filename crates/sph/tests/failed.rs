@@ -2,9 +2,9 @@
 //! signal speed take (1 - D) S, which is zero, so its S has no effect on the run, and the solver
 //! zeroes it and skips its stress rate and radial return (`sim/plasticity.rs`).
 
-use ricochet_sph::{
-    ArtificialStress, BodyId, MaterialId, Options, ParticleInit, Particles, Simulation,
-};
+mod common;
+
+use ricochet_sph::{ArtificialStress, Options, Simulation};
 
 const DX: f64 = 0.25e-3;
 
@@ -12,35 +12,7 @@ const DX: f64 = 0.25e-3;
 /// artificial stress, no sleeping), with the bar's first eight columns failed and holding the
 /// deviator `s_failed` (Pa).
 fn impact(s_failed: f64) -> Simulation<2> {
-    let (mat, density) = ricochet_sph::fixtures::al6061_t6();
-    let mut p = Particles::<2>::default();
-    let mut add = |x: f64, y: f64, v: f64, body: u16| {
-        p.add(ParticleInit {
-            x: [x, y],
-            v: [v, 0.0],
-            mass: density * DX * DX,
-            rho: density,
-            e: 0.0,
-            h: 1.3 * DX,
-            body: BodyId(body),
-            material: MaterialId(0),
-        })
-    };
-    for j in 0..16 {
-        for i in 0..8 {
-            add(
-                -2e-3 + (i as f64 + 0.5) * DX,
-                (j as f64 + 0.5) * DX,
-                1500.0,
-                0,
-            );
-        }
-    }
-    for j in 0..16 {
-        for i in 0..80 {
-            add((i as f64 + 0.5) * DX, (j as f64 + 0.5) * DX, 0.0, 1);
-        }
-    }
+    let (mut p, mat) = common::flyer_on_bar([8, 16], DX, 1500.0, [80, 16], DX);
     // After the flyer's 128 particles, bar row j column i is 128 + 80 j + i.
     let failed = (0..16).flat_map(|j| (0..8).map(move |i| 128 + 80 * j + i));
     for k in failed {

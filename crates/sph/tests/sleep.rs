@@ -2,9 +2,9 @@
 //! does without sleeping, and no sleeper is disturbed in the run without sleeping), and a run
 //! with sleepers restarts to the bit.
 
-use ricochet_sph::{
-    ArtificialStress, BodyId, MaterialId, Options, ParticleInit, Particles, Simulation, Sleep,
-};
+mod common;
+
+use ricochet_sph::{ArtificialStress, Options, Simulation, Sleep};
 
 const DX: f64 = 0.25e-3;
 const FLYER_SPEED: f64 = 300.0;
@@ -16,29 +16,8 @@ const TOLERANCE: f64 = 1e-6;
 /// A 2 mm x 4 mm Al 6061-T6 flyer at 300 m/s on a 40 mm x 4 mm bar at rest (2-D, elastic-plastic
 /// with artificial stress), with or without sleeping.
 fn bar(sleep: bool) -> Simulation<2> {
-    let (mat, density) = ricochet_sph::fixtures::al6061_t6();
-    let mut p = Particles::<2>::default();
-    let mut add = |x: f64, y: f64, v: f64, body: u16| {
-        p.add(ParticleInit {
-            x: [x, y],
-            v: [v, 0.0],
-            mass: density * DX * DX,
-            rho: density,
-            e: 0.0,
-            h: 1.3 * DX,
-            body: BodyId(body),
-            material: MaterialId(0),
-        })
-    };
-    for j in 0..16 {
-        let y = (j as f64 + 0.5) * DX;
-        for i in 0..8 {
-            add(-2e-3 + (i as f64 + 0.5) * DX, y, FLYER_SPEED, 0);
-        }
-        for i in 0..160 {
-            add((i as f64 + 0.5) * DX, y, 0.0, 1);
-        }
-    }
+    let (p, mat) = common::flyer_on_bar([8, 16], DX, FLYER_SPEED, [160, 16], DX);
+    let density = mat.eos.reference_density().expect("a solid");
     let o = Options {
         artificial_stress: Some(ArtificialStress::gray(DX)),
         dt_max: DT,
