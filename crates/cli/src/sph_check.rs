@@ -130,6 +130,10 @@ pub struct Common {
     /// step at the smallest step times 2^b, b up to N, as their own limits allow.
     #[arg(long, value_name = "N")]
     block_levels: Option<u8>,
+    /// The pair list's Verlet skin, a fraction of the support in (0, 1] (the scene's
+    /// solver.neighbour_skin; by default chosen at every build from the motion).
+    #[arg(long, value_name = "FRACTION")]
+    skin: Option<f64>,
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -336,6 +340,9 @@ pub fn sph(c: &SphCommand) -> Result<()> {
     }
     if let Some(l) = common.block_levels {
         scene.solver.block_levels = l;
+    }
+    if let Some(k) = common.skin {
+        scene.solver.neighbour_skin = Some(k);
     }
     let run = SceneRun {
         scene,

@@ -4,7 +4,7 @@
 //! steps on one thread; prints the wall time, the cost per particle and right-hand side, and
 //! where it goes.
 //! `cargo bench -p ricochet-pipeline --bench rings [-- STEPS] [--heun] [--h-factor X] [--axi]
-//! [--reorder K]`
+//! [--reorder K] [--skin X]`
 //! - `--heun`: the predictor-corrector, two right-hand sides a step as PySPH's PEC integrator
 //!   (default: the scene's leapfrog, one).
 //! - `--h-factor X`: h / spacing (the scene's 1.3, about 19 neighbours; PySPH's 1.5, about 28).
@@ -12,6 +12,7 @@
 //!   at r = 60 mm): the axisymmetric pass on the same problem, for its cost per particle.
 //! - `--reorder K`: Morton reordering every K steps (`solver.reorder_every`; the perf doc's
 //!   reordering measurement used 1000, once at the start).
+//! - `--skin X`: a fixed Verlet skin (`solver.neighbour_skin`; default: chosen per build).
 
 use ricochet_materials::MaterialLibrary;
 use ricochet_pipeline::scene::{Body, Dimension, IntegratorName, Scene};
@@ -59,6 +60,9 @@ fn main() {
     }
     if let Some(k) = value("--reorder") {
         scene.solver.reorder_every = Some(k as u64);
+    }
+    if let Some(k) = value("--skin") {
+        scene.solver.neighbour_skin = Some(k);
     }
     if let Some(f) = value("--h-factor") {
         scene.solver.h_factor = f;

@@ -304,6 +304,10 @@ pub struct Solver {
     /// two, up to 2^`block_levels`, as its own limit allows (docs/sph.md, "Multi-rate block
     /// steps"); 0 steps everyone together. Leapfrog only.
     pub block_levels: u8,
+    /// The pair list's Verlet skin as a fraction of the support, in (0, 1]; null (the
+    /// default) chooses it at every build from the scene's motion (docs/sph.md, "Verlet
+    /// skin"): 0.05-0.4, wide for a debris cloud, thin for slow elastic motion.
+    pub neighbour_skin: Option<Real>,
 }
 
 impl Default for Solver {
@@ -335,6 +339,7 @@ impl Default for Solver {
             prune: true,
             prune_spread: 0.7,
             block_levels: 0,
+            neighbour_skin: None,
         }
     }
 }
@@ -586,6 +591,15 @@ impl Scene {
         }
         if let Some(c) = s.spall_cutoff_mpa {
             finite("solver.spall_cutoff_mpa", c, -1e5, 0.0, "MPa")?;
+        }
+        if let Some(k) = s.neighbour_skin {
+            if !(k > 0.0 && k <= 1.0) {
+                return Err(field_err(
+                    "solver.neighbour_skin",
+                    k,
+                    "(0, 1] of the support, or null (chosen per build)",
+                ));
+            }
         }
         if s.reorder_every == Some(0) {
             return Err(field_err(

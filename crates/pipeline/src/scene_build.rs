@@ -557,6 +557,9 @@ impl Scene {
             balsara: s.balsara,
             reorder_every: s.reorder_every,
             block_levels: s.block_levels,
+            skin: s
+                .neighbour_skin
+                .map_or(ricochet_sph::Skin::Auto, ricochet_sph::Skin::Fixed),
             integrator: match s.integrator {
                 crate::scene::IntegratorName::Heun => ricochet_sph::Integrator::Heun,
                 crate::scene::IntegratorName::Leapfrog => ricochet_sph::Integrator::Leapfrog,

@@ -104,6 +104,10 @@ fn bad_scenes_are_refused_by_field() {
             "solver.cfl = 2",
         ),
         (
+            lattice_with("/solver", serde_json::json!({"neighbour_skin": 1.5})),
+            "solver.neighbour_skin = 1.5",
+        ),
+        (
             lattice_with("/solver", serde_json::json!({"clf": 0.2})),
             "unknown field `clf`",
         ),

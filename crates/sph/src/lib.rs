@@ -31,8 +31,8 @@ pub use eos::Eos;
 pub use neighbours::CellList;
 pub use setup::{BodyFill, BodyId, MaterialId, MaterialModel, ParticleInit};
 pub use sim::{
-    ArtificialStress, BlockStats, Integrator, Options, Particles, Simulation, Sleep, SphMaterial,
-    Timings, Totals, MAX_BLOCK_LEVELS, WAKE_SUPPORTS,
+    ArtificialStress, BlockStats, Integrator, Options, Particles, Simulation, Skin, Sleep,
+    SphMaterial, Timings, Totals, AUTO_RANGE, DEFAULT_SKIN, MAX_BLOCK_LEVELS, WAKE_SUPPORTS,
 };
 pub use strength::{Strength, Yield};
 

@@ -271,7 +271,7 @@ pub fn history_row<const D: usize>(sim: &Simulation<D>, bodies: usize) -> String
     s
 }
 
-const MAGIC: &[u8; 8] = b"RICSPH06";
+const MAGIC: &[u8; 8] = b"RICSPH07";
 
 /// FNV-1a over the checkpoint's bytes: a flipped byte anywhere is refused on reading.
 fn checksum(bytes: &[u8]) -> u64 {
@@ -325,6 +325,9 @@ pub fn checkpoint<const D: usize>(sim: &Simulation<D>, inputs: &str) -> Vec<u8> 
     b.extend_from_slice(&sim.list_builds.to_le_bytes());
     b.extend_from_slice(&sim.evaluations.to_le_bytes());
     put(&mut b, support);
+    let (skin, evaluations_at_build) = sim.skin_state();
+    put(&mut b, skin);
+    b.extend_from_slice(&evaluations_at_build.to_le_bytes());
     b.extend_from_slice(&(x_at_build.len() as u64).to_le_bytes());
     for x in x_at_build {
         for &c in x {
@@ -442,8 +445,8 @@ pub fn restore<const D: usize>(sim: &mut Simulation<D>, bytes: &[u8]) -> Result<
     if bytes.len() < 16 || &bytes[..8] != MAGIC {
         return Err(crate::input(
             "checkpoint",
-            "not a version-6 checkpoint",
-            "a Ricochet SPH checkpoint (RICSPH06)",
+            "not a version-7 checkpoint",
+            "a Ricochet SPH checkpoint (RICSPH07)",
         ));
     }
     let (body, sum) = bytes.split_at(bytes.len() - 8);
@@ -503,6 +506,7 @@ pub fn restore<const D: usize>(sim: &mut Simulation<D>, bytes: &[u8]) -> Result<
     }
     let (list_builds, evaluations) = (r.u64()?, r.u64()?);
     let support = r.f()?;
+    let (skin, evaluations_at_build) = (r.f()?, r.u64()?);
     let x_at_build = r.per_particle("checkpoint list positions", n, |r| {
         let mut x = [0.0; D];
         for c in x.iter_mut() {
@@ -573,6 +577,7 @@ pub fn restore<const D: usize>(sim: &mut Simulation<D>, bytes: &[u8]) -> Result<
         balsara
     };
     sim.set_resume_state(support, x_at_build, balsara);
+    sim.set_skin_state(skin, evaluations_at_build);
     sim.set_sleep_state(started, cell, asleep);
     sim.slept = slept;
     // The state's pressures, as the run that wrote it had them after its last step (frames

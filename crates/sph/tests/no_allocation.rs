@@ -68,14 +68,26 @@ fn warm_steps_allocate_nothing() {
         .unwrap();
     pool.install(|| {
         for solid in [false, true] {
-            check(solid);
+            check(block(16, solid), &format!("solid = {solid}"));
         }
+        check(ring_block(64), "r-z");
     });
 }
 
-fn check(solid: bool) {
-    // 16^3 = 4096 particles: enough pairs for the pass to run on every thread.
-    let mut s = block(16, solid);
+/// The 2-D solid block as an r-z body against the axis (ring masses 2 pi r rho dA), so that
+/// the axis images and the axis factor's sums are in every step.
+fn ring_block(n: usize) -> Simulation<2> {
+    let mut s = fixtures::block::<2>(n, true).unwrap();
+    let p = &mut s.particles;
+    for i in 0..p.len() {
+        p.mass[i] *= std::f64::consts::TAU * p.x[i][0];
+    }
+    s.options.axisymmetric = true;
+    s
+}
+
+fn check<const D: usize>(mut s: Simulation<D>, case: &str) {
+    // 16^3 = 4096 particles (64^2 in r-z): enough pairs for the pass to run on every thread.
     for _ in 0..3 {
         s.step().unwrap();
     }
@@ -94,5 +106,5 @@ fn check(solid: bool) {
     COUNTING.store(false, Ordering::Relaxed);
     assert!(s.list_builds > builds);
     let n = ALLOCATIONS.load(Ordering::Relaxed);
-    assert_eq!(n, 0, "solid = {solid}: {n} allocations in 11 warm steps");
+    assert_eq!(n, 0, "{case}: {n} allocations in 11 warm steps");
 }

@@ -157,11 +157,13 @@ pub(crate) fn flip_tensor<const D: usize>(t: &mut Tensor<D>, f: u8) {
     }
 }
 
-/// The factor G_i (see the module's doc) of the `n` particles: summed over the list for those
-/// within `band` of the axis, 1/r beyond. `core` holds the particles and their images (x, m,
-/// eta, h); `rho` the particles' densities. Only the rows within `band + reach` of the axis
-/// are visited (`reach`: the longest listed pair), so a run whose material stays off the axis
-/// pays one division a particle, not a sweep of the whole list.
+/// The factor G_i (see the module's doc) of the `n` particles into `out`: summed over the list
+/// (into the scratch `sum`) for those within `band` of the axis, 1/r beyond. `core` holds the
+/// particles and their images (x, m, eta, h); `rho` the particles' densities. Only the rows
+/// within `band + reach` of the axis are visited (`reach`: the longest listed pair), so a run
+/// whose material stays off the axis pays one division a particle, not a sweep of the whole
+/// list.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn axis_factor<const D: usize>(
     cells: &CellList<D>,
     core: &[Core<D>],
@@ -170,6 +172,7 @@ pub(crate) fn axis_factor<const D: usize>(
     band: Real,
     reach: Real,
     out: &mut Vec<Real>,
+    sum: &mut Vec<Real>,
 ) {
     let n = rho.len();
     let rho_of = |j: usize| {
@@ -185,7 +188,8 @@ pub(crate) fn axis_factor<const D: usize>(
     if !(0..n).any(near) {
         return;
     }
-    let mut sum = vec![0.0; n];
+    sum.clear();
+    sum.resize(n, 0.0);
     for (r, &i) in cells.rows.iter().enumerate() {
         let i = i as usize;
         // A pair with a particle within the band has both within band + reach.

@@ -7,7 +7,7 @@
 //!   limit is the substep delta; particle i gets bin b_i = floor(log2(limit_i / delta)), at most
 //!   `block_levels`, and steps 2^b_i delta. Bins of list neighbours differ by at most one
 //!   (smoothed over the pair list, so a fine region is bordered by a graded one), and a
-//!   particle within two list supports of a mirror or the r-z axis takes bin 0.
+//!   particle within 2.2 supports of a mirror or the r-z axis takes bin 0.
 //! - At every substep j every particle is predicted from the start of its own step, as the
 //!   leapfrog's predictor does: x = x0 + t (v0 + t a0 / 2), v, rho, e and S by Euler, t the time
 //!   since that start. Only the particles whose step ends at j are evaluated (pairs of two
@@ -241,7 +241,9 @@ impl<const D: usize> Simulation<D> {
         {
             let limits = self.limits(r, self.v_cm());
             let axes = self.mirror_axes();
-            let (x, near) = (&self.particles.x, 2.0 * self.cells_support);
+            let h_max = self.particles.h.iter().copied().fold(0.0, Real::max);
+            let near = super::skin::MIRROR_BAND_SUPPORTS * (crate::kernel::SUPPORT * h_max);
+            let x = &self.particles.x;
             bin.clear();
             bin.par_extend((0..n).into_par_iter().map(|i| {
                 if (0..D).any(|k| axes & (1 << k) != 0 && x[i][k] < near) {
@@ -257,8 +259,11 @@ impl<const D: usize> Simulation<D> {
             }));
         }
         // Neighbours' bins differ by one at most: a finer region is bordered by a graded one.
+        // Neighbours are the pairs inside the support now, not every listed pair, so that the
+        // list's skin does not change the bins.
         let sleepers = self.sleep.mask();
-        let (list, ghosts) = (&self.cells, &self.ghosts);
+        let (list, ghosts, flips) = (&self.cells, &self.ghosts, &self.ghost_flip);
+        let (x, h) = (&self.particles.x, &self.particles.h);
         let of = |j: u32| {
             let j = j as usize;
             if j < n {
@@ -267,16 +272,35 @@ impl<const D: usize> Simulation<D> {
                 ghosts[j - n] as usize
             }
         };
+        // Position of list entry j (an image is its particle reflected in its mirrors).
+        let at = |j: u32| {
+            let (p, mut y) = (of(j), x[of(j)]);
+            if j as usize >= n {
+                let f = flips[j as usize - n];
+                for (k, c) in y.iter_mut().enumerate() {
+                    if f & (1 << k) != 0 {
+                        *c = -*c;
+                    }
+                }
+            }
+            (p, y)
+        };
+        let near = |a: u32, b: u32| {
+            let ((i, xi), (j, xj)) = (at(a), at(b));
+            let support = h[i] + h[j];
+            crate::math::dot(&crate::math::sub(&xi, &xj), &crate::math::sub(&xi, &xj))
+                < support * support
+        };
         for _ in 0..levels {
             let mut changed = false;
-            for (r, &i) in list.rows.iter().enumerate() {
-                let i = of(i);
+            for (r, &li) in list.rows.iter().enumerate() {
+                let i = of(li);
                 if asleep(sleepers, i) {
                     continue;
                 }
-                for &j in &list.nbr[list.start[r] as usize..list.start[r + 1] as usize] {
-                    let j = of(j);
-                    if asleep(sleepers, j) {
+                for &lj in &list.nbr[list.start[r] as usize..list.start[r + 1] as usize] {
+                    let j = of(lj);
+                    if asleep(sleepers, j) || !near(li, lj) {
                         continue;
                     }
                     if bin[i] > bin[j] + 1 {

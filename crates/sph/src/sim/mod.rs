@@ -24,6 +24,7 @@ mod particles;
 mod plasticity;
 mod rates;
 mod reorder;
+mod skin;
 mod sleep;
 mod step;
 
@@ -34,6 +35,7 @@ pub use block::BlockStats;
 pub use material::{ArtificialStress, SphMaterial};
 pub use options::{Integrator, Options, MAX_BLOCK_LEVELS};
 pub use particles::Particles;
+pub use skin::{Skin, AUTO_RANGE, DEFAULT_SKIN};
 pub use sleep::{Sleep, WAKE_SUPPORTS};
 
 use crate::math::dot;
@@ -115,6 +117,10 @@ pub struct Simulation<const D: usize> {
     cells_support: Real,
     /// Positions at the last build of the list (the skin is measured from them).
     x_at_build: Vec<[Real; D]>,
+    /// The skin of the list (fraction of the support; `skin.rs`), and the evaluations counted
+    /// when it was built.
+    skin: Real,
+    evaluations_at_build: u64,
     /// Runs with mirrors (the r-z axis, symmetry planes): the particles imaged at the last
     /// build (their images follow them until the next build; they sit after the particles in
     /// the list), and per image the axes it is reflected in (bit k: x_k -> -x_k).
@@ -244,6 +250,8 @@ impl<const D: usize> Simulation<D> {
             cells: CellList::default(),
             cells_support: 0.0,
             x_at_build: Vec::new(),
+            skin: options.skin.first(),
+            evaluations_at_build: 0,
             ghosts: Vec::new(),
             ghost_flip: Vec::new(),
             ext_buf: Vec::new(),
@@ -265,6 +273,18 @@ impl<const D: usize> Simulation<D> {
     /// with (the list's order follows them) and the lagged Balsara factors.
     pub(crate) fn resume_state(&self) -> (Real, &[[Real; D]], &[Real]) {
         (self.cells_support, &self.x_at_build, &self.balsara)
+    }
+
+    /// The list's skin and the evaluations counted at its build, for a checkpoint (the next
+    /// skin is chosen from them).
+    pub(crate) fn skin_state(&self) -> (Real, u64) {
+        (self.skin, self.evaluations_at_build)
+    }
+
+    /// Restores [`Self::skin_state`].
+    pub(crate) fn set_skin_state(&mut self, skin: Real, evaluations_at_build: u64) {
+        self.skin = skin;
+        self.evaluations_at_build = evaluations_at_build;
     }
 
     /// The sleep state for a checkpoint: whether sleeping has started, the wake grid's cell

@@ -59,6 +59,9 @@ pub struct Options {
     /// times a power of two up to 2^`block_levels`, as its own limit allows (0: one step for all;
     /// leapfrog only).
     pub block_levels: u8,
+    /// The pair list's Verlet skin (see `skin.rs`): chosen per build from the scene's motion
+    /// (`Auto`, the default) or a fixed fraction of the support.
+    pub skin: super::Skin,
 }
 
 /// How a step advances the state; both are second order and take the same time step.
@@ -201,6 +204,7 @@ impl Options {
                 ));
             }
         }
+        self.skin.validate()?;
         if let Some(k) = self.reorder_every {
             check(
                 "options.reorder_every",
@@ -235,6 +239,7 @@ impl Default for Options {
             integrator: Integrator::Leapfrog,
             sleep: None,
             block_levels: 0,
+            skin: super::Skin::Auto,
         }
     }
 }

@@ -4,7 +4,7 @@
 use rayon::prelude::*;
 use ricochet_units::Real;
 
-use super::{axi, sleep, Simulation};
+use super::{axi, skin, sleep, Simulation};
 use crate::forces::{self, Core, Features, PassParams, StressIn, Sums};
 use crate::kernel;
 use crate::math::{dot, inverse, mat_mul, sub, symmetric, Tensor};
@@ -52,12 +52,10 @@ pub(crate) struct PassBuffers<const D: usize> {
     core: Vec<Core<D>>,
     stress: Vec<StressIn<D>>,
     pool: Vec<Sums<D>>,
-    /// Axisymmetric runs: the hoop factor G (1/r away from the axis).
+    /// Axisymmetric runs: the hoop factor G (1/r away from the axis), and its sums.
     axis: Vec<Real>,
+    axis_sum: Vec<Real>,
 }
-
-/// Verlet skin of the pair list, as a fraction of the support.
-pub(super) const SKIN: Real = 0.1;
 
 impl<const D: usize> Simulation<D> {
     /// The rates at state (x, v, rho, S) into `out`; pressure and sound speed must be current.
@@ -130,9 +128,30 @@ impl<const D: usize> Simulation<D> {
         // Not `>=` alone: a NaN displacement must rebuild (and then fail the checks).
         let reuse = self.cells_support >= need + 2.0 * moved;
         if !reuse {
-            self.build_list(x, need * (1.0 + SKIN));
+            // A list outgrown by motion (not by a larger h, or dropped) tells how fast the
+            // particles close in: the next skin follows it.
+            if self.cells_support >= need {
+                let pairs = if self.sleep.sleepers > 0 {
+                    self.sleep.list.pair_count()
+                } else {
+                    self.cells.pair_count()
+                };
+                let expired = skin::Expired {
+                    skin: self.skin,
+                    served: self.evaluations - self.evaluations_at_build,
+                    moved: 2.0 * moved,
+                    support: need,
+                    pairs,
+                    particles: n,
+                };
+                self.skin = skin::next::<D>(self.options.skin, &expired);
+            } else if let super::Skin::Fixed(s) = self.options.skin {
+                self.skin = s;
+            }
+            self.build_list(x, need * (1.0 + self.skin));
             super::par_copy(&mut self.x_at_build, x);
             self.list_builds += 1;
+            self.evaluations_at_build = self.evaluations;
         }
         self.evaluations += 1;
         self.refresh_awake_list();
@@ -291,9 +310,10 @@ impl<const D: usize> Simulation<D> {
                 &buf.core,
                 &self.ghosts,
                 rho,
-                2.0 * self.cells_support,
+                skin::MIRROR_BAND_SUPPORTS * need,
                 self.cells_support,
                 &mut buf.axis,
+                &mut buf.axis_sum,
             );
             axi::hoop_terms(
                 v,

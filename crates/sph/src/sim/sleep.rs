@@ -4,8 +4,9 @@
 //! - At the first step every particle at rest (velocity exactly zero) whose pressure and
 //!   deviator norm are at most `quiet_stress` falls asleep.
 //! - Before every step a particle is *hot* when its speed exceeds `quiet_speed` or its pressure
-//!   or deviator norm exceeds `quiet_stress`. Every sleeper within [`WAKE_SUPPORTS`] list
-//!   supports of a hot particle wakes, and a woken particle stays awake.
+//!   or deviator norm exceeds `quiet_stress`. Every sleeper within [`WAKE_SUPPORTS`] x 1.1
+//!   supports of a hot particle wakes (3.3 supports: the rule was proven with lists of skin 0.1
+//!   and keeps that reach whatever the skin), and a woken particle stays awake.
 //! - A sleeper's rates are zero, so its state is frozen. It still serves its awake neighbours as
 //!   a neighbour at rest. Pairs of two sleepers are left out of the pass, and a sleeper's
 //!   equation of state, radial return, stress rate and artificial stress are skipped.
@@ -217,7 +218,7 @@ impl<const D: usize> Simulation<D> {
         let mut cell = if chosen {
             self.sleep.cell
         } else {
-            WAKE_SUPPORTS * kernel::SUPPORT * h_max * (1.0 + super::rates::SKIN)
+            WAKE_SUPPORTS * kernel::SUPPORT * h_max * (1.0 + super::DEFAULT_SKIN)
         };
         let (mut lo, mut hi) = ([Real::INFINITY; D], [Real::NEG_INFINITY; D]);
         for i in (0..p.len()).filter(|&i| asleep[i]) {
