@@ -207,10 +207,12 @@ pub(crate) fn axis_factor<const D: usize>(
             for k in 0..D {
                 d2 += (a.x[k] - b.x[k]) * (a.x[k] - b.x[k]);
             }
-            let r = d2.sqrt();
-            if r == 0.0 {
+            // Listed pairs beyond the support (the list's skin) add nothing: W' is zero there.
+            let support = a.h + b.h;
+            if d2 == 0.0 || d2 >= support * support {
                 continue;
             }
+            let r = d2.sqrt();
             let dw = kernel::dw(D, r, 0.5 * (a.h + b.h)) / r;
             let pair = 1.0 / (a.rho * rho_of(i)) + 1.0 / (b.rho * rho_of(j));
             // d W_ij / d r_i = dW/dr (r_i - r_j) / |x_ij|, and the opposite for j.
