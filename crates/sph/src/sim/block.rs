@@ -5,8 +5,8 @@
 //! The scheme (the leapfrog of `step.rs`, per particle):
 //! - A *cycle* starts with every particle synchronised and its rates current. The smallest
 //!   limit is the substep delta; particle i gets bin b_i = floor(log2(limit_i / delta)), at most
-//!   `block_levels`, and steps 2^b_i delta. Bins of list neighbours differ by at most one
-//!   (smoothed over the pair list, so a fine region is bordered by a graded one), and a
+//!   `block_levels`, and steps 2^b_i delta. Bins of neighbours differ by at most one
+//!   (smoothed over the pairs in support, so a fine region is bordered by a graded one), and a
 //!   particle within 2.2 supports of a mirror or the r-z axis takes bin 0.
 //! - At every substep j every particle is predicted from the start of its own step, as the
 //!   leapfrog's predictor does: x = x0 + t (v0 + t a0 / 2), v, rho, e and S by Euler, t the time
