@@ -287,9 +287,8 @@ impl<const D: usize> Simulation<D> {
         };
         let near = |a: u32, b: u32| {
             let ((i, xi), (j, xj)) = (at(a), at(b));
-            let support = h[i] + h[j];
-            crate::math::dot(&crate::math::sub(&xi, &xj), &crate::math::sub(&xi, &xj))
-                < support * support
+            let (d, support) = (crate::math::sub(&xi, &xj), h[i] + h[j]);
+            crate::math::dot(&d, &d) < support * support
         };
         for _ in 0..levels {
             let mut changed = false;

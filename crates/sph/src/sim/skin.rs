@@ -9,11 +9,11 @@
 //! `Skin::Auto` (the default) chooses the skin at each build from how the last list lasted.
 //! Per evaluation a list costs about
 //!
-//!   f(s) = P (1 + s)^D + rho_D n / N(s),
+//!   f(s) = P (1 + s)^D + B n / N(s),
 //!
 //! in units of one listed pair's gather in the pass: P pairs in support (the last list's pairs
-//! the pass ran on over (1 + s_last)^D), n particles, rho_D the cost of a build per particle
-//! in the same units (measured, [`BUILD_COST`]), and N(s) = s L / u the evaluations a list
+//! the pass ran on over (1 + s_last)^D), n particles, B the cost of a build per particle in
+//! the same units (measured, [`BUILD_COST`]), and N(s) = s L / u the evaluations a list
 //! lasts when pairs close in by u an evaluation (L the support). u comes from the list
 //! that just expired: it served `served` evaluations while the particles closed in by `moved`.
 //! The choice depends only on the run's own state (the counts and positions a checkpoint
@@ -23,18 +23,19 @@ use ricochet_units::Real;
 
 use crate::SphError;
 
-/// The skin of a run's first list, and of every list with `Skin::Fixed(DEFAULT)`: the value
-/// the solver was verified with before the skin was chosen per run.
+/// The skin of a run's first list under `Skin::Auto`: the fixed value the solver was verified
+/// with before the skin was chosen per run.
 pub const DEFAULT_SKIN: Real = 0.1;
 
 /// The range `Skin::Auto` chooses from. Below 0.05 a list of a quiet scene rebuilds too often
-/// for any gain; above 0.4 the list grows by 2.7x in 3-D (memory) for a few per cent.
+/// for any gain; at 0.4 a 3-D list already holds 2.7x the pairs in support (memory).
 pub const AUTO_RANGE: (Real, Real) = (0.05, 0.4);
 
 /// The cost of a list build per particle, in gathers of a listed pair that the pass rejects.
 /// Measured with the stage clocks at two skins each (docs/sph.md, "Verlet skin"): 22 on the
 /// rubber rings, 46 on the 2-D and 46 on the 3-D paper lattice (their builds also refilter
-/// the sleepers' list). The chosen skin moves as the cube root of this, so one value serves.
+/// the sleepers' list). The chosen skin moves as about the square root of this (s^2 (1 + s)^(D-1)
+/// is proportional to it at the minimum), so one value serves.
 const BUILD_COST: Real = 40.0;
 
 /// The band along the r-z axis and the symmetry planes, in supports, where the axis factor G
