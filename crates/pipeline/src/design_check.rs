@@ -561,19 +561,24 @@ fn work_units(built: &crate::scene_build::BuiltScene, end_time_s: Real, speed_m_
     n as Real * end_time_s * (speed_m_s + 5.4e3) / dx
 }
 
-/// Seconds per work unit before a run of that dimension has been timed (this 2-core machine,
-/// 2026-12-17, two threads: the 2-D check 34 s, the r-z check 42 s, the 3-D check at 0.75 mm
-/// 322 s); one thread takes about 1.3 times as long (the sweep's runs: 3.2 s against 2.5 s).
+/// Seconds per work unit before a run of that dimension has been timed; the units count the
+/// modelled particles (a mirrored run's half). Measured on this 2-core machine on 2026-12-18 with
+/// the build of 18a59e5: the design check's own runs, one thread each and two side by side,
+/// 2.0-2.5e-6 in 2-D (0, 30, 60 deg and the spacing study) and 1.9e-6 in r-z; the one-cell 3-D
+/// checks at 0.75 mm on two threads, 2.6-3.5e-6. A second thread is taken as 1.3x (the sweep's
+/// runs: 3.2 s against 2.5 s). The rates of 2026-12-17 (4.7e-6 in 2-D and 7.3e-6 in r-z on two
+/// threads) predated sleeping, the mirrors and the skin, and put the quick check's SPH stage
+/// at 86 s when it took 29 s.
 fn default_rate(dim: Dimension, threads: usize) -> Real {
-    let two = match dim {
-        Dimension::Plane => 4.7e-6,
-        Dimension::Axi => 7.3e-6,
-        Dimension::Three => 5.6e-6,
+    let one = match dim {
+        Dimension::Plane => 2.3e-6,
+        Dimension::Axi => 2.0e-6,
+        Dimension::Three => 3.0e-6 * 1.3,
     };
     if threads >= 2 {
-        two
+        one / 1.3
     } else {
-        1.3 * two
+        one
     }
 }
 
@@ -650,8 +655,10 @@ fn sph_stage(
     let threads = (cores / jobs).max(1);
     // Measured seconds per unit by dimension, once a run of it has been timed.
     let mut rates: Vec<(Dimension, Real)> = Vec::new();
+    // The runs left, shared by the runs at once, but never less than the longest of them.
     let eta = |rates: &[(Dimension, Real)], left: &[bool]| -> Real {
-        runs.iter()
+        let (sum, longest) = runs
+            .iter()
             .zip(&scenes)
             .zip(left)
             .filter(|(_, &l)| l)
@@ -661,8 +668,8 @@ fn sph_stage(
                     .find(|r| r.0 == c.dim)
                     .map_or(default_rate(c.dim, threads), |r| r.1)
             })
-            .sum::<Real>()
-            / jobs as Real
+            .fold((0.0, 0.0), |(s, m): (Real, Real), t| (s + t, m.max(t)));
+        (sum / jobs as Real).max(longest)
     };
     let mut left = vec![true; runs.len()];
     progress(Event::Estimate {
