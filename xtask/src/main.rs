@@ -155,8 +155,9 @@ fn vtk_python() -> Result<bool> {
 
 /// Runs the 2-D plate-impact scene with binary and with ASCII frames and reads every frame with
 /// VTK's own XML reader (xtask/scripts/check_frames.py): they must load, carry every array and
-/// agree.
-fn check_frames() -> Result<()> {
+/// agree. `in_ci`: `ci` has just built the tests' CLI binary (`built_cli`); on its own the check
+/// builds and runs the release CLI, so a stale `target/ci` binary is never what it checks.
+fn check_frames(in_ci: bool) -> Result<()> {
     if !vtk_python()? {
         return Ok(());
     }
@@ -173,7 +174,8 @@ fn check_frames() -> Result<()> {
         std::fs::create_dir_all(&dir)?;
         let scene = base.join(format!("{name}.json"));
         std::fs::write(&scene, v.to_string())?;
-        run(built_cli(&[
+        let cli_of = if in_ci { built_cli } else { cli };
+        run(cli_of(&[
             "sph",
             "run",
             &scene.to_string_lossy(),
@@ -301,7 +303,7 @@ fn ci() -> Result<()> {
     }
     browser_check(&dir.join("report.html"))?;
     // The SPH frames read by VTK's own reader, binary and ASCII alike.
-    check_frames()?;
+    check_frames(true)?;
     // Plots must never pull in system font libraries (fontconfig via plotters' `ttf` feature).
     let out = cargo()
         .args(["tree", "--workspace", "-e", "normal", "-i", "font-kit"])
@@ -440,7 +442,7 @@ fn main() -> Result<()> {
             let status = c.status().context("running the design check")?;
             std::process::exit(status.code().unwrap_or(2));
         }
-        Some("check-frames") => check_frames(),
+        Some("check-frames") => check_frames(false),
         Some("mpi-check") => mpi_check(),
         Some("stress") => {
             let rest: Vec<String> = std::env::args().skip(2).collect();
