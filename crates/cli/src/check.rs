@@ -149,6 +149,15 @@ pub fn design_check(a: &DesignCheckArgs) -> Result<()> {
             duration(elapsed_s),
             eta_s.map_or(String::new(), |s| format!(", about {} left", duration(s)))
         ),
+        Event::Stale {
+            stage,
+            of,
+            name,
+            version,
+        } => eprintln!(
+            "[{stage}/{of}] {name:<10} kept from results version {version}, this build's is {}: run again",
+            ricochet_pipeline::scene::RESULTS_VERSION
+        ),
         Event::Done {
             stage,
             of,

@@ -16,7 +16,7 @@
 
 use ricochet_materials::MaterialLibrary;
 use ricochet_pipeline::scene::{Body, Dimension, IntegratorName, Scene};
-use ricochet_pipeline::scene_build::Built;
+use ricochet_pipeline::scene::build::Built;
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();

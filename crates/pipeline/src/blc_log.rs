@@ -1,7 +1,8 @@
 //! `DIR/runs.jsonl`: one line per finished run of a ballistic-limit sweep, the file rewritten
 //! atomically (a temporary file renamed over it) after each, so a killed sweep keeps every
 //! run that had finished and never a torn line. A record counts for a study only when its
-//! scene hash is the hash of the scene the study builds for that run now.
+//! scene hash is the hash of the scene the study builds for that run now and it was computed
+//! by this build's results version (`ricochet_scene::RESULTS_VERSION`).
 
 use std::cell::RefCell;
 use std::collections::HashMap;
@@ -22,6 +23,10 @@ pub struct RunRecord {
     pub diameter_mm: Real,
     /// FNV-1a of the resolved scene's JSON.
     pub scene_hash: String,
+    /// The results version of the build that ran it (0: a build before the versioning); a
+    /// record of another version is stale and its run is done again.
+    #[serde(default)]
+    pub results_version: u32,
     /// `pass`, `critical`, `fail`, or `error` (the run failed).
     pub verdict: String,
     /// `pass` or `fail` after the study's rule for `critical`; `error`.
@@ -45,6 +50,7 @@ impl RunRecord {
             angle_deg: run.angle_deg,
             diameter_mm: run.diameter_mm,
             scene_hash: String::new(),
+            results_version: ricochet_scene::RESULTS_VERSION,
             verdict: "error".into(),
             counted_as: "error".into(),
             stop_reason: "not started".into(),
@@ -140,6 +146,9 @@ impl RunLog {
             .filter(|(_, r)| r.velocity_km_s == velocity_km_s && r.angle_deg == angle_deg)
             .filter(|(i, r)| {
                 *valid.entry(*i).or_insert_with(|| {
+                    if r.results_version != ricochet_scene::RESULTS_VERSION {
+                        return false;
+                    }
                     match study.scene(r.velocity_km_s, r.angle_deg, r.diameter_mm) {
                         Ok(s) => scene_hash(&s) == r.scene_hash,
                         Err(_) => r.scene_hash.is_empty(),

@@ -57,6 +57,7 @@ pub fn run_one(run: &BlcRun, root: &Path, stop: Option<&AtomicBool>) -> Finished
             angle_deg: run.angle_deg,
             diameter_mm: run.diameter_mm,
             scene_hash: crate::blc_log::scene_hash(&scene),
+            results_version: ricochet_scene::RESULTS_VERSION,
             verdict,
             counted_as: counted.into(),
             stop_reason,

@@ -178,6 +178,10 @@ pub struct StageRecord {
     pub stage: String,
     /// FNV-1a of the study JSON: a stage is reused only for the same inputs.
     pub inputs_hash: String,
+    /// The results version of the build that computed it (`ricochet_scene::RESULTS_VERSION`;
+    /// 0 before the versioning): a stage is reused only from the same version.
+    #[serde(default)]
+    pub results_version: u32,
     pub wall_time_s: Real,
     pub verdicts: Vec<Verdict>,
     pub figures: Vec<String>,
@@ -224,6 +228,14 @@ pub enum Event<'a> {
         elapsed_s: Real,
         eta_s: Option<Real>,
     },
+    /// A stage kept for the same inputs was computed by another results version: it is run
+    /// again.
+    Stale {
+        stage: usize,
+        of: usize,
+        name: &'a str,
+        version: u32,
+    },
     /// A stage ended, or was kept from an earlier run of the same inputs.
     Done {
         stage: usize,
@@ -239,6 +251,7 @@ fn analytic(study: &DesignCheckStudy, dir: &Path) -> Result<StageRecord> {
         return Ok(StageRecord {
             stage: "analytic".into(),
             inputs_hash: String::new(),
+            results_version: 0,
             wall_time_s: 0.0,
             verdicts: vec![Verdict {
                 stage: "analytic".into(),
@@ -296,6 +309,7 @@ fn analytic(study: &DesignCheckStudy, dir: &Path) -> Result<StageRecord> {
     Ok(StageRecord {
         stage: "analytic".into(),
         inputs_hash: String::new(),
+        results_version: 0,
         wall_time_s: 0.0,
         verdicts,
         figures: vec![
@@ -333,6 +347,7 @@ fn trace_stage(study: &DesignCheckStudy, dir: &Path) -> Result<StageRecord> {
     Ok(StageRecord {
         stage: "trace".into(),
         inputs_hash: String::new(),
+        results_version: 0,
         wall_time_s: 0.0,
         verdicts: vec![Verdict {
             stage: "trace".into(),
@@ -551,7 +566,7 @@ fn sph_cases(study: &DesignCheckStudy, done: &[StageRecord]) -> Vec<SphCase> {
 /// Work units of a run, for its time estimate: particles x end time x (impact speed plus a
 /// sound speed) / the finest spacing, the number of particle-steps up to a factor the
 /// stage measures as it goes.
-fn work_units(built: &crate::scene_build::BuiltScene, end_time_s: Real, speed_m_s: Real) -> Real {
+fn work_units(built: &crate::scene::build::BuiltScene, end_time_s: Real, speed_m_s: Real) -> Real {
     let n: usize = built.parts.iter().map(|p| p.particles).sum();
     let dx = built
         .parts
@@ -606,6 +621,7 @@ fn sph_stage(
         return Ok(StageRecord {
             stage: "sph".into(),
             inputs_hash: String::new(),
+            results_version: 0,
             wall_time_s: 0.0,
             verdicts: vec![Verdict {
                 stage: "sph".into(),
@@ -706,7 +722,8 @@ fn sph_stage(
             }
             drop(tx);
             for (done, (k, r, wall)) in rx.iter().enumerate() {
-                let (report, reused) = r?;
+                let (report, reuse) = r?;
+                let reused = reuse.kept();
                 let c = &runs[k];
                 if !reused {
                     let rate = wall / scenes[k].1;
@@ -725,7 +742,7 @@ fn sph_stage(
                             .get("verdict")
                             .and_then(|v| v.as_str())
                             .unwrap_or("none"),
-                        if reused { " (kept)" } else { "" }
+                        reuse.note()
                     ),
                     done: done + 1,
                     total: Some(runs.len()),
@@ -856,6 +873,7 @@ fn sph_stage(
     Ok(StageRecord {
         stage: "sph".into(),
         inputs_hash: String::new(),
+        results_version: 0,
         wall_time_s: 0.0,
         verdicts,
         figures,
@@ -1085,6 +1103,7 @@ fn candidate_stage(
     let not_run = |note: String| StageRecord {
         stage: "candidate".into(),
         inputs_hash: String::new(),
+        results_version: 0,
         wall_time_s: 0.0,
         verdicts: vec![Verdict {
             stage: "candidate".into(),
@@ -1269,6 +1288,7 @@ fn candidate_stage(
     Ok(StageRecord {
         stage: "candidate".into(),
         inputs_hash: String::new(),
+        results_version: 0,
         wall_time_s: 0.0,
         verdicts,
         figures,
@@ -1362,6 +1382,7 @@ fn ballistic_stage(
     Ok(StageRecord {
         stage: "ballistic".into(),
         inputs_hash: String::new(),
+        results_version: 0,
         wall_time_s: 0.0,
         verdicts,
         figures,
@@ -1529,10 +1550,23 @@ pub fn run(
     let mut done = Vec::new();
     for (k, (name, stage)) in stages.into_iter().enumerate() {
         let file = dir.join("stages").join(format!("{name}.json"));
-        let kept: Option<StageRecord> = std::fs::read_to_string(&file)
+        let same_inputs: Option<StageRecord> = std::fs::read_to_string(&file)
             .ok()
             .and_then(|t| serde_json::from_str(&t).ok())
             .filter(|r: &StageRecord| r.inputs_hash == inputs);
+        let kept = match same_inputs {
+            Some(r) if r.results_version == ricochet_scene::RESULTS_VERSION => Some(r),
+            Some(r) => {
+                progress(Event::Stale {
+                    stage: k + 1,
+                    of: n,
+                    name,
+                    version: r.results_version,
+                });
+                None
+            }
+            None => None,
+        };
         let t0 = Instant::now();
         if kept.is_none() {
             progress(Event::Start {
@@ -1546,6 +1580,7 @@ pub fn run(
             None => {
                 let mut r = stage(&done, progress)?;
                 r.inputs_hash = inputs.clone();
+                r.results_version = ricochet_scene::RESULTS_VERSION;
                 r.wall_time_s = t0.elapsed().as_secs_f64();
                 crate::write_json(&file, &r)?;
                 (r, false)

@@ -23,6 +23,8 @@ pub enum PipelineError {
     #[error(transparent)]
     Sph(#[from] ricochet_sph::SphError),
     #[error(transparent)]
+    Scene(#[from] ricochet_scene::SceneError),
+    #[error(transparent)]
     Plot(#[from] ricochet_plot::PlotError),
     #[error(transparent)]
     Io(#[from] ricochet_io::IoError),

@@ -21,7 +21,6 @@ pub mod blc_search;
 pub mod blc_sweep;
 pub mod blc_workers;
 pub mod check_bench;
-pub mod debris;
 pub mod design;
 pub mod design_check;
 mod error;
@@ -29,11 +28,6 @@ pub mod figures;
 pub mod inputs;
 pub mod lattice_optimise;
 pub mod materials;
-pub mod mirror;
-pub mod plate_fill;
-pub mod prune;
-pub mod scene;
-pub mod scene_build;
 pub mod sph_check;
 pub mod sph_figures;
 pub mod sph_impact;
@@ -44,6 +38,8 @@ pub mod trace;
 pub mod verify;
 
 pub use error::{message, Context, PipelineError, Result};
+/// The scene crate (formats, builders, diagnostics, kept runs), for the commands' callers.
+pub use ricochet_scene as scene;
 
 /// Writes `v` as pretty JSON through the atomic writer: every report file goes through here.
 /// FNV-1a of `text`, as 16 hex digits: what ties a kept stage or run to its inputs.

@@ -177,7 +177,8 @@ pub fn run(
     for (k, (name, scene, shot)) in all.into_iter().enumerate() {
         progress(&name, k, n);
         let dir: PathBuf = out.join(&name);
-        let (report, reused) = run_kept(&dir, &scene, stop)?;
+        let (report, reuse) = run_kept(&dir, &scene, stop)?;
+        let reused = reuse.kept();
         if report.get("stop_reason").and_then(|v| v.as_str()) == Some("interrupted") {
             return Err(message(format!("interrupted in case {name}")));
         }

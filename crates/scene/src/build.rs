@@ -19,9 +19,9 @@ use ricochet_units::{Real, Vec2};
 use serde::Serialize;
 
 use crate::error::{message, Context, Result};
-use crate::inputs::lattice_file;
+use crate::input::lattice_file;
 use crate::plate_fill::{panel_points, section_points};
-use crate::scene::{Body, BodyRole, Dimension, LatticeCells, Scene};
+use crate::format::{Body, BodyRole, Dimension, LatticeCells, Scene};
 
 /// What a body (one particle body of the solver) is to the diagnostics.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -561,8 +561,8 @@ impl Scene {
                 .neighbour_skin
                 .map_or(ricochet_sph::Skin::Auto, ricochet_sph::Skin::Fixed),
             integrator: match s.integrator {
-                crate::scene::IntegratorName::Heun => ricochet_sph::Integrator::Heun,
-                crate::scene::IntegratorName::Leapfrog => ricochet_sph::Integrator::Leapfrog,
+                crate::format::IntegratorName::Heun => ricochet_sph::Integrator::Heun,
+                crate::format::IntegratorName::Leapfrog => ricochet_sph::Integrator::Leapfrog,
             },
             axisymmetric: self.dimension == Dimension::Axi,
             // Scene x is the solver's axis 0 in 2-D and 3-D, scene y its axis 1 in 3-D.

@@ -7,7 +7,7 @@ use ricochet_units::Real;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{message, Result};
-use crate::inputs::MAX_VELOCITY_KM_S;
+use crate::input::MAX_VELOCITY_KM_S;
 
 /// The format name and version a scene file carries.
 pub const SCENE_FORMAT: &str = "ricochet-scene/1";
@@ -390,7 +390,7 @@ pub struct Scene {
     pub bodies: Vec<Body>,
 }
 
-fn field_err(field: &str, v: impl std::fmt::Display, allowed: &str) -> crate::PipelineError {
+fn field_err(field: &str, v: impl std::fmt::Display, allowed: &str) -> crate::SceneError {
     message(format!(
         "{field} = {v} is outside the allowed range {allowed}"
     ))

@@ -17,7 +17,7 @@ use ricochet_units::Real;
 use serde::{Deserialize, Serialize};
 
 use crate::mirror::Mirror;
-use crate::scene_build::{Part, PartRole};
+use crate::build::{Part, PartRole};
 
 /// Grid cells by integer coordinates. The std hasher resists hostile keys, which cell indices
 /// are not; this one (a multiply-rotate, as rustc's Fx) costs a few cycles per cell.

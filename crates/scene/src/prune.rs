@@ -32,7 +32,7 @@ use ricochet_units::{Real, Vec3};
 use serde::Serialize;
 
 use crate::error::Result;
-use crate::scene_build::{Part, PartRole};
+use crate::build::{Part, PartRole};
 
 /// A plate left out of the run.
 #[derive(Debug, Clone, PartialEq, Serialize)]
