@@ -121,7 +121,8 @@ pub fn design_check(a: &DesignCheckArgs) -> Result<()> {
         },
     };
     let mut at = (0, 0);
-    let r = run(&study, &a.out, &mut |e| match e {
+    let r = run(&study, &a.out, &mut |e| {
+        match e {
         Event::Start { stage, of, name } => {
             at = (stage, of);
             eprintln!("[{stage}/{of}] {name:<10} started");
@@ -172,6 +173,7 @@ pub fn design_check(a: &DesignCheckArgs) -> Result<()> {
                 format!("done in {wall_time_s:.1} s")
             }
         ),
+    }
     })?;
     if a.json {
         crate::emit_line(&crate::json(&r)?)?;

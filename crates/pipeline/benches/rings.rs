@@ -15,8 +15,8 @@
 //! - `--skin X`: a fixed Verlet skin (`solver.neighbour_skin`; default: chosen per build).
 
 use ricochet_materials::MaterialLibrary;
-use ricochet_pipeline::scene::{Body, Dimension, IntegratorName, Scene};
 use ricochet_pipeline::scene::build::Built;
+use ricochet_pipeline::scene::{Body, Dimension, IntegratorName, Scene};
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();

@@ -69,7 +69,6 @@ pub fn bounded(flag: &str, v: Real, max: Real, unit: &str) -> Result<()> {
     Ok(())
 }
 
-
 /// A validated lattice from its file, materials checked against `lib`; `name` for messages.
 pub fn lattice(file: &LatticeFile, lib: &MaterialLibrary, name: &str) -> Result<Lattice> {
     Lattice::from_file(file, lib).context(format!("lattice {name}"))

@@ -6,11 +6,12 @@ use std::sync::atomic::AtomicBool;
 
 use ricochet_units::Real;
 
-pub use ricochet_scene::run::{CheckReport, CloudReport, Extent, Hole, MeasuredAngle, SceneRun, MAX_PARTICLES};
+pub use ricochet_scene::run::{
+    CheckReport, CloudReport, Extent, Hole, MeasuredAngle, SceneRun, MAX_PARTICLES,
+};
 pub use ricochet_scene::shots::{
-    thinnest_mm, thinnest_plate_mm,
-    default_spacing_mm, projectile_spacing_mm, LatticeShot, WhippleShot,
-    AXI_PROJECTILE_PARTICLES, PROJECTILE_PARTICLES,
+    default_spacing_mm, projectile_spacing_mm, thinnest_mm, thinnest_plate_mm, LatticeShot,
+    WhippleShot, AXI_PROJECTILE_PARTICLES, PROJECTILE_PARTICLES,
 };
 use ricochet_scene::{Body, Scene};
 
@@ -73,4 +74,3 @@ fn traced_angles(scene: &Scene) -> Vec<(String, Real)> {
         Err(_) => Vec::new(),
     }
 }
-

@@ -234,11 +234,7 @@ pub fn snapshots(run: &Path, dim: Dimension, title: &str) -> Result<Vec<String>>
     let speed = summary
         .get("clouds")
         .and_then(|_| first.vector("velocity_m_s"))
-        .map(|v| {
-            v.iter()
-                .map(|u| (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt())
-                .fold(0.0, Real::max)
-        })
+        .map(|v| v.iter().map(ricochet_units::arr::norm).fold(0.0, Real::max))
         .filter(|s| *s > 0.0)
         .unwrap_or(1.0);
     let loaded: Vec<(Real, Frame)> = frames

@@ -2,8 +2,8 @@
 //! different spacings interacting, and a scene run end to end with its diagnostics.
 
 use ricochet_materials::MaterialLibrary;
-use ricochet_pipeline::scene::{Body, Scene};
 use ricochet_pipeline::scene::build::{Built, PartRole};
+use ricochet_pipeline::scene::{Body, Scene};
 use ricochet_pipeline::sph_check::{run_scene, LatticeShot, SceneRun, WhippleShot};
 
 fn scene(text: &str) -> Result<Scene, String> {

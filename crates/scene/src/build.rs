@@ -15,13 +15,14 @@ use ricochet_sph::{
     ArtificialStress, BodyId, Eos, MaterialId, Options, ParticleInit, Particles, Simulation, Sleep,
     SphMaterial, Strength, Yield,
 };
+use ricochet_units::arr::{dot, norm};
 use ricochet_units::{Real, Vec2};
 use serde::Serialize;
 
 use crate::error::{message, Context, Result};
+use crate::format::{Body, BodyRole, Dimension, LatticeCells, Scene};
 use crate::input::lattice_file;
 use crate::plate_fill::{panel_points, section_points};
-use crate::format::{Body, BodyRole, Dimension, LatticeCells, Scene};
 
 /// What a body (one particle body of the solver) is to the diagnostics.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -533,7 +534,7 @@ impl Scene {
             .iter()
             .zip(&fill.parts)
             .map(|((_, v), part)| {
-                let speed = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+                let speed = norm(v);
                 (speed, density[&part.material])
             })
             .fold((0.0, 0.0), |a, b| if b.0 > a.0 { b } else { a });
@@ -609,7 +610,7 @@ impl Scene {
         for (b, p) in &all {
             if !has_projectile || fill.parts[*b].role == PartRole::Projectile {
                 m_proj += p.mass;
-                kinetic += 0.5 * p.mass * (p.v[0] * p.v[0] + p.v[1] * p.v[1] + p.v[2] * p.v[2]);
+                kinetic += 0.5 * p.mass * dot(&p.v, &p.v);
             }
         }
         let sim = match dim {

@@ -36,7 +36,8 @@ pub fn kept(dir: &Path, scene: &Scene) -> Kept {
     if s != scene.resolved() {
         return Kept::Absent;
     }
-    let Some(v) = read("summary.json").and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+    let Some(v) =
+        read("summary.json").and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
     else {
         return Kept::Absent;
     };

@@ -10,14 +10,15 @@ use ricochet_materials::MaterialLibrary;
 use ricochet_sph::output::{read_checkpoint, FrameEncoding};
 use ricochet_sph::run::{run_observed, RunControl, Summary};
 use ricochet_sph::Simulation;
+use ricochet_units::arr::{dot, norm, sub};
 use ricochet_units::Real;
 use serde::{Deserialize, Serialize};
 
+use crate::build::{Built, BuiltScene, Part};
 use crate::debris::{CloudTotals, Debris, RearWall, CLOUDS_HEADER};
 use crate::error::{message, Context, Result};
-use crate::mirror::Mirror;
 use crate::format::{Dimension, Scene};
-use crate::build::{Built, BuiltScene, Part};
+use crate::mirror::Mirror;
 
 /// A scene run: where it writes, whether it continues a checkpoint, and its size limit.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -399,13 +400,13 @@ impl<'a> Ctx<'a> {
             .map(|(major, minor)| Hole { major, minor });
         let mut angles = Vec::new();
         for (a, b) in obs.damage_paths(&sim) {
-            let d = [b.1[0] - a.1[0], b.1[1] - a.1[1], b.1[2] - a.1[2]];
-            let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+            let d = sub(&b.1, &a.1);
+            let len = norm(&d);
             if len == 0.0 {
                 continue;
             }
             let nrm = obs.parts[b.0].normal;
-            let c = ((d[0] * nrm[0] + d[1] * nrm[1] + d[2] * nrm[2]) / len).abs();
+            let c = (dot(&d, &nrm) / len).abs();
             let to = obs.parts[b.0].name.clone();
             angles.push(MeasuredAngle {
                 from: obs.parts[a.0].name.clone(),
@@ -512,4 +513,3 @@ fn extents<const D: usize>(
         .map(|(p, e)| (p.name.clone(), e))
         .collect()
 }
-

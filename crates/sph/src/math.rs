@@ -6,23 +6,8 @@ use ricochet_units::Real;
 /// A D x D tensor (row-major), the in-plane components of a stress or a velocity gradient.
 pub type Tensor<const D: usize> = [[Real; D]; D];
 
-#[inline]
-pub(crate) fn sub<const D: usize>(a: &[Real; D], b: &[Real; D]) -> [Real; D] {
-    let mut r = [0.0; D];
-    for k in 0..D {
-        r[k] = a[k] - b[k];
-    }
-    r
-}
-
-#[inline]
-pub(crate) fn dot<const D: usize>(a: &[Real; D], b: &[Real; D]) -> Real {
-    let mut s = 0.0;
-    for k in 0..D {
-        s += a[k] * b[k];
-    }
-    s
-}
+/// Differences and dot products of D-vectors: the project's one vector vocabulary.
+pub(crate) use ricochet_units::arr::{dot, sub};
 
 /// a b for D x D tensors.
 pub(crate) fn mat_mul<const D: usize>(a: &Tensor<D>, b: &Tensor<D>) -> Tensor<D> {

@@ -6,6 +6,8 @@
 //! name says otherwise (`angle_deg`, `velocity_km_s`), which only happens at IO boundaries and in
 //! empirical equations whose native units are part of their definition.
 
+pub mod arr;
+
 /// The scalar type used throughout.
 pub type Real = f64;
 /// A 2D vector (the lattice section plane: x across the cell, z in depth).

@@ -1,0 +1,96 @@
+//! Which points are joined to seeds by chains of near neighbours: the flood fill that tells
+//! spall still attached to the wall from material detached from it.
+
+use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
+
+use ricochet_units::arr::{dot, sub};
+use ricochet_units::Real;
+
+/// Grid cells by integer coordinates. The std hasher resists hostile keys, which cell indices
+/// are not; this one (a multiply-rotate, as rustc's Fx) costs a few cycles per cell.
+pub(super) type CellMap<V> = HashMap<(i64, i64, i64), V, BuildHasherDefault<CellHasher>>;
+
+#[derive(Default)]
+pub(super) struct CellHasher(u64);
+
+impl Hasher for CellHasher {
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(b as u64);
+        }
+    }
+    fn write_i64(&mut self, v: i64) {
+        self.write_u64(v as u64);
+    }
+    fn write_u64(&mut self, v: u64) {
+        self.0 = (self.0.rotate_left(5) ^ v).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+    fn finish(&self) -> u64 {
+        self.0
+    }
+}
+
+/// Which points are joined to a seed by a chain of points each within `link` of the next
+/// (a flood fill over a grid of cell size `link`).
+pub(crate) fn joined_to(points: &[[Real; 3]], seeds: &[bool], link: Real) -> Vec<bool> {
+    let cell = |x: &[Real; 3]| {
+        let c = |v: Real| (v / link).floor() as i64;
+        (c(x[0]), c(x[1]), c(x[2]))
+    };
+    let mut grid: CellMap<Vec<usize>> = CellMap::default();
+    for (k, x) in points.iter().enumerate() {
+        grid.entry(cell(x)).or_default().push(k);
+    }
+    let mut joined = seeds.to_vec();
+    let mut todo: Vec<usize> = (0..points.len()).filter(|&k| seeds[k]).collect();
+    let link2 = link * link;
+    while let Some(k) = todo.pop() {
+        let (cx, cy, cz) = cell(&points[k]);
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                for dz in -1..=1 {
+                    let Some(list) = grid.get(&(cx + dx, cy + dy, cz + dz)) else {
+                        continue;
+                    };
+                    for &j in list {
+                        if !joined[j] {
+                            let d = sub(&points[j], &points[k]);
+                            if dot(&d, &d) <= link2 {
+                                joined[j] = true;
+                                todo.push(j);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    joined
+}
+
+#[cfg(test)]
+mod tests {
+    use super::joined_to;
+
+    /// A wall (intact), a failed layer touching it (attached) and a failed layer beyond a gap
+    /// wider than the link (detached): only the last is not joined.
+    #[test]
+    fn spall_is_detached_only_across_a_gap() {
+        let mut pts = Vec::new();
+        let mut seeds = Vec::new();
+        for (z0, n, intact) in [(0.0, 5, true), (5.0, 2, false), (9.5, 2, false)] {
+            for k in 0..n {
+                for x in 0..10 {
+                    pts.push([x as f64, 0.0, z0 + k as f64]);
+                    seeds.push(intact);
+                }
+            }
+        }
+        let j = joined_to(&pts, &seeds, 2.6);
+        assert!(j[..70].iter().all(|&b| b), "wall and attached layer");
+        assert!(j[70..].iter().all(|&b| !b), "the layer beyond a 3.5 gap");
+        // A gap below the link keeps the layer attached.
+        assert!(joined_to(&pts, &seeds, 3.6).iter().all(|&b| b));
+    }
+}

@@ -1,0 +1,146 @@
+//! The rear wall's evidence and verdict: mass through its rear face, detached spall, bulge and
+//! damage, and the debris that can still reach it.
+
+use std::collections::HashMap;
+
+use ricochet_sph::Simulation;
+use ricochet_units::Real;
+use serde::Serialize;
+
+use super::*;
+
+/// Mass fractions of the projectile above which material through the rear face perforates the
+/// wall, and detached spall fails it.
+pub const PERFORATION_FRACTION: Real = 1e-3;
+
+impl Debris {
+    /// Whether material at `x` moving with `v` (scene coordinates) can still damage the rear
+    /// wall: faster than 1 % of the impact speed, in front of the wall's rear face (the wall
+    /// included), not moving away from it (v_z >= 0), and not beside it moving further out.
+    /// Sideways debris inside the wall's extent counts (a plate may turn it toward the wall).
+    pub(super) fn can_reach_rear_wall(&self, x: &[Real; 3], v: &[Real; 3]) -> bool {
+        if x[2] >= self.rear_z || v[2] < 0.0 || dot(v, v) <= self.slow * self.slow {
+            return false;
+        }
+        let lateral = if self.axi { 1 } else { 2 };
+        (0..lateral).all(|k| {
+            let [lo, hi] = self.rear_lateral[k];
+            let beside = (x[k] < lo && v[k] <= 0.0) || (x[k] > hi && v[k] >= 0.0);
+            !beside
+        })
+    }
+
+    /// Mass (kg) beyond the rear wall's rear face: of other bodies, and of the wall's own failed
+    /// material that has come off (detached spall: no chain of wall particles, each within a
+    /// support of the next, joins it to the wall's intact material). Failed material still
+    /// joined to the wall is a crack or attached spall: critical, not fail. Likewise intact
+    /// material of another shield part joined through intact material to the intact wall is a
+    /// plate joined to the wall and carried by its bulge, not material through it (on the
+    /// paper lattice the third plate's joint particles lie within the wall's thickness, and a
+    /// 1.5 mm bulge carried them past the rear face plus a spacing: a false `fail`). The
+    /// projectile's material, failed shield material and other bodies beyond the face always
+    /// count.
+    pub(super) fn through<const D: usize>(&self, sim: &Simulation<D>) -> (Real, Real) {
+        let p = &sim.particles;
+        let (mut other, mut spall) = (0.0, 0.0);
+        if !self.rear_z.is_finite() {
+            return (0.0, 0.0);
+        }
+        let (mut candidates, mut attached) = (Vec::new(), Vec::new());
+        for i in 0..p.len() {
+            let part = &self.parts[p.body[i] as usize];
+            let z = lift3(&p.x[i])[2];
+            if z > self.rear_z + part.spacing_m {
+                match part.role {
+                    PartRole::RearWall if p.damage[i] >= 1.0 => candidates.push(i),
+                    PartRole::RearWall => {}
+                    PartRole::Bumper | PartRole::Plate if p.damage[i] < 1.0 => attached.push(i),
+                    _ => other += p.mass[i],
+                }
+            }
+        }
+        if candidates.is_empty() && attached.is_empty() {
+            return (self.mirror.copies() * other, 0.0);
+        }
+        let wall: Vec<usize> = (0..p.len())
+            .filter(|&i| self.parts[p.body[i] as usize].role == PartRole::RearWall)
+            .collect();
+        let link = wall
+            .iter()
+            .map(|&i| ricochet_sph::kernel::SUPPORT * p.h[i])
+            .fold(0.0, Real::max);
+        if !candidates.is_empty() {
+            let points: Vec<[Real; 3]> = wall.iter().map(|&i| lift3(&p.x[i])).collect();
+            let intact: Vec<bool> = wall.iter().map(|&i| p.damage[i] < 1.0).collect();
+            let joined = joined_to(&points, &intact, link);
+            let at: HashMap<usize, usize> = wall.iter().enumerate().map(|(k, &i)| (i, k)).collect();
+            for i in candidates {
+                if !joined[at[&i]] {
+                    spall += p.mass[i];
+                }
+            }
+        }
+        if !attached.is_empty() {
+            // Chains through intact material only: the intact wall (seeds) and the intact
+            // material of other parts beyond the face.
+            let wall_intact: Vec<usize> = wall.into_iter().filter(|&i| p.damage[i] < 1.0).collect();
+            let mut points: Vec<[Real; 3]> = wall_intact.iter().map(|&i| lift3(&p.x[i])).collect();
+            let mut seeds = vec![true; points.len()];
+            points.extend(attached.iter().map(|&i| lift3(&p.x[i])));
+            seeds.resize(points.len(), false);
+            let joined = joined_to(&points, &seeds, link);
+            for (k, &i) in attached.iter().enumerate() {
+                if !joined[wall_intact.len() + k] {
+                    other += p.mass[i];
+                }
+            }
+        }
+        // Spall joined to the wall only across a plane is joined within the model too (a
+        // reflected neighbour is farther than the unreflected one).
+        let c = self.mirror.copies();
+        (c * other, c * spall)
+    }
+
+    /// The rear wall's evidence and the verdict now.
+    pub fn rear_wall<const D: usize>(&self, sim: &Simulation<D>) -> Option<RearWall> {
+        if !self.rear_z.is_finite() {
+            return None;
+        }
+        let (through, spall) = self.through(sim);
+        let wall = self
+            .parts
+            .iter()
+            .filter(|q| q.role == PartRole::RearWall)
+            .map(|q| q.thickness_m)
+            .fold(0.0, Real::max);
+        let lim = PERFORATION_FRACTION * self.projectile_mass;
+        let perforated = through > lim;
+        let detached = spall > lim;
+        let verdict = if perforated || detached {
+            "fail"
+        } else if self.state.max_damage >= 1.0 || self.state.max_bulge_m > wall {
+            "critical"
+        } else {
+            "pass"
+        };
+        Some(RearWall {
+            verdict,
+            perforated,
+            max_bulge_mm: self.state.max_bulge_m * 1e3,
+            max_damage: self.state.max_damage,
+            mass_through_g: through * 1e3,
+            spall_mass_g: spall * 1e3,
+        })
+    }
+}
+
+/// The rear wall's verdict and evidence (`summary.json`'s `rear_wall`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RearWall {
+    pub verdict: &'static str,
+    pub perforated: bool,
+    pub max_bulge_mm: Real,
+    pub max_damage: Real,
+    pub mass_through_g: Real,
+    pub spall_mass_g: Real,
+}
