@@ -209,3 +209,296 @@ fn paths_in_the_architecture_doc_exist() {
         "docs/ARCHITECTURE.md names missing paths: {missing:?}"
     );
 }
+
+/// A crate's modules (one per file) and the modules each names through `crate::` or `super::`
+/// paths. A path resolves to the deepest module whose file exists.
+mod modules {
+    use std::collections::{BTreeMap, BTreeSet};
+    use std::path::{Path, PathBuf};
+
+    /// A module by its path below the crate root (`["blc", "curve"]`; the root is empty).
+    pub type Module = Vec<String>;
+
+    fn file_of(src: &Path, m: &[String]) -> Option<PathBuf> {
+        if m.is_empty() {
+            return ["lib.rs", "main.rs"]
+                .iter()
+                .map(|f| src.join(f))
+                .find(|p| p.exists());
+        }
+        let dir = m[..m.len() - 1]
+            .iter()
+            .fold(src.to_path_buf(), |d, s| d.join(s));
+        let name = &m[m.len() - 1];
+        [
+            dir.join(format!("{name}.rs")),
+            dir.join(name).join("mod.rs"),
+        ]
+        .into_iter()
+        .find(|p| p.exists())
+    }
+
+    /// The deepest existing module along `segments` from `base`; an item the module re-exports
+    /// from a child (`pub use child::Item`, `pub use child::{..}`, `pub use child::*`) resolves
+    /// to that child.
+    fn resolve(src: &Path, base: &[String], segments: &[&str]) -> Module {
+        let mut m: Module = base.to_vec();
+        for (k, s) in segments.iter().enumerate() {
+            if *s == "super" {
+                m.pop();
+                continue;
+            }
+            let mut next = m.clone();
+            next.push(s.to_string());
+            if file_of(src, &next).is_none() {
+                if let Some(child) = reexported_from(src, &m, s) {
+                    let mut c = m.clone();
+                    c.push(child);
+                    return resolve(src, &c, &segments[k + 1..]);
+                }
+                break;
+            }
+            m = next;
+        }
+        m
+    }
+
+    /// The child of `m` that `m` re-exports `item` from.
+    fn reexported_from(src: &Path, m: &[String], item: &str) -> Option<String> {
+        let text = std::fs::read_to_string(file_of(src, m)?).ok()?;
+        let defines = |child: &str| -> bool {
+            let mut c = m.to_vec();
+            c.push(child.to_string());
+            let Some(f) = file_of(src, &c) else {
+                return false;
+            };
+            let t = std::fs::read_to_string(f).unwrap_or_default();
+            ["struct", "enum", "fn", "const", "type", "trait", "static"]
+                .iter()
+                .any(|k| t.contains(&format!("{k} {item}")))
+        };
+        for l in text.lines() {
+            let Some(rest) = l.trim().strip_prefix("pub use ") else {
+                continue;
+            };
+            let rest = rest.strip_prefix("self::").unwrap_or(rest);
+            let Some((child, tail)) = rest.split_once("::") else {
+                continue;
+            };
+            let named = tail.trim_end_matches(';') == "*" && defines(child)
+                || tail
+                    .split(|c: char| !(c.is_alphanumeric() || c == '_'))
+                    .any(|w| w == item);
+            if named {
+                return Some(child.to_string());
+            }
+        }
+        None
+    }
+
+    /// The paths after `crate::` or `super::` at `text`: `a::b::C`, or each member of a
+    /// group `{a, b::{self, c::D}}` with its prefix.
+    fn paths(text: &str) -> Vec<Vec<String>> {
+        let mut out = Vec::new();
+        let mut prefix = Vec::new();
+        let mut rest = text;
+        loop {
+            let name: String = rest
+                .chars()
+                .take_while(|c| c.is_alphanumeric() || *c == '_')
+                .collect();
+            if name.is_empty() {
+                if let Some(group) = rest.strip_prefix('{') {
+                    for item in members(group) {
+                        for mut p in paths(item.trim()) {
+                            if p == ["self"] {
+                                p.clear();
+                            }
+                            let mut full = prefix.clone();
+                            full.extend(p);
+                            out.push(full);
+                        }
+                    }
+                    return out;
+                }
+                break;
+            }
+            rest = &rest[name.len()..];
+            prefix.push(name);
+            match rest.strip_prefix("::") {
+                Some(r) => rest = r,
+                None => break,
+            }
+        }
+        out.push(prefix);
+        out
+    }
+
+    /// The top-level members of a `{...}` group (the text after its `{`).
+    fn members(group: &str) -> Vec<&str> {
+        let (mut depth, mut start, mut items) = (0, 0, Vec::new());
+        for (i, c) in group.char_indices() {
+            match c {
+                '{' => depth += 1,
+                '}' if depth == 0 => {
+                    items.push(&group[start..i]);
+                    return items;
+                }
+                '}' => depth -= 1,
+                ',' if depth == 0 => {
+                    items.push(&group[start..i]);
+                    start = i + 1;
+                }
+                _ => {}
+            }
+        }
+        items
+    }
+
+    fn walk(dir: &Path, base: &Module, out: &mut Vec<(Module, PathBuf)>) {
+        for e in std::fs::read_dir(dir).unwrap().flatten() {
+            let p = e.path();
+            let name = e.file_name().to_string_lossy().into_owned();
+            if p.is_dir() {
+                let mut m = base.clone();
+                m.push(name);
+                walk(&p, &m, out);
+            } else if let Some(stem) = name.strip_suffix(".rs") {
+                let mut m = base.clone();
+                if !matches!(stem, "mod" | "lib" | "main") {
+                    m.push(stem.to_string());
+                }
+                out.push((m, p));
+            }
+        }
+    }
+
+    /// Every module of the crate whose sources are in `src` and the modules it names (tests in
+    /// `#[cfg(test)]` parts left out).
+    pub fn graph(src: &Path) -> BTreeMap<Module, BTreeSet<Module>> {
+        let mut files = Vec::new();
+        walk(src, &Vec::new(), &mut files);
+        let mut g = BTreeMap::new();
+        for (m, f) in files {
+            let text = std::fs::read_to_string(&f).unwrap();
+            let code = text.split("#[cfg(test)]").next().unwrap_or("");
+            let mut to = BTreeSet::new();
+            for (key, base) in [
+                ("crate::", Vec::new()),
+                ("super::", m[..m.len().saturating_sub(1)].to_vec()),
+            ] {
+                for (i, _) in code.match_indices(key) {
+                    // `ricochet_x::crate::` cannot occur; skip identifiers that end in the key.
+                    if code[..i].ends_with(|c: char| c.is_alphanumeric() || c == '_') {
+                        continue;
+                    }
+                    for p in paths(&code[i + key.len()..]) {
+                        let segs: Vec<&str> = p.iter().map(String::as_str).collect();
+                        to.insert(resolve(src, &base, &segs));
+                    }
+                }
+            }
+            g.insert(m, to);
+        }
+        g
+    }
+
+    /// Whether `a` is `b` or one contains the other (a folder module and its files are one unit:
+    /// `mod.rs` declares and re-exports its children, which use its items).
+    fn related(a: &[String], b: &[String]) -> bool {
+        a.starts_with(b) || b.starts_with(a)
+    }
+
+    /// A cycle among the modules, edges within one folder module aside; `None` if there is none.
+    pub fn cycle(g: &BTreeMap<Module, BTreeSet<Module>>) -> Option<Vec<Module>> {
+        fn visit(
+            g: &BTreeMap<Module, BTreeSet<Module>>,
+            m: &Module,
+            state: &mut BTreeMap<Module, u8>,
+            stack: &mut Vec<Module>,
+        ) -> Option<Vec<Module>> {
+            state.insert(m.clone(), 1);
+            stack.push(m.clone());
+            for n in g.get(m).into_iter().flatten() {
+                if related(m, n) || !g.contains_key(n) {
+                    continue;
+                }
+                match state.get(n).copied().unwrap_or(0) {
+                    1 => {
+                        let at = stack.iter().position(|x| x == n).unwrap();
+                        let mut c = stack[at..].to_vec();
+                        c.push(n.clone());
+                        return Some(c);
+                    }
+                    0 => {
+                        if let Some(c) = visit(g, n, state, stack) {
+                            return Some(c);
+                        }
+                    }
+                    _ => {}
+                }
+            }
+            stack.pop();
+            state.insert(m.clone(), 2);
+            None
+        }
+        let mut state = BTreeMap::new();
+        for m in g.keys() {
+            if state.get(m).copied().unwrap_or(0) == 0 {
+                if let Some(c) = visit(g, m, &mut state, &mut Vec::new()) {
+                    return Some(c);
+                }
+            }
+        }
+        None
+    }
+}
+
+/// No module of a library imports, directly or through others, a module that imports it:
+/// the crate's files can be read bottom-up (a folder module and its own files count as one).
+#[test]
+fn no_import_circle_between_modules() {
+    let mut found = Vec::new();
+    for dir in workspace_dirs() {
+        let src = root().join(&dir).join("src");
+        if !src.exists() {
+            continue;
+        }
+        if let Some(c) = modules::cycle(&modules::graph(&src)) {
+            let names: Vec<String> = c
+                .iter()
+                .map(|m| {
+                    if m.is_empty() {
+                        "crate".into()
+                    } else {
+                        m.join("::")
+                    }
+                })
+                .collect();
+            found.push(format!("{dir}: {}", names.join(" -> ")));
+        }
+    }
+    assert!(found.is_empty(), "import circles: {found:#?}");
+}
+
+/// The circle finder finds a circle (so the test above can fail).
+#[test]
+fn the_circle_finder_sees_a_circle() {
+    let dir = std::env::temp_dir().join(format!("ricochet-circle-{}", std::process::id()));
+    std::fs::create_dir_all(dir.join("f")).unwrap();
+    std::fs::write(dir.join("lib.rs"), "mod a;\nmod b;\nmod f;\n").unwrap();
+    std::fs::write(dir.join("a.rs"), "use crate::b::X;\n").unwrap();
+    std::fs::write(dir.join("b.rs"), "use crate::{f::{self, g::Y}, c};\n").unwrap();
+    std::fs::write(dir.join("f/mod.rs"), "mod g;\npub use g::Y;\n").unwrap();
+    std::fs::write(
+        dir.join("f/g.rs"),
+        "use super::super::a::Z;\nuse super::Q;\n",
+    )
+    .unwrap();
+    let g = modules::graph(&dir);
+    let c = modules::cycle(&g).expect("a -> b -> f::g -> a");
+    assert_eq!(c.len(), 4, "{c:?}");
+    std::fs::write(dir.join("f/g.rs"), "use super::Q;\n").unwrap();
+    assert_eq!(modules::cycle(&modules::graph(&dir)), None);
+    let _ = std::fs::remove_dir_all(&dir);
+}

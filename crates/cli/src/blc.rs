@@ -4,8 +4,8 @@
 use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
+use ricochet_pipeline::blc::log::RunRecord;
 use ricochet_pipeline::blc::{BlcShield, BlcStudy, CriticalSide};
-use ricochet_pipeline::blc_log::RunRecord;
 use ricochet_pipeline::inputs::{read_text, values};
 use ricochet_pipeline::scene::{Dimension, LatticeCells};
 
@@ -220,7 +220,7 @@ pub fn blc(a: &BlcArgs) -> Result<()> {
 
 /// A finished sweep: its report and statistics.
 type Swept = (
-    ricochet_pipeline::blc_curve::BlcReport,
+    ricochet_pipeline::blc::curve::BlcReport,
     ricochet_pipeline::blc::SweepStats,
 );
 
@@ -231,7 +231,7 @@ fn mpi(
     stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
     progress: &mut dyn FnMut(&RunRecord, usize),
 ) -> Result<Option<Swept>> {
-    Ok(ricochet_pipeline::blc_mpi::run(
+    Ok(ricochet_pipeline::blc::mpi::run(
         s,
         &a.out,
         a.compare_sph,

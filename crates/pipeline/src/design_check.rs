@@ -1443,7 +1443,7 @@ fn blc_rows(
         eta_s: expected as Real * run_s / speedup,
     });
     let t0 = Instant::now();
-    let mut on_run = |rec: &crate::blc_log::RunRecord, n: usize| {
+    let mut on_run = |rec: &crate::blc::log::RunRecord, n: usize| {
         let elapsed = t0.elapsed().as_secs_f64();
         progress(Event::Step {
             name: "ballistic",

@@ -289,16 +289,45 @@ pub fn section_diagram(l: &Lattice, sc: &Scene, t: &Trace, title: &str) -> Diagr
     }
 }
 
+/// One point of an SPH ballistic-limit curve as the chart draws it (mm; velocity km/s).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LimitPoint {
+    pub velocity_km_s: Real,
+    pub angle_deg: Real,
+    /// Largest passing and smallest failing diameter.
+    pub pass_mm: Option<Real>,
+    pub fail_mm: Option<Real>,
+    pub critical_mm: Option<Real>,
+}
+
+/// A comparison Whipple's critical diameters at each of the chart's points (mm).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LimitComparison {
+    pub name: String,
+    pub nno_mm: Vec<Option<Real>>,
+    pub sph_mm: Option<Vec<Option<Real>>>,
+}
+
+/// What the ballistic-limit chart draws: plain numbers, no command's report.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LimitChart {
+    pub title: String,
+    pub points: Vec<LimitPoint>,
+    /// The fitted curve per angle (deg).
+    pub fits: Vec<(Real, ricochet_ballistic::ChristiansenFit)>,
+    pub whipples: Vec<LimitComparison>,
+}
+
 /// Critical diameter against velocity: per angle the bracket bars, the midpoints, the fit; the
 /// comparison Whipples by NNO (dashed) and by SPH (open circles).
-pub fn blc_chart(r: &crate::blc_curve::BlcReport) -> LineChart {
+pub fn blc_chart(r: &LimitChart) -> LineChart {
     let mut series = Vec::new();
     let mut markers: Vec<ricochet_plot::Markers> = Vec::new();
     let mut y_max: Real = 0.0;
     let angles: Vec<Real> = r
         .fits
         .iter()
-        .map(|f| f.angle_deg)
+        .map(|f| f.0)
         .chain(r.points.iter().map(|p| p.angle_deg))
         .fold(Vec::new(), |mut v, a| {
             if !v.contains(&a) {
@@ -314,8 +343,7 @@ pub fn blc_chart(r: &crate::blc_curve::BlcReport) -> LineChart {
         });
     for (k, &a) in angles.iter().enumerate() {
         let c = palette(k);
-        let at: Vec<&crate::blc_curve::CurvePoint> =
-            r.points.iter().filter(|p| p.angle_deg == a).collect();
+        let at: Vec<&LimitPoint> = r.points.iter().filter(|p| p.angle_deg == a).collect();
         for p in &at {
             if let (Some(lo), Some(hi)) = (p.pass_mm, p.fail_mm) {
                 y_max = y_max.max(hi);
@@ -331,22 +359,12 @@ pub fn blc_chart(r: &crate::blc_curve::BlcReport) -> LineChart {
             label: format!("SPH critical diameter, {a} deg (bar: pass .. fail)"),
             points: at
                 .iter()
-                .filter_map(|p| Some((p.velocity_km_s, p.critical_diameter_mm?)))
+                .filter_map(|p| Some((p.velocity_km_s, p.critical_mm?)))
                 .collect(),
             color: c,
             filled: true,
         });
-        if let Some(f) = r.fits.iter().find(|f| f.angle_deg == a) {
-            let fit = ricochet_ballistic::ChristiansenFit {
-                k_low: f.k_low_mm,
-                k_high: f.k_high_mm,
-                low_exponent: f.low_exponent,
-                high_exponent: f.high_exponent,
-                v_low: f.v_low_km_s * 1e3,
-                v_high: f.v_high_km_s * 1e3,
-                residuals: Vec::new(),
-                relative_sd: None,
-            };
+        if let Some((_, fit)) = r.fits.iter().find(|f| f.0 == a) {
             let n = 60;
             series.push(Series {
                 label: format!("fit, {a} deg"),
@@ -361,47 +379,45 @@ pub fn blc_chart(r: &crate::blc_curve::BlcReport) -> LineChart {
             });
         }
     }
-    if let Some(c) = &r.comparison {
-        for (j, w) in c.whipples.iter().enumerate() {
-            let col = palette(angles.len() + j);
-            let a0 = angles.first().copied().unwrap_or(0.0);
+    for (j, w) in r.whipples.iter().enumerate() {
+        let col = palette(angles.len() + j);
+        let a0 = angles.first().copied().unwrap_or(0.0);
+        let pts: Vec<(Real, Real)> = r
+            .points
+            .iter()
+            .zip(&w.nno_mm)
+            .filter(|(p, _)| p.angle_deg == a0)
+            .filter_map(|(p, d)| Some((p.velocity_km_s, (*d)?)))
+            .collect();
+        y_max = pts.iter().fold(y_max, |m, p| m.max(p.1));
+        series.push(Series {
+            label: format!("NNO, Whipple of the {} ({a0} deg)", w.name),
+            points: pts,
+            color: col,
+            dash: Dash::Dashed,
+        });
+        if let Some(s) = &w.sph_mm {
             let pts: Vec<(Real, Real)> = r
                 .points
                 .iter()
-                .zip(&w.nno_mm)
+                .zip(s)
                 .filter(|(p, _)| p.angle_deg == a0)
                 .filter_map(|(p, d)| Some((p.velocity_km_s, (*d)?)))
                 .collect();
             y_max = pts.iter().fold(y_max, |m, p| m.max(p.1));
-            series.push(Series {
-                label: format!("NNO, Whipple of the {} ({a0} deg)", w.name),
+            markers.push(ricochet_plot::Markers {
+                label: format!("SPH, Whipple of the {}", w.name),
                 points: pts,
                 color: col,
-                dash: Dash::Dashed,
+                filled: false,
             });
-            if let Some(s) = &w.sph_mm {
-                let pts: Vec<(Real, Real)> = r
-                    .points
-                    .iter()
-                    .zip(s)
-                    .filter(|(p, _)| p.angle_deg == a0)
-                    .filter_map(|(p, d)| Some((p.velocity_km_s, (*d)?)))
-                    .collect();
-                y_max = pts.iter().fold(y_max, |m, p| m.max(p.1));
-                markers.push(ricochet_plot::Markers {
-                    label: format!("SPH, Whipple of the {}", w.name),
-                    points: pts,
-                    color: col,
-                    filled: false,
-                });
-            }
         }
     }
     for m in &markers {
         y_max = m.points.iter().fold(y_max, |a, p| a.max(p.1));
     }
     LineChart {
-        title: format!("Ballistic limit by SPH: {} ({})", r.shield, r.dimension),
+        title: r.title.clone(),
         x_label: "impact velocity (km/s)".into(),
         y_label: "critical projectile diameter (mm)".into(),
         x_range: (v0.min(v1) - 0.5, v1.max(v0) + 0.5),

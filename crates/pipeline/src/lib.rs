@@ -13,13 +13,6 @@
 pub mod angles;
 pub mod ballistic;
 pub mod blc;
-pub mod blc_curve;
-pub mod blc_log;
-#[cfg(feature = "mpi")]
-pub mod blc_mpi;
-pub mod blc_search;
-pub mod blc_sweep;
-pub mod blc_workers;
 pub mod check_bench;
 pub mod design;
 pub mod design_check;

@@ -17,42 +17,12 @@ use ricochet_sph::{
 };
 use ricochet_units::arr::{dot, norm};
 use ricochet_units::{Real, Vec2};
-use serde::Serialize;
 
 use crate::error::{message, Context, Result};
 use crate::format::{Body, BodyRole, Dimension, LatticeCells, Scene};
 use crate::input::lattice_file;
+pub use crate::parts::{Part, PartRole};
 use crate::plate_fill::{panel_points, section_points};
-
-/// What a body (one particle body of the solver) is to the diagnostics.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum PartRole {
-    Projectile,
-    Bumper,
-    Plate,
-    RearWall,
-    Other,
-}
-
-/// One solver body: a projectile, a box, or one plate of a lattice or Whipple shield.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Part {
-    /// The plate's name for lattice plates (`p1-left`, `rear_wall[1]`), else the body's.
-    pub name: String,
-    /// The scene body it came from.
-    pub body: String,
-    pub role: PartRole,
-    pub material: String,
-    pub spacing_m: Real,
-    /// Plate thickness (m); 0 for other bodies.
-    pub thickness_m: Real,
-    /// The plate's unit normal in scene coordinates (x, y, z), oriented away from the aim
-    /// point (the side debris leaves through); +z for other bodies.
-    pub normal: [Real; 3],
-    pub particles: usize,
-    pub mass_kg: Real,
-}
 
 /// The particles of a scene before they become a simulation.
 struct Fill {

@@ -1,6 +1,7 @@
 //! SPH scenes of shields (the layer between the solver and the commands): what a scene is and
 //! how it is checked ([`format`]), reading what a user names ([`input`]), bodies filled with
-//! particles and the projectile placed on its path ([`build`], [`plate_fill`]), the shots a
+//! particles and the projectile placed on its path ([`build`], [`plate_fill`]) as the
+//! parts the diagnostics read ([`parts`]), the shots a
 //! user names as scenes ([`shots`]), symmetry planes ([`mirror`]), trace-driven pruning
 //! ([`prune`]), the run's observer with its debris clouds, bumper hole and rear-wall verdict
 //! ([`debris`]), the run itself ([`run`]) and runs kept for reuse ([`kept`]).
@@ -15,6 +16,7 @@ pub mod format;
 pub mod input;
 pub mod kept;
 pub mod mirror;
+pub mod parts;
 pub mod plate_fill;
 pub mod prune;
 pub mod run;

@@ -15,9 +15,9 @@ use std::collections::HashMap;
 use ricochet_units::Real;
 use serde::Serialize;
 
-use crate::build::{Part, PartRole};
 use crate::error::{message, Result};
 use crate::format::{Dimension, MirrorName};
+use crate::parts::{Part, PartRole};
 
 /// Whether a projectile centred at `c` flying along `dir` lies in the plane of scene axis `k`.
 pub(crate) fn in_plane(c: &[Real; 3], dir: &[Real; 3], k: usize) -> bool {

@@ -31,8 +31,8 @@ use ricochet_raytrace::{trace, PlugModel, Scene as TraceScene, SegmentKind, Trac
 use ricochet_units::{Real, Vec3};
 use serde::Serialize;
 
-use crate::build::{Part, PartRole};
 use crate::error::Result;
+use crate::parts::{Part, PartRole};
 
 /// A plate left out of the run.
 #[derive(Debug, Clone, PartialEq, Serialize)]

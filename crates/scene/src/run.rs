@@ -395,7 +395,7 @@ impl<'a> Ctx<'a> {
             .filter(|_| {
                 obs.parts
                     .iter()
-                    .any(|p| p.role == crate::build::PartRole::Bumper)
+                    .any(|p| p.role == crate::parts::PartRole::Bumper)
             })
             .map(|(major, minor)| Hole { major, minor });
         let mut angles = Vec::new();

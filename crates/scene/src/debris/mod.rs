@@ -20,8 +20,8 @@ pub(crate) use ricochet_units::arr::{dot, lift3, sub};
 use ricochet_units::Real;
 use serde::{Deserialize, Serialize};
 
-use crate::build::{Part, PartRole};
 use crate::mirror::Mirror;
+use crate::parts::{Part, PartRole};
 pub use clouds::{CloudTotals, CLOUDS_HEADER};
 pub(crate) use connectivity::joined_to;
 pub use damage::Site;

@@ -6,22 +6,20 @@
 
 use std::path::Path;
 
-use ricochet_ballistic::{
-    whipple_limit, BallisticLimitCurve, Equation, FitOptions, Impact, WhippleShield,
-};
-use ricochet_materials::MaterialLibrary;
+use ricochet_ballistic::{BallisticLimitCurve, FitOptions};
 use ricochet_units::Real;
 use serde::{Deserialize, Serialize};
 
-use crate::blc::PointResult;
+use crate::blc::search::PointResult;
+use crate::blc::search::{bracket, Status};
+use crate::blc::whipples::nno_mm;
+pub use crate::blc::whipples::{
+    lattice_mass, same_areal_density_whipple, same_thickness_whipple, ComparisonWhipple,
+    WHIPPLE_MATERIAL,
+};
 use crate::blc::{BlcShield, BlcStudy};
-use crate::blc_search::{bracket, Status};
-use crate::error::{message, Result};
-use crate::inputs::lattice_file;
+use crate::error::Result;
 use crate::scene::Dimension;
-
-/// The comparison Whipples' plates (the paper: "traditional 6061 aluminum alloy Whipple").
-pub const WHIPPLE_MATERIAL: &str = "al6061-t6";
 
 /// One point of the curve.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -62,25 +60,6 @@ pub struct FitReport {
     pub band_high: Option<(Real, Real)>,
 }
 
-/// A comparison Whipple.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct ComparisonWhipple {
-    pub name: String,
-    pub material: String,
-    pub bumper_thickness_mm: Real,
-    pub spacing_mm: Real,
-    pub wall_thickness_mm: Real,
-    pub total_thickness_mm: Real,
-    pub areal_density_kg_m2: Real,
-    /// NNO critical diameter (mm) at each curve point's velocity and angle.
-    pub nno_mm: Vec<Option<Real>>,
-    /// The SPH sweep's critical diameters at the same points, when it was run.
-    pub sph_mm: Option<Vec<Option<Real>>>,
-    /// Mean over 3-8 km/s of (shield / this Whipple - 1), percent; the paper's +29.1 %.
-    pub mean_change_nno_percent: Option<Real>,
-    pub mean_change_sph_percent: Option<Real>,
-}
-
 /// The paper's comparison for a lattice.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Comparison {
@@ -111,6 +90,57 @@ pub struct BlcReport {
 }
 
 pub const CURVE_FORMAT: &str = "ricochet-blc-curve/1";
+
+impl BlcReport {
+    /// What its chart draws (`figures::blc_chart`).
+    pub fn chart(&self) -> crate::figures::LimitChart {
+        use crate::figures::{LimitChart, LimitComparison, LimitPoint};
+        LimitChart {
+            title: format!(
+                "Ballistic limit by SPH: {} ({})",
+                self.shield, self.dimension
+            ),
+            points: self
+                .points
+                .iter()
+                .map(|p| LimitPoint {
+                    velocity_km_s: p.velocity_km_s,
+                    angle_deg: p.angle_deg,
+                    pass_mm: p.pass_mm,
+                    fail_mm: p.fail_mm,
+                    critical_mm: p.critical_diameter_mm,
+                })
+                .collect(),
+            fits: self
+                .fits
+                .iter()
+                .map(|f| {
+                    let fit = ricochet_ballistic::ChristiansenFit {
+                        k_low: f.k_low_mm,
+                        k_high: f.k_high_mm,
+                        low_exponent: f.low_exponent,
+                        high_exponent: f.high_exponent,
+                        v_low: f.v_low_km_s * 1e3,
+                        v_high: f.v_high_km_s * 1e3,
+                        residuals: Vec::new(),
+                        relative_sd: None,
+                    };
+                    (f.angle_deg, fit)
+                })
+                .collect(),
+            whipples: self.comparison.as_ref().map_or_else(Vec::new, |c| {
+                c.whipples
+                    .iter()
+                    .map(|w| LimitComparison {
+                        name: w.name.clone(),
+                        nno_mm: w.nno_mm.clone(),
+                        sph_mm: w.sph_mm.clone(),
+                    })
+                    .collect()
+            }),
+        }
+    }
+}
 
 impl BlcReport {
     pub fn text(&self) -> String {
@@ -165,74 +195,6 @@ impl BlcReport {
         }
         s
     }
-}
-
-/// A lattice's total thickness (bumper front face to rear-wall rear face, mm) and areal
-/// density (kg/m2: every plate's section area times its density over the cell width; the
-/// joints' overlaps, about t^2 each, counted twice: about 3 % on the paper lattice).
-pub fn lattice_mass(lattice: &str) -> Result<(Real, Real)> {
-    let f = lattice_file(lattice)?;
-    let lib = MaterialLibrary::embedded()?;
-    let mut mass = 0.0;
-    for p in &f.plates {
-        let (dx, dz) = (p.to_mm[0] - p.from_mm[0], p.to_mm[1] - p.from_mm[1]);
-        mass += (dx * dx + dz * dz).sqrt()
-            * 1e-3
-            * p.thickness_mm
-            * 1e-3
-            * lib.get(&p.material)?.density;
-    }
-    Ok((
-        same_thickness_whipple(lattice)?.total_thickness_mm,
-        mass / (f.cell_width_mm * 1e-3),
-    ))
-}
-
-/// The Whipple of the lattice's bumper and rear wall at its depth, in 6061.
-pub fn same_thickness_whipple(lattice: &str) -> Result<ComparisonWhipple> {
-    let f = lattice_file(lattice)?;
-    let find = |role| {
-        f.plates
-            .iter()
-            .find(|p| p.role == role)
-            .ok_or_else(|| message(format!("the lattice {lattice} has no {role:?} plate")))
-    };
-    let b = find(ricochet_lattice::Role::Bumper)?;
-    let w = find(ricochet_lattice::Role::RearWall)?;
-    let spacing = (w.from_mm[1] - 0.5 * w.thickness_mm) - (b.from_mm[1] + 0.5 * b.thickness_mm);
-    whipple(
-        "same total thickness",
-        b.thickness_mm,
-        spacing,
-        w.thickness_mm,
-    )
-}
-
-fn whipple(name: &str, tb: Real, s: Real, tw: Real) -> Result<ComparisonWhipple> {
-    let rho = MaterialLibrary::embedded()?.get(WHIPPLE_MATERIAL)?.density;
-    Ok(ComparisonWhipple {
-        name: name.into(),
-        material: WHIPPLE_MATERIAL.into(),
-        bumper_thickness_mm: tb,
-        spacing_mm: s,
-        wall_thickness_mm: tw,
-        total_thickness_mm: tb + s + tw,
-        areal_density_kg_m2: rho * (tb + tw) * 1e-3,
-        nno_mm: Vec::new(),
-        sph_mm: None,
-        mean_change_nno_percent: None,
-        mean_change_sph_percent: None,
-    })
-}
-
-/// The Whipple of the lattice's depth whose two plates (in the ratio of the lattice's bumper
-/// and rear wall) carry the lattice's whole areal density.
-pub fn same_areal_density_whipple(lattice: &str) -> Result<ComparisonWhipple> {
-    let t = same_thickness_whipple(lattice)?;
-    let (_, areal) = lattice_mass(lattice)?;
-    let k = areal / t.areal_density_kg_m2;
-    let (tb, tw) = (t.bumper_thickness_mm * k, t.wall_thickness_mm * k);
-    whipple("same areal density", tb, t.total_thickness_mm - tb - tw, tw)
 }
 
 /// The two comparison Whipples as studies of the same sweep (for `--compare-sph`).
@@ -292,38 +254,6 @@ fn nno(study: &BlcStudy, w: &ComparisonWhipple, v: Real, a: Real) -> Option<Real
         v,
         a,
     )
-}
-
-/// NNO's critical diameter (mm) of a Whipple: [(bumper mm, material), (wall mm, material)],
-/// the stand-off (mm), the projectile's material, velocity (km/s) and angle (deg).
-pub(crate) fn nno_mm(
-    plates: [(Real, &str); 2],
-    spacing_mm: Real,
-    projectile: &str,
-    v: Real,
-    a: Real,
-) -> Option<Real> {
-    let lib = MaterialLibrary::embedded().ok()?;
-    let (b, w) = (lib.get(plates[0].1).ok()?, lib.get(plates[1].1).ok()?);
-    let p = lib.get(projectile).ok()?;
-    whipple_limit(
-        Equation::Nno,
-        &WhippleShield {
-            bumper_thickness: plates[0].0 * 1e-3,
-            bumper_density: b.density,
-            spacing: spacing_mm * 1e-3,
-            wall_thickness: plates[1].0 * 1e-3,
-            wall_density: w.density,
-            wall_yield: w.yield_strength,
-        },
-        &Impact {
-            velocity: v * 1e3,
-            obliquity: a.to_radians(),
-            projectile_density: p.density,
-        },
-    )
-    .ok()
-    .map(|l| l.diameter * 1e3)
 }
 
 /// Mean over the points at 3-8 km/s of (mine / theirs - 1), percent.
@@ -435,7 +365,7 @@ pub fn build_report(study: &BlcStudy, results: &[PointResult], out: &Path) -> Re
 /// Writes curve.json and curve.png/svg.
 pub fn write(report: &BlcReport, out: &Path) -> Result<()> {
     crate::write_json(&out.join("curve.json"), report)?;
-    let chart = crate::figures::blc_chart(report);
+    let chart = crate::figures::blc_chart(&report.chart());
     crate::figures::write_line_chart(&chart, &out.join("curve.png"))?;
     crate::figures::write_line_chart(&chart, &out.join("curve.svg"))?;
     Ok(())

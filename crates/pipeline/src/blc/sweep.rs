@@ -8,11 +8,12 @@ use std::sync::Arc;
 use ricochet_units::Real;
 use serde::{Deserialize, Serialize};
 
+use crate::blc::curve::{build_report, BlcReport};
+use crate::blc::log::{RunLog, RunRecord};
+pub use crate::blc::search::PointResult;
+use crate::blc::search::{self, Next, Status};
+use crate::blc::workers::{Finished, LocalWorkers, Workers};
 use crate::blc::{BlcRun, BlcStudy};
-use crate::blc_curve::{build_report, BlcReport};
-use crate::blc_log::{RunLog, RunRecord};
-use crate::blc_search::{self, Next, Status};
-use crate::blc_workers::{Finished, LocalWorkers, Workers};
 use crate::error::{message, Result};
 
 /// Progress of a sweep: a finished run and how many have finished in all.
@@ -53,7 +54,7 @@ pub struct SweepStats {
 /// runs.jsonl).
 ///
 /// Each point's search is replayed from its start through the recorded verdicts
-/// ([`blc_search::replay`]), so it depends on the study alone. Workers left idle (while the
+/// ([`search::replay`]), so it depends on the study alone. Workers left idle (while the
 /// seeds calibrate the other points' starts, or at the end) run ahead: the next diameter of
 /// either outcome of a run in flight. Their records only spare the search a run when it gets
 /// there; they never change its path.
@@ -115,7 +116,7 @@ pub fn sweep(
                 continue;
             }
             let known = |d: Real| verdict_at(&recs, d);
-            let (path, next) = blc_search::replay(&known, guess, step, &limits);
+            let (path, next) = search::replay(&known, guess, step, &limits);
             match next {
                 Next::Done(s) => points[i].done = Some(s),
                 Next::Run(d) => {
@@ -134,7 +135,7 @@ pub fn sweep(
                     for f in order {
                         let mut q = path.clone();
                         q.push((d, f));
-                        if let Next::Run(x) = blc_search::next(&q, guess, step, &limits) {
+                        if let Next::Run(x) = search::next(&q, guess, step, &limits) {
                             if known(x).is_none() && !p.flying.iter().any(|y| (y - x).abs() < 5e-4)
                             {
                                 wanted.push((i, x, true));
@@ -218,7 +219,7 @@ pub fn sweep(
         let p = &points[i];
         let recs = log.results(study, p.velocity_km_s, p.angle_deg);
         let known = |d: Real| verdict_at(&recs, d);
-        let (path, _) = blc_search::replay(&known, guess, step, &limits);
+        let (path, _) = search::replay(&known, guess, step, &limits);
         let errors: Vec<String> = recs
             .iter()
             .filter(|r| r.counted_as == "error")
@@ -262,18 +263,6 @@ fn verdict_at(recs: &[&RunRecord], d: Real) -> Option<bool> {
         .map(|r| r.counted_as == "fail")
 }
 
-/// One point's search as the report takes it.
-pub struct PointResult {
-    pub velocity_km_s: Real,
-    pub angle_deg: Real,
-    pub status: Status,
-    /// (diameter mm, failed) in the search's order.
-    pub path: Vec<(Real, bool)>,
-    /// Every verdict recorded for the point, runs ahead included, in the order they finished.
-    pub verdicts: Vec<(Real, String)>,
-    pub errors: Vec<String>,
-}
-
 /// The start (guess mm, first step) of point `i`: calibrated by its seed once the seed is
 /// bracketed, else from [`first_guess`]; `None` while its seed is still searching.
 fn start(study: &BlcStudy, log: &RunLog, points: &[Point], i: usize) -> Option<(Real, Real)> {
@@ -286,8 +275,8 @@ fn start(study: &BlcStudy, log: &RunLog, points: &[Point], i: usize) -> Option<(
     let recs = log.results(study, s.velocity_km_s, s.angle_deg);
     let (sg, ss) = start(study, log, points, si)?;
     let known = |d: Real| verdict_at(&recs, d);
-    let (path, _) = blc_search::replay(&known, sg, ss, &study.limits());
-    let b = crate::blc_search::bracket(&path);
+    let (path, _) = search::replay(&known, sg, ss, &study.limits());
+    let b = crate::blc::search::bracket(&path);
     // The neighbour's own diameter, not scaled by NNO's ratio: on the 2-D paper lattice the
     // SPH curve is flat (4.3-4.8 mm over 3-8 km/s) where NNO's Whipple rises 60 %.
     match (b.pass_mm, b.fail_mm, s.done) {
@@ -323,14 +312,14 @@ pub fn run(
     };
     if compare_sph {
         let mut others = Vec::new();
-        for (name, s) in crate::blc_curve::comparison_studies(study)? {
+        for (name, s) in crate::blc::curve::comparison_studies(study)? {
             let sub = format!("whipple-{name}");
             match sweep(&s, out, &sub, workers, stop, progress.as_deref_mut())? {
                 Some((r, _)) => others.push((name, r)),
                 None => return Ok(None),
             }
         }
-        crate::blc_curve::add_sph_comparison(&mut report, &others, out)?;
+        crate::blc::curve::add_sph_comparison(&mut report, &others, out)?;
     }
     Ok(Some((report, stats)))
 }

@@ -1,15 +1,12 @@
-//! `ricochet blc`: a shield's ballistic-limit curve from SPH verdicts (docs/ballistic-limit-sph.md).
-//! This file: the study (what every worker rebuilds its runs from) and the scene of one run.
-//! The bracket search is `blc_search`, the schedule `blc_sweep`, the workers `blc_workers`
-//! (threads) and `blc_mpi` (ranks, feature `mpi`), the records `blc_log`, the fit and the
-//! Whipple comparison `blc_curve`.
+//! The ballistic-limit study: what every worker rebuilds its runs from, and the scene of one
+//! run.
 
 use std::path::{Path, PathBuf};
 
 use ricochet_units::Real;
 use serde::{Deserialize, Serialize};
 
-use crate::blc_search::Limits;
+use crate::blc::search::Limits;
 use crate::error::{message, Result};
 use crate::scene::{Body, Dimension, LatticeCells, Scene};
 use crate::sph_check::{LatticeShot, WhippleShot};
@@ -275,7 +272,7 @@ impl BlcStudy {
                 wall_material.clone(),
             ),
             BlcShield::Lattice { lattice, .. } => {
-                let w = crate::blc_curve::same_thickness_whipple(lattice).ok()?;
+                let w = crate::blc::whipples::same_thickness_whipple(lattice).ok()?;
                 (
                     w.bumper_thickness_mm,
                     w.material.clone(),
@@ -298,7 +295,7 @@ impl BlcStudy {
                 })?
             }
         };
-        crate::blc_curve::nno_mm(
+        crate::blc::whipples::nno_mm(
             [(tb, &mb), (tw, &mw)],
             s,
             &self.projectile_material,
@@ -357,6 +354,3 @@ impl BlcRun {
         ))
     }
 }
-
-pub use crate::blc_sweep::{run, run_local, sweep, OnRun, PointResult, Progress, SweepStats};
-pub use crate::blc_workers::{run_one, Finished, LocalWorkers, Workers};

@@ -137,6 +137,18 @@ pub fn replay(
     }
 }
 
+/// One point's search as the report takes it.
+pub struct PointResult {
+    pub velocity_km_s: Real,
+    pub angle_deg: Real,
+    pub status: Status,
+    /// (diameter mm, failed) in the search's order.
+    pub path: Vec<(Real, bool)>,
+    /// Every verdict recorded for the point, runs ahead included, in the order they finished.
+    pub verdicts: Vec<(Real, String)>,
+    pub errors: Vec<String>,
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -8,8 +8,8 @@ use std::sync::{mpsc, Arc, Mutex};
 
 use serde::{Deserialize, Serialize};
 
+use crate::blc::log::RunRecord;
 use crate::blc::{BlcRun, CriticalSide};
-use crate::blc_log::RunRecord;
 use crate::error::{message, Result};
 
 /// How a started run ended.
@@ -56,7 +56,7 @@ pub fn run_one(run: &BlcRun, root: &Path, stop: Option<&AtomicBool>) -> Finished
             velocity_km_s: run.velocity_km_s,
             angle_deg: run.angle_deg,
             diameter_mm: run.diameter_mm,
-            scene_hash: crate::blc_log::scene_hash(&scene),
+            scene_hash: crate::blc::log::scene_hash(&scene),
             results_version: ricochet_scene::RESULTS_VERSION,
             verdict,
             counted_as: counted.into(),

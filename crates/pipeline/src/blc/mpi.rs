@@ -18,9 +18,9 @@ use mpi::environment::Threading;
 use mpi::topology::SimpleCommunicator;
 use mpi::traits::*;
 
+use crate::blc::curve::BlcReport;
+use crate::blc::log::RunRecord;
 use crate::blc::{run_one, BlcRun, BlcStudy, Finished, LocalWorkers, SweepStats, Workers};
-use crate::blc_curve::BlcReport;
-use crate::blc_log::RunRecord;
 use crate::error::{message, Result};
 
 const TAG_RUN: i32 = 1;
