@@ -1,0 +1,104 @@
+//! What the design check reports: a criterion's status and verdict, a finished stage as kept
+//! in `DIR/stages/`, `report.json`, and the progress events a caller hears.
+
+use super::study::DesignCheckStudy;
+
+use ricochet_units::Real;
+use serde::{Deserialize, Serialize};
+
+/// How a stage or criterion ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    Pass,
+    Fail,
+    /// Reported without a criterion.
+    Info,
+    NotRun,
+}
+
+/// One row of the verdict table.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Verdict {
+    pub stage: String,
+    pub criterion: String,
+    pub value: Option<Real>,
+    pub limit: Option<Real>,
+    pub unit: String,
+    pub status: Status,
+    pub note: String,
+}
+
+/// A finished stage as kept in `DIR/stages/NAME.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StageRecord {
+    pub stage: String,
+    /// FNV-1a of the study JSON: a stage is reused only for the same inputs.
+    pub inputs_hash: String,
+    /// The results version of the build that computed it (`ricochet_scene::RESULTS_VERSION`;
+    /// 0 before the versioning): a stage is reused only from the same version.
+    #[serde(default)]
+    pub results_version: u32,
+    pub wall_time_s: Real,
+    pub verdicts: Vec<Verdict>,
+    pub figures: Vec<String>,
+    /// Captions of figures whose text depends on the results (the rest have fixed captions).
+    #[serde(default)]
+    pub captions: std::collections::BTreeMap<String, String>,
+    /// The stage's own report (analytic design, sweep, Whipple) as JSON.
+    pub report: serde_json::Value,
+}
+
+/// `DIR/report.json` (schema in docs/design-check.md).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DesignCheckReport {
+    pub format: &'static str,
+    pub lattice: String,
+    pub verdict: Status,
+    pub verdicts: Vec<Verdict>,
+    pub stages: Vec<StageRecord>,
+    pub inputs: DesignCheckStudy,
+    pub wall_time_s: Real,
+}
+
+/// The report's format tag.
+pub const REPORT_FORMAT: &str = "ricochet-design-check/1";
+
+/// What `run` tells its caller while it works (the command prints it).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Event<'a> {
+    /// A stage starts (`stage` of `of`).
+    Start {
+        stage: usize,
+        of: usize,
+        name: &'a str,
+    },
+    /// A stage's estimate of its own wall time, before its work starts (s).
+    Estimate { name: &'a str, eta_s: Real },
+    /// A piece of a stage finished (an SPH run, a sweep run): `done` of `total` (when known),
+    /// the stage's seconds so far and its estimate of the seconds left.
+    Step {
+        name: &'a str,
+        what: String,
+        done: usize,
+        total: Option<usize>,
+        elapsed_s: Real,
+        eta_s: Option<Real>,
+    },
+    /// A stage kept for the same inputs was computed by another results version: it is run
+    /// again.
+    Stale {
+        stage: usize,
+        of: usize,
+        name: &'a str,
+        version: u32,
+    },
+    /// A stage ended, or was kept from an earlier run of the same inputs.
+    Done {
+        stage: usize,
+        of: usize,
+        name: &'a str,
+        wall_time_s: Real,
+        reused: bool,
+    },
+}

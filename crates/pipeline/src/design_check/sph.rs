@@ -1,0 +1,313 @@
+//! The SPH stage: the plan's checks run (each kept in `DIR/sph/<case>/`, a finished run
+//! reused), their verdicts, the kinetic-energy chart and the run figures.
+
+use super::report::Event;
+use super::report::StageRecord;
+use super::report::Status;
+use super::report::Verdict;
+use super::study::DesignCheckStudy;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use ricochet_materials::MaterialLibrary;
+use ricochet_units::Real;
+
+use ricochet_plot::{palette, Dash, LineChart, Series};
+
+use crate::error::{message, Result};
+use crate::figures::write_line_chart;
+use crate::scene::{Dimension, LatticeCells};
+use crate::sph_check::LatticeShot;
+use crate::sph_runs::{kinetic_fractions, kinetic_history, run_kept};
+
+use super::figures::run_figures;
+use super::figures::spacing_chart;
+use super::plan::default_rate;
+use super::plan::sph_cases;
+use super::plan::work_units;
+use super::plan::CaseKind;
+
+/// The SPH checks of the plan, each kept in `DIR/sph/<case>/` (a finished run is reused), with
+/// their figures: snapshots by body and by speed, the clouds' representative speeds and (2-D)
+/// the measured debris paths over the traced ones.
+pub(super) fn sph_stage(
+    study: &DesignCheckStudy,
+    dir: &Path,
+    done: &[StageRecord],
+    progress: &mut dyn FnMut(Event),
+) -> Result<StageRecord> {
+    let plan = &study.sph;
+    let sph_dir = dir.join("sph");
+    let lattice = if study.lattice_name == crate::inputs::BUILTIN_LATTICE {
+        study.lattice_name.clone()
+    } else {
+        // The run reads its lattice by path: the study's own copy, written beside the runs.
+        let path = sph_dir.join("lattice.json");
+        crate::write_json(&path, &study.lattice)?;
+        path.to_string_lossy().into_owned()
+    };
+    let runs = sph_cases(study, done);
+    if runs.is_empty() {
+        return Ok(StageRecord {
+            stage: "sph".into(),
+            inputs_hash: String::new(),
+            results_version: 0,
+            wall_time_s: 0.0,
+            verdicts: vec![Verdict {
+                stage: "sph".into(),
+                criterion: "SPH rear wall: no perforation, no detached spall".into(),
+                value: None,
+                limit: None,
+                unit: String::new(),
+                status: Status::NotRun,
+                note: "no SPH checks in the plan (--no-sph)".into(),
+            }],
+            figures: Vec::new(),
+            captions: Default::default(),
+            report: serde_json::Value::Null,
+        });
+    }
+    let lib = MaterialLibrary::embedded()?;
+    let mut scenes = Vec::new();
+    for c in &runs {
+        let shot = LatticeShot {
+            lattice: lattice.clone(),
+            angle_deg: c.angle,
+            velocity_km_s: study.physics.velocity_km_s,
+            diameter_mm: study.physics.diameter_mm,
+            offset_mm: c.offset,
+            projectile_material: study.physics.projectile_material.clone(),
+            dimension: c.dim,
+            particle_spacing_mm: c.spacing,
+            end_time_us: plan.end_time_us,
+            cells: LatticeCells::One,
+            // The 3-D runs' coarse spacing and the spacing study's coarser runs are below
+            // the thin-plate rule by design (the bench does the same).
+            allow_thin: matches!(c.kind, CaseKind::Coarse3d | CaseKind::Spacing),
+        };
+        let scene = shot.scene()?;
+        let resolved = scene.resolved();
+        let units = work_units(
+            &resolved.build(&lib)?,
+            resolved.end_time_us * 1e-6,
+            study.physics.velocity_km_s * 1e3,
+        );
+        scenes.push((scene, units));
+    }
+    // Runs at once, each on cores / jobs threads: 2-D runs gain more from a second run beside
+    // them than from a second thread (the sweep measured 1.55x, docs/ballistic-limit-sph.md).
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let jobs = cores.min(runs.len()).max(1);
+    let threads = (cores / jobs).max(1);
+    // Measured seconds per unit by dimension, once a run of it has been timed.
+    let mut rates: Vec<(Dimension, Real)> = Vec::new();
+    // The runs left, shared by the runs at once, but never less than the longest of them.
+    let eta = |rates: &[(Dimension, Real)], left: &[bool]| -> Real {
+        let (sum, longest) = runs
+            .iter()
+            .zip(&scenes)
+            .zip(left)
+            .filter(|(_, &l)| l)
+            .map(|((c, (_, u)), _)| {
+                u * rates
+                    .iter()
+                    .find(|r| r.0 == c.dim)
+                    .map_or(default_rate(c.dim, threads), |r| r.1)
+            })
+            .fold((0.0, 0.0), |(s, m): (Real, Real), t| (s + t, m.max(t)));
+        (sum / jobs as Real).max(longest)
+    };
+    let mut left = vec![true; runs.len()];
+    progress(Event::Estimate {
+        name: "sph",
+        eta_s: eta(&rates, &left),
+    });
+    let t0 = Instant::now();
+    let dirs: Vec<PathBuf> = runs.iter().map(|c| sph_dir.join(c.name())).collect();
+    let mut results: Vec<Option<(serde_json::Value, bool)>> = vec![None; runs.len()];
+    {
+        let next = std::sync::atomic::AtomicUsize::new(0);
+        let (tx, rx) = std::sync::mpsc::channel();
+        std::thread::scope(|scope| -> Result<()> {
+            for _ in 0..jobs {
+                let (tx, next, dirs, scenes) = (tx.clone(), &next, &dirs, &scenes);
+                scope.spawn(move || {
+                    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build();
+                    loop {
+                        let k = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+                        if k >= dirs.len() {
+                            break;
+                        }
+                        let t = Instant::now();
+                        let r = match &pool {
+                            Ok(p) => p.install(|| run_kept(&dirs[k], &scenes[k].0, None)),
+                            Err(e) => Err(message(format!("a thread pool for the run: {e}"))),
+                        };
+                        let failed = r.is_err();
+                        if tx.send((k, r, t.elapsed().as_secs_f64())).is_err() || failed {
+                            break;
+                        }
+                    }
+                });
+            }
+            drop(tx);
+            for (done, (k, r, wall)) in rx.iter().enumerate() {
+                let (report, reuse) = r?;
+                let reused = reuse.kept();
+                let c = &runs[k];
+                if !reused {
+                    let rate = wall / scenes[k].1;
+                    match rates.iter_mut().find(|r| r.0 == c.dim) {
+                        Some(r) => r.1 = rate,
+                        None => rates.push((c.dim, rate)),
+                    }
+                }
+                left[k] = false;
+                progress(Event::Step {
+                    name: "sph",
+                    what: format!(
+                        "{}: {}{}",
+                        c.label(),
+                        report
+                            .get("verdict")
+                            .and_then(|v| v.as_str())
+                            .unwrap_or("none"),
+                        reuse.note()
+                    ),
+                    done: done + 1,
+                    total: Some(runs.len()),
+                    elapsed_s: t0.elapsed().as_secs_f64(),
+                    eta_s: Some(eta(&rates, &left)),
+                });
+                results[k] = Some((report, reused));
+            }
+            Ok(())
+        })?;
+    }
+    let mut verdicts = Vec::new();
+    let mut reports = Vec::new();
+    let mut series = Vec::new();
+    let mut figures = Vec::new();
+    let mut captions = std::collections::BTreeMap::new();
+    // The 0-deg check at each spacing (None: the check's own): for the spacing study.
+    let mut spacing_runs: Vec<(Option<Real>, PathBuf, serde_json::Value)> = Vec::new();
+    for (k, c) in runs.iter().enumerate() {
+        let case = c.name();
+        let out = dirs[k].clone();
+        let (report, _) = results[k]
+            .take()
+            .ok_or_else(|| message(format!("SPH run {case} did not finish")))?;
+        let text = |k: &str| report.get(k).and_then(|v| v.as_str()).unwrap_or("none");
+        let wall = report.get("rear_wall");
+        let num = |k: &str| wall.and_then(|w| w.get(k)).and_then(|v| v.as_f64());
+        let verdict = text("verdict");
+        let ke = kinetic_fractions(&out);
+        let ke_last = ke.iter().rev().flatten().next().copied();
+        let status = match (text("stop_reason"), verdict) {
+            _ if c.kind != CaseKind::Check => Status::Info,
+            ("completed", "pass" | "critical") => Status::Pass,
+            ("completed", "fail") => Status::Fail,
+            _ => Status::NotRun,
+        };
+        let why_not_judged = match c.kind {
+            CaseKind::Check => String::new(),
+            CaseKind::Coarse3d => format!(
+                "; reported, not judged: at {} mm the 3-D plates are 1-2 particles thick (docs/design-check.md)",
+                c.spacing.unwrap_or(Real::NAN)
+            ),
+            CaseKind::Offset => {
+                "; reported, not judged: the 2-D check at an offset is not trusted (docs/lattice-check.md)"
+                    .into()
+            }
+            CaseKind::Spacing => {
+                "; reported, not judged: the 0-deg check at another spacing, for the run time against error".into()
+            }
+        };
+        verdicts.push(Verdict {
+            stage: "sph".into(),
+            criterion: format!(
+                "SPH {} rear wall, {} km/s, {} mm: no perforation, no detached spall (mass \
+                 through the rear face)",
+                c.label(),
+                study.physics.velocity_km_s,
+                study.physics.diameter_mm
+            ),
+            value: num("mass_through_g"),
+            limit: None,
+            unit: if c.dim == Dimension::Plane {
+                "g/m"
+            } else {
+                "g"
+            }
+            .into(),
+            status,
+            note: format!(
+                "{verdict} (bulge {:.2} mm, damage {:.2}, spall {:.4}); kinetic energy left {}; \
+                 near the ballistic limit the verdict can change with the spacing \
+                 (docs/perf/lattice-check-bench.md){}{why_not_judged}",
+                num("max_bulge_mm").unwrap_or(Real::NAN),
+                num("max_damage").unwrap_or(Real::NAN),
+                num("spall_mass_g").unwrap_or(Real::NAN),
+                ke_last.map_or("-".into(), |f| format!("{:.0} %", 100.0 * f)),
+                report
+                    .get("error")
+                    .and_then(|e| e.as_str())
+                    .map_or(String::new(), |e| format!("; stopped: {e}"))
+            ),
+        });
+        series.push(Series {
+            label: c.label(),
+            points: kinetic_history(&out)
+                .into_iter()
+                .map(|(t, f)| (t, 100.0 * f))
+                .collect(),
+            color: palette(k),
+            dash: match c.dim {
+                Dimension::Plane => Dash::Solid,
+                _ => Dash::Dashed,
+            },
+        });
+        if c.kind == CaseKind::Spacing {
+            spacing_runs.push((c.spacing, out.clone(), report.clone()));
+        } else {
+            run_figures(study, c, &out, &report, &mut figures, &mut captions)?;
+        }
+        if c.kind == CaseKind::Check && c.dim == Dimension::Plane && c.angle == 0.0 {
+            spacing_runs.push((None, out.clone(), report.clone()));
+        }
+        reports.push(serde_json::json!({ "case": case, "summary": report }));
+    }
+    if spacing_runs.len() > 1 {
+        let (f, cap, rows) = spacing_chart(&spacing_runs, dir)?;
+        captions.insert(f.clone(), cap);
+        figures.push(f);
+        verdicts.extend(rows);
+    }
+    let t_max = series
+        .iter()
+        .flat_map(|s| s.points.iter().map(|p| p.0))
+        .fold(1.0, Real::max);
+    let chart = LineChart {
+        title: "SPH: kinetic energy left (projectile and shield) against time".into(),
+        x_label: "time (us)".into(),
+        y_label: "kinetic energy (% of initial)".into(),
+        x_range: (0.0, t_max),
+        y_range: (0.0, 105.0),
+        series,
+        markers: Vec::new(),
+        shade_above: None,
+    };
+    write_line_chart(&chart, &dir.join("sph/energy.png"))?;
+    write_line_chart(&chart, &dir.join("sph/energy.svg"))?;
+    figures.insert(0, "sph/energy.svg".into());
+    Ok(StageRecord {
+        stage: "sph".into(),
+        inputs_hash: String::new(),
+        results_version: 0,
+        wall_time_s: 0.0,
+        verdicts,
+        figures,
+        captions,
+        report: serde_json::Value::Array(reports),
+    })
+}
