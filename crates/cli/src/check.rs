@@ -178,20 +178,7 @@ pub fn design_check(a: &DesignCheckArgs) -> Result<()> {
     if a.json {
         crate::emit_line(&crate::json(&r)?)?;
     } else {
-        let mut s = format!("design check of `{}`: {:?}\n", r.lattice, r.verdict);
-        for v in &r.verdicts {
-            s += &format!(
-                "  {:<9} {:<7} {}{}\n",
-                v.stage,
-                format!("{:?}", v.status).to_lowercase(),
-                v.criterion,
-                match (v.value, v.limit) {
-                    (Some(x), Some(l)) => format!(": {x:.4} (limit {l})"),
-                    (Some(x), None) => format!(": {x:.4} {}", v.unit),
-                    _ => format!(" ({})", v.note),
-                }
-            );
-        }
+        let mut s = r.text();
         s += &format!(
             "wrote {} and {}\n",
             a.out.join("report.json").display(),

@@ -8,7 +8,6 @@ use ricochet_ballistic::{
     score, whipple_limit, BallisticLimit, Band, Confusion, Database, Equation, Impact, KhRule,
     MaterialTable, Outcome, WhippleShield, MATERIAL_TABLE_CSV, WHIPPLE_DATABASE_CSV,
 };
-use ricochet_plot::{palette, Dash, LineChart, Markers, Series};
 use ricochet_units::{deg, g_cm3, km_s, mm, mpa, to_mm, Real};
 use serde::{Deserialize, Serialize};
 
@@ -283,69 +282,42 @@ pub fn blc_chart(
     eq: Equation,
     shield: &WhippleShield,
     rows: &[(Real, Real, BallisticLimit)],
-) -> Result<LineChart> {
-    let velocities = &a.velocities_km_s;
-    let angles = &a.angles_deg;
+) -> Result<figures::Chart> {
     let db = Database::parse(WHIPPLE_DATABASE_CSV)?;
-    let mut series = Vec::new();
-    let mut markers = Vec::new();
-    // Scale to the curves' middle (the ballistic branch climbs steeply at low speed) and to
-    // every matching shot.
-    let mut y_max: Real = 0.0;
-    for (k, &ang) in angles.iter().enumerate() {
-        let pts: Vec<(f64, f64)> = rows
-            .iter()
-            .filter(|r| r.1 == ang)
-            .map(|r| (r.0, to_mm(r.2.diameter)))
-            .collect();
-        let mut sorted: Vec<Real> = pts.iter().map(|p| p.1).collect();
-        sorted.sort_by(|a, b| a.total_cmp(b));
-        y_max = y_max.max(2.0 * sorted[sorted.len() / 2]);
-        series.push(Series {
-            label: format!("{} {ang} deg", eq.name()),
-            points: pts,
-            color: palette(k),
-            dash: Dash::Solid,
-        });
-        let shots = db.matching(shield, ang);
-        for (failed, label) in [(true, "perforated"), (false, "not perforated")] {
-            let pts: Vec<(f64, f64)> = shots
-                .iter()
-                .filter(|s| (s.outcome == Outcome::Perforated) == failed)
-                .map(|s| (s.velocity / 1e3, to_mm(s.diameter)))
-                .collect();
-            if !pts.is_empty() {
-                y_max = pts.iter().fold(y_max, |m, p| m.max(p.1));
-                markers.push(Markers {
-                    label: format!("test {label}, {ang} deg"),
-                    points: pts,
-                    color: palette(k),
-                    filled: failed,
-                });
+    let angles = a
+        .angles_deg
+        .iter()
+        .map(|&ang| {
+            let shots = db.matching(shield, ang);
+            let tests = [(true, "perforated"), (false, "not perforated")].map(|(failed, label)| {
+                let pts: Vec<(Real, Real)> = shots
+                    .iter()
+                    .filter(|s| (s.outcome == Outcome::Perforated) == failed)
+                    .map(|s| (s.velocity / 1e3, to_mm(s.diameter)))
+                    .collect();
+                (format!("test {label}, {ang} deg"), pts, failed)
+            });
+            figures::LimitAngle {
+                label: format!("{} {ang} deg", eq.name()),
+                curve: rows
+                    .iter()
+                    .filter(|r| r.1 == ang)
+                    .map(|r| (r.0, to_mm(r.2.diameter)))
+                    .collect(),
+                tests: tests.into(),
             }
-        }
-    }
-    // Points above the plot would be drawn clamped to its top edge: leave them out.
-    let top = 1.15 * y_max.max(1e-6);
-    for s in &mut series {
-        s.points.retain(|p| p.1 <= top);
-    }
-    Ok(LineChart {
-        title: format!(
+        })
+        .collect::<Vec<_>>();
+    let v = &a.velocities_km_s;
+    Ok(figures::limit_chart(
+        format!(
             "Ballistic limit: t_b {} mm, S {} mm, t_w {} mm, {} MPa",
             a.bumper_thickness_mm, a.spacing_mm, a.wall_thickness_mm, a.wall_yield_mpa
         ),
-        x_label: "impact velocity (km/s)".into(),
-        y_label: "critical projectile diameter (mm)".into(),
-        x_range: (
-            velocities[0].min(0.0),
-            velocities[velocities.len() - 1] * 1.02,
-        ),
-        y_range: (0.0, top),
-        series,
-        markers,
-        shade_above: Some((0, (200, 30, 30), format!("failure ({} deg)", angles[0]))),
-    })
+        (v[0].min(0.0), v[v.len() - 1] * 1.02),
+        &angles,
+        format!("failure ({} deg)", a.angles_deg[0]),
+    ))
 }
 
 fn limit_report(v: Real, angle: Real, l: &BallisticLimit) -> LimitReport {

@@ -11,7 +11,6 @@
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
-use ricochet_plot::{palette, Dash, LineChart, Markers, Series};
 use ricochet_units::Real;
 use serde::Serialize;
 
@@ -281,9 +280,6 @@ fn write_report(rows: &[BenchRow], dir: &Path) -> Result<()> {
     // 20 us Whipple: the energy the shield did not take), one curve per family and integrator;
     // the finest run of each family sits at zero error by definition. (At 10 us the Whipple
     // debris is arriving at the wall and the value measures the arrival time.)
-    let mut series = Vec::new();
-    let mut markers = Vec::new();
-    let (mut x_max, mut y_max): (Real, Real) = (1.0, 1.0);
     let groups = [
         ("lattice-2d", "leapfrog", "on"),
         ("lattice-2d", "leapfrog", "off"),
@@ -292,56 +288,29 @@ fn write_report(rows: &[BenchRow], dir: &Path) -> Result<()> {
         ("whipple-axi", "leapfrog", "off"),
         ("whipple-axi", "heun", "on"),
     ];
-    for (k, (family, integ, savings)) in groups.iter().enumerate() {
-        let mut pts: Vec<(Real, Real)> = rows
-            .iter()
-            .filter(|r| r.family == *family && r.integrator == *integ && r.savings == *savings)
-            .filter(|r| r.wall_time_s.is_finite() && r.error_kinetic_late_pp.is_finite())
-            .map(|r| (r.wall_time_s, r.error_kinetic_late_pp))
-            .collect();
-        if pts.is_empty() {
-            continue;
-        }
-        pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-        for p in &pts {
-            x_max = x_max.max(p.0);
-            y_max = y_max.max(p.1);
-        }
-        let color = palette(k);
-        let label = if *savings == "on" {
-            format!("{family}, {integ}")
-        } else {
-            format!("{family}, {integ}, no savings")
-        };
-        if pts.len() > 1 {
-            series.push(Series {
-                label: label.clone(),
-                points: pts.clone(),
-                color,
-                dash: if *integ == "heun" || *savings == "off" {
-                    Dash::Dashed
+    let curves: Vec<crate::figures::ParetoCurve> = groups
+        .iter()
+        .map(|(family, integ, savings)| {
+            let mut pts: Vec<(Real, Real)> = rows
+                .iter()
+                .filter(|r| r.family == *family && r.integrator == *integ && r.savings == *savings)
+                .filter(|r| r.wall_time_s.is_finite() && r.error_kinetic_late_pp.is_finite())
+                .map(|r| (r.wall_time_s, r.error_kinetic_late_pp))
+                .collect();
+            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+            crate::figures::ParetoCurve {
+                label: if *savings == "on" {
+                    format!("{family}, {integ}")
                 } else {
-                    Dash::Solid
+                    format!("{family}, {integ}, no savings")
                 },
-            });
-        }
-        markers.push(Markers {
-            label: if pts.len() > 1 { String::new() } else { label },
-            points: pts,
-            color,
-            filled: *integ == "leapfrog" && *savings == "on",
-        });
-    }
-    let chart = LineChart {
-        title: "Lattice check: wall time against error of the kinetic energy left".into(),
-        x_label: "wall time (s), this 2-core machine".into(),
-        y_label: "|KE - KE_finest| at 30 us (lattice) / 20 us (Whipple), % of initial".into(),
-        x_range: (0.0, 1.1 * x_max),
-        y_range: (0.0, 1.1 * y_max),
-        series,
-        markers,
-        shade_above: None,
-    };
+                points: pts,
+                dashed: *integ == "heun" || *savings == "off",
+                filled: *integ == "leapfrog" && *savings == "on",
+            }
+        })
+        .collect();
+    let chart = crate::figures::pareto_chart(&curves);
     write_line_chart(&chart, &dir.join("pareto.png"))?;
     write_line_chart(&chart, &dir.join("pareto.svg"))?;
     Ok(())

@@ -289,6 +289,150 @@ pub fn section_diagram(l: &Lattice, sc: &Scene, t: &Trace, title: &str) -> Diagr
     }
 }
 
+/// A line chart as assembled here (drawn by `crates/plot`).
+pub type Chart = LineChart;
+/// A section diagram as assembled here.
+pub type SectionDiagram = Diagram;
+
+/// The sweep's map: the rear-wall normal energy over impact offset (mm) and incidence (deg),
+/// the worst case marked.
+pub fn normal_energy_map(
+    title: &str,
+    offsets_mm: &[Real],
+    angles_deg: &[Real],
+    values: &[Vec<Real>],
+    worst: (Real, Real),
+) -> HeatMap {
+    HeatMap {
+        title: title.to_string(),
+        x_label: "impact offset x (mm)".into(),
+        y_label: "incidence angle (deg)".into(),
+        value_label: "normal KE fraction".into(),
+        xs: offsets_mm.to_vec(),
+        ys: angles_deg.to_vec(),
+        values: values.to_vec(),
+        mark: Some(worst),
+    }
+}
+
+/// One family and integrator of the run-time-against-error bench: (wall time s, error pp)
+/// in order of wall time.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParetoCurve {
+    pub label: String,
+    pub points: Vec<(Real, Real)>,
+    pub dashed: bool,
+    pub filled: bool,
+}
+
+/// The bench's Pareto plot: wall time against the error of the kinetic energy left late in
+/// the run, a line and markers per curve (a curve of one run a labelled marker), each curve's
+/// colour by its place in `curves` (empty ones keep theirs).
+pub fn pareto_chart(curves: &[ParetoCurve]) -> LineChart {
+    let mut series = Vec::new();
+    let mut markers = Vec::new();
+    let (mut x_max, mut y_max): (Real, Real) = (1.0, 1.0);
+    for (k, c) in curves.iter().enumerate() {
+        if c.points.is_empty() {
+            continue;
+        }
+        for p in &c.points {
+            x_max = x_max.max(p.0);
+            y_max = y_max.max(p.1);
+        }
+        let color = palette(k);
+        if c.points.len() > 1 {
+            series.push(Series {
+                label: c.label.clone(),
+                points: c.points.clone(),
+                color,
+                dash: if c.dashed { Dash::Dashed } else { Dash::Solid },
+            });
+        }
+        markers.push(ricochet_plot::Markers {
+            label: if c.points.len() > 1 {
+                String::new()
+            } else {
+                c.label.clone()
+            },
+            points: c.points.clone(),
+            color,
+            filled: c.filled,
+        });
+    }
+    LineChart {
+        title: "Lattice check: wall time against error of the kinetic energy left".into(),
+        x_label: "wall time (s), this 2-core machine".into(),
+        y_label: "|KE - KE_finest| at 30 us (lattice) / 20 us (Whipple), % of initial".into(),
+        x_range: (0.0, 1.1 * x_max),
+        y_range: (0.0, 1.1 * y_max),
+        series,
+        markers,
+        shade_above: None,
+    }
+}
+
+/// One incidence angle of an equation's ballistic-limit plot: the curve (velocity km/s,
+/// critical diameter mm) and the database's tests of the configuration (label, points,
+/// perforated).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LimitAngle {
+    pub label: String,
+    pub curve: Vec<(Real, Real)>,
+    pub tests: Vec<(String, Vec<(Real, Real)>, bool)>,
+}
+
+/// An equation's ballistic-limit plot: a curve per angle, the tests as filled (perforated) and
+/// open markers, the failure side of the first angle shaded. Scaled to twice the curves' median
+/// (the ballistic branch climbs steeply at low speed) and to every test; curve points above
+/// the top are left out rather than drawn clamped to its edge.
+pub fn limit_chart(
+    title: String,
+    x_range: (Real, Real),
+    angles: &[LimitAngle],
+    shade_label: String,
+) -> LineChart {
+    let mut series = Vec::new();
+    let mut markers = Vec::new();
+    let mut y_max: Real = 0.0;
+    for (k, a) in angles.iter().enumerate() {
+        let mut sorted: Vec<Real> = a.curve.iter().map(|p| p.1).collect();
+        sorted.sort_by(|a, b| a.total_cmp(b));
+        y_max = y_max.max(2.0 * sorted[sorted.len() / 2]);
+        series.push(Series {
+            label: a.label.clone(),
+            points: a.curve.clone(),
+            color: palette(k),
+            dash: Dash::Solid,
+        });
+        for (label, pts, failed) in &a.tests {
+            if !pts.is_empty() {
+                y_max = pts.iter().fold(y_max, |m, p| m.max(p.1));
+                markers.push(ricochet_plot::Markers {
+                    label: label.clone(),
+                    points: pts.clone(),
+                    color: palette(k),
+                    filled: *failed,
+                });
+            }
+        }
+    }
+    let top = 1.15 * y_max.max(1e-6);
+    for s in &mut series {
+        s.points.retain(|p| p.1 <= top);
+    }
+    LineChart {
+        title,
+        x_label: "impact velocity (km/s)".into(),
+        y_label: "critical projectile diameter (mm)".into(),
+        x_range,
+        y_range: (0.0, top),
+        series,
+        markers,
+        shade_above: Some((0, (200, 30, 30), shade_label)),
+    }
+}
+
 /// One point of an SPH ballistic-limit curve as the chart draws it (mm; velocity km/s).
 #[derive(Debug, Clone, PartialEq)]
 pub struct LimitPoint {

@@ -9,7 +9,6 @@ use std::time::Instant;
 
 use ricochet_lattice::{Lattice, LatticeFile};
 use ricochet_materials::MaterialLibrary;
-use ricochet_plot::{Diagram, HeatMap};
 use ricochet_raytrace::{
     sweep_range, trace, EquationSpeed, PlugModel, Scene, SweepCell, SweepSpec, Trace, TraceOptions,
 };
@@ -448,7 +447,7 @@ fn traced(a: &TraceStudy) -> Result<(Setup, Trace, String)> {
 
 /// The section diagram of one traced impact (the paper's Figure 6), for figures that draw
 /// more over it.
-pub fn trace_diagram(a: &TraceStudy) -> Result<Diagram> {
+pub fn trace_diagram(a: &TraceStudy) -> Result<figures::SectionDiagram> {
     let (s, t, title) = traced(a)?;
     Ok(figures::section_diagram(&s.lattice, &s.scene, &t, &title))
 }
@@ -696,16 +695,13 @@ pub fn run_sweep(
     for (path, what) in [(png, "png"), (svg, "svg")] {
         if let Some(p) = path {
             figures::check_extension(&format!("--{what}"), p, what)?;
-            let h = HeatMap {
-                title: title.clone(),
-                x_label: "impact offset x (mm)".into(),
-                y_label: "incidence angle (deg)".into(),
-                value_label: "normal KE fraction".into(),
-                xs: xs.clone(),
-                ys: angles.clone(),
-                values: grid.clone(),
-                mark: Some((to_mm(worst.offset.0), to_deg(worst.incidence))),
-            };
+            let h = figures::normal_energy_map(
+                &title,
+                &xs,
+                &angles,
+                &grid,
+                (to_mm(worst.offset.0), to_deg(worst.incidence)),
+            );
             figures::write_heatmap(&h, p)?;
         }
     }

@@ -2,11 +2,12 @@
 //! own SPH ballistic-limit curve.
 
 use super::report::Event;
-use super::report::StageRecord;
 use super::report::Status;
 use super::report::Verdict;
+use super::report::{BallisticReport, StageRecord};
 use super::study::BlcPlan;
 use super::study::DesignCheckStudy;
+use crate::blc::curve::BlcReport;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -71,15 +72,17 @@ pub(super) fn ballistic_stage(
     };
     let mut verdicts = Vec::new();
     let mut figures = vec!["ballistic/whipple.svg".to_string()];
-    let mut report = serde_json::Map::new();
-    report.insert("whipple".into(), serde_json::to_value(&curve.report)?);
+    let mut blc = None;
     if let Some(plan) = &study.blc {
         let (v, f, r) = blc_rows(study, plan, dir, done, progress)?;
         verdicts.extend(v);
         figures.push(f);
-        report.insert("blc".into(), r);
+        blc = Some(r);
     }
-    let report = serde_json::Value::Object(report);
+    let report = serde_json::to_value(BallisticReport {
+        blc,
+        whipple: curve.report,
+    })?;
     verdicts.insert(
         0,
         Verdict {
@@ -120,7 +123,7 @@ pub(super) fn blc_rows(
     dir: &Path,
     done: &[StageRecord],
     progress: &mut dyn FnMut(Event),
-) -> Result<(Vec<Verdict>, String, serde_json::Value)> {
+) -> Result<(Vec<Verdict>, String, BlcReport)> {
     use crate::blc::{BlcShield, BlcStudy};
     let out = dir.join("ballistic/blc");
     let lattice = if study.lattice_name == crate::inputs::BUILTIN_LATTICE {
@@ -149,12 +152,8 @@ pub(super) fn blc_rows(
     let run_s = done
         .iter()
         .find(|r| r.stage == "sph")
-        .and_then(|r| r.report.as_array())
-        .and_then(|a| {
-            a.iter()
-                .find(|c| c.get("case").and_then(|c| c.as_str()) == Some("2d-0deg"))
-        })
-        .and_then(|c| c.get("summary")?.get("wall_time_s")?.as_f64())
+        .and_then(|r| r.sph_cases().into_iter().find(|c| c.case == "2d-0deg"))
+        .and_then(|c| c.summary.get("wall_time_s")?.as_f64())
         .unwrap_or(35.0);
     let speedup = if plan.jobs > 1 { 1.55 } else { 1.0 };
     let expected = 9 + 4 * s.velocities_km_s.len().saturating_sub(1) * s.angles_deg.len().max(1);
@@ -237,9 +236,5 @@ pub(super) fn blc_rows(
             });
         }
     }
-    Ok((
-        rows,
-        "ballistic/blc/curve.svg".into(),
-        serde_json::to_value(&r)?,
-    ))
+    Ok((rows, "ballistic/blc/curve.svg".into(), r))
 }

@@ -2,9 +2,9 @@
 //! candidate checked by SPH beside the original.
 
 use super::report::Event;
-use super::report::StageRecord;
 use super::report::Status;
 use super::report::Verdict;
+use super::report::{CandidateReport, StageRecord};
 use super::study::DesignCheckStudy;
 use super::study::SphPlan;
 use std::path::Path;
@@ -184,6 +184,7 @@ pub(super) fn candidate_stage(
         other => progress(other),
     };
     let sph = sph_stage(&cand, &out, &[], &mut relay)?;
+    let sph_cases = sph.sph_cases_if_run();
     for mut v in sph.verdicts {
         v.stage = "candidate".into();
         v.criterion = format!("the candidate's {}", v.criterion);
@@ -219,6 +220,9 @@ pub(super) fn candidate_stage(
         verdicts,
         figures,
         captions,
-        report: serde_json::json!({ "optimiser": o, "sph": sph.report }),
+        report: serde_json::to_value(CandidateReport {
+            optimiser: o,
+            sph: sph_cases,
+        })?,
     })
 }

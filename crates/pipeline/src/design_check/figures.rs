@@ -287,3 +287,41 @@ pub(super) fn run_figures(
     }
     Ok(())
 }
+
+/// One SPH check's kinetic energy left (time us, % of initial) for the energy chart; 2-D runs
+/// are drawn solid, r-z and 3-D dashed.
+pub(super) struct EnergyCurve {
+    pub label: String,
+    pub points: Vec<(Real, Real)>,
+    pub solid: bool,
+}
+
+/// `sph/energy.png|svg`: the kinetic energy left against time, one curve per check.
+pub(super) fn energy_chart(curves: &[EnergyCurve], dir: &Path) -> Result<()> {
+    let t_max = curves
+        .iter()
+        .flat_map(|s| s.points.iter().map(|p| p.0))
+        .fold(1.0, Real::max);
+    let chart = LineChart {
+        title: "SPH: kinetic energy left (projectile and shield) against time".into(),
+        x_label: "time (us)".into(),
+        y_label: "kinetic energy (% of initial)".into(),
+        x_range: (0.0, t_max),
+        y_range: (0.0, 105.0),
+        series: curves
+            .iter()
+            .enumerate()
+            .map(|(k, c)| Series {
+                label: c.label.clone(),
+                points: c.points.clone(),
+                color: palette(k),
+                dash: if c.solid { Dash::Solid } else { Dash::Dashed },
+            })
+            .collect(),
+        markers: Vec::new(),
+        shade_above: None,
+    };
+    write_line_chart(&chart, &dir.join("sph/energy.png"))?;
+    write_line_chart(&chart, &dir.join("sph/energy.svg"))?;
+    Ok(())
+}

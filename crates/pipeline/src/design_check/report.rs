@@ -45,8 +45,46 @@ pub struct StageRecord {
     /// Captions of figures whose text depends on the results (the rest have fixed captions).
     #[serde(default)]
     pub captions: std::collections::BTreeMap<String, String>,
-    /// The stage's own report (analytic design, sweep, Whipple) as JSON.
+    /// The stage's own typed report (`DesignReport`, `SweepReport` without its cells, the
+    /// [`SphCaseReport`]s, [`CandidateReport`], [`BallisticReport`]) as it is kept in
+    /// `stages/`: read back through the typed views ([`StageRecord::sph_cases`]).
     pub report: serde_json::Value,
+}
+
+/// One check of the SPH stage's report: its case name and its run's `summary.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SphCaseReport {
+    pub case: String,
+    pub summary: serde_json::Value,
+}
+
+/// The candidate stage's report: the optimiser's result and the candidate's SPH checks.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CandidateReport {
+    pub optimiser: crate::lattice_optimise::LatticeOptimised,
+    /// `None` when the SPH stage did not run (`--no-sph`).
+    pub sph: Option<Vec<SphCaseReport>>,
+}
+
+/// The ballistic stage's report: the equivalent Whipple's NNO curve and, with `--blc`, the
+/// lattice's SPH ballistic-limit curve.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BallisticReport {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub blc: Option<crate::blc::curve::BlcReport>,
+    pub whipple: crate::ballistic::WhippleReport,
+}
+
+impl StageRecord {
+    /// The SPH stage's checks (empty for another stage).
+    pub fn sph_cases(&self) -> Vec<SphCaseReport> {
+        serde_json::from_value(self.report.clone()).unwrap_or_default()
+    }
+
+    /// The SPH stage's checks, `None` when it did not run.
+    pub fn sph_cases_if_run(&self) -> Option<Vec<SphCaseReport>> {
+        (!self.report.is_null()).then(|| self.sph_cases())
+    }
 }
 
 /// `DIR/report.json` (schema in docs/design-check.md).
@@ -101,4 +139,25 @@ pub enum Event<'a> {
         wall_time_s: Real,
         reused: bool,
     },
+}
+
+impl DesignCheckReport {
+    /// The verdict and each criterion, one line each.
+    pub fn text(&self) -> String {
+        let mut s = format!("design check of `{}`: {:?}\n", self.lattice, self.verdict);
+        for v in &self.verdicts {
+            s += &format!(
+                "  {:<9} {:<7} {}{}\n",
+                v.stage,
+                format!("{:?}", v.status).to_lowercase(),
+                v.criterion,
+                match (v.value, v.limit) {
+                    (Some(x), Some(l)) => format!(": {x:.4} (limit {l})"),
+                    (Some(x), None) => format!(": {x:.4} {}", v.unit),
+                    _ => format!(" ({})", v.note),
+                }
+            );
+        }
+        s
+    }
 }

@@ -2,9 +2,9 @@
 //! reused), their verdicts, the kinetic-energy chart and the run figures.
 
 use super::report::Event;
-use super::report::StageRecord;
 use super::report::Status;
 use super::report::Verdict;
+use super::report::{SphCaseReport, StageRecord};
 use super::study::DesignCheckStudy;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -12,16 +12,13 @@ use std::time::Instant;
 use ricochet_materials::MaterialLibrary;
 use ricochet_units::Real;
 
-use ricochet_plot::{palette, Dash, LineChart, Series};
-
 use crate::error::{message, Result};
-use crate::figures::write_line_chart;
 use crate::scene::{Dimension, LatticeCells};
 use crate::sph_check::LatticeShot;
 use crate::sph_runs::{kinetic_fractions, kinetic_history, run_kept};
 
-use super::figures::run_figures;
 use super::figures::spacing_chart;
+use super::figures::{energy_chart, run_figures, EnergyCurve};
 use super::plan::default_rate;
 use super::plan::sph_cases;
 use super::plan::work_units;
@@ -255,17 +252,13 @@ pub(super) fn sph_stage(
                     .map_or(String::new(), |e| format!("; stopped: {e}"))
             ),
         });
-        series.push(Series {
+        series.push(EnergyCurve {
             label: c.label(),
             points: kinetic_history(&out)
                 .into_iter()
                 .map(|(t, f)| (t, 100.0 * f))
                 .collect(),
-            color: palette(k),
-            dash: match c.dim {
-                Dimension::Plane => Dash::Solid,
-                _ => Dash::Dashed,
-            },
+            solid: c.dim == Dimension::Plane,
         });
         if c.kind == CaseKind::Spacing {
             spacing_runs.push((c.spacing, out.clone(), report.clone()));
@@ -275,7 +268,10 @@ pub(super) fn sph_stage(
         if c.kind == CaseKind::Check && c.dim == Dimension::Plane && c.angle == 0.0 {
             spacing_runs.push((None, out.clone(), report.clone()));
         }
-        reports.push(serde_json::json!({ "case": case, "summary": report }));
+        reports.push(SphCaseReport {
+            case,
+            summary: report.clone(),
+        });
     }
     if spacing_runs.len() > 1 {
         let (f, cap, rows) = spacing_chart(&spacing_runs, dir)?;
@@ -283,22 +279,7 @@ pub(super) fn sph_stage(
         figures.push(f);
         verdicts.extend(rows);
     }
-    let t_max = series
-        .iter()
-        .flat_map(|s| s.points.iter().map(|p| p.0))
-        .fold(1.0, Real::max);
-    let chart = LineChart {
-        title: "SPH: kinetic energy left (projectile and shield) against time".into(),
-        x_label: "time (us)".into(),
-        y_label: "kinetic energy (% of initial)".into(),
-        x_range: (0.0, t_max),
-        y_range: (0.0, 105.0),
-        series,
-        markers: Vec::new(),
-        shade_above: None,
-    };
-    write_line_chart(&chart, &dir.join("sph/energy.png"))?;
-    write_line_chart(&chart, &dir.join("sph/energy.svg"))?;
+    energy_chart(&series, dir)?;
     figures.insert(0, "sph/energy.svg".into());
     Ok(StageRecord {
         stage: "sph".into(),
@@ -308,6 +289,6 @@ pub(super) fn sph_stage(
         verdicts,
         figures,
         captions,
-        report: serde_json::Value::Array(reports),
+        report: serde_json::to_value(&reports)?,
     })
 }
