@@ -502,3 +502,97 @@ fn the_circle_finder_sees_a_circle() {
     assert_eq!(modules::cycle(&modules::graph(&dir)), None);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Every library source file (tests aside: the part before `#[cfg(test)]`), with its path from
+/// the root.
+fn library_code() -> Vec<(String, String)> {
+    let mut files = Vec::new();
+    for e in std::fs::read_dir(root().join("crates")).unwrap().flatten() {
+        if e.file_name() != "cli" {
+            walk(&e.path().join("src"), &mut files);
+        }
+    }
+    files
+        .iter()
+        .map(|f| {
+            let text = std::fs::read_to_string(f).unwrap();
+            let code = text.split("#[cfg(test)]").next().unwrap_or("").to_string();
+            (f.strip_prefix(root()).unwrap().display().to_string(), code)
+        })
+        .collect()
+}
+
+/// Reports are `Serialize` structs with the unit in each field name, never JSON built by hand.
+#[test]
+fn no_json_macro_in_library_code() {
+    let users: Vec<String> = library_code()
+        .into_iter()
+        .filter(|(_, code)| code.contains("json!("))
+        .map(|(f, _)| f)
+        .collect();
+    assert!(users.is_empty(), "json! in library code: {users:?}");
+}
+
+/// Charts, diagrams and maps are assembled only in the figure modules (files named
+/// `figures.rs` or `*_figures.rs`) and drawn only by `crates/plot`; the other modules hand them
+/// plain numbers. (The pipeline's error type names the plot crate's error, not its drawing.)
+#[test]
+fn plotting_only_in_the_figure_modules() {
+    let users: Vec<String> = library_code()
+        .into_iter()
+        .filter(|(f, _)| !f.starts_with("crates/plot/"))
+        .filter(|(f, _)| !(f.ends_with("/figures.rs") || f.ends_with("_figures.rs")))
+        .filter(|(_, code)| {
+            code.lines()
+                .filter(|l| !l.trim_start().starts_with("//"))
+                .any(|l| {
+                    l.contains("plotters")
+                        || (l.contains("ricochet_plot") && !l.contains("ricochet_plot::PlotError"))
+                })
+        })
+        .map(|(f, _)| f)
+        .collect();
+    assert!(
+        users.is_empty(),
+        "plotting outside the figure modules: {users:?}"
+    );
+}
+
+/// The repository is self-contained: no tracked text names a path outside it (the project's
+/// shared reading folder, an absolute machine path, a reading note instead of its source).
+#[test]
+fn no_path_outside_the_repository() {
+    let out = std::process::Command::new("git")
+        .args(["ls-files"])
+        .current_dir(root())
+        .output()
+        .expect("git ls-files");
+    let listed = String::from_utf8_lossy(&out.stdout).into_owned();
+    let forbidden = [
+        "../shared",
+        "shared/paper",
+        "shared/docs",
+        "shared/peers",
+        "shared/data",
+        "/work/",
+        "/root/",
+        "physics-reference",
+        "sph-reference",
+        "verdict-references",
+    ];
+    let mut found = Vec::new();
+    for f in listed
+        .lines()
+        .filter(|f| !f.ends_with("Cargo.lock") && !f.ends_with("architecture.rs"))
+    {
+        let Ok(text) = std::fs::read_to_string(root().join(f)) else {
+            continue;
+        };
+        for bad in forbidden {
+            if text.contains(bad) {
+                found.push(format!("{f}: {bad}"));
+            }
+        }
+    }
+    assert!(found.is_empty(), "paths outside the repository: {found:#?}");
+}

@@ -319,7 +319,7 @@ fn ci() -> Result<()> {
 /// 500 steps, one core each; docs/perf/rings-vs-pysph.md): Ricochet's leapfrog (the scenes'
 /// default, one right-hand side a step), its predictor-corrector (two, as PySPH's PEC) and the
 /// same particles in r-z, then PySPH when a virtual environment with it is given (as
-/// `../shared/peers/pysph/install_pysph.sh` makes); twice, alternating, with the ratios.
+/// `xtask/scripts/install_pysph.sh` makes); twice, alternating, with the ratios.
 fn bench_rings(venv: Option<PathBuf>) -> Result<()> {
     let mut build = cargo();
     build.args([

@@ -4,7 +4,8 @@
 //! The equations are empirical fits in cm, g/cm3, km/s and ksi; they live in [`native`] in those
 //! units, and everything here takes and returns SI.
 //!
-//! Decisions on the discrepancies of physics-reference section 0, item 3 (docs/ballistic-limit.md):
+//! Decisions on three published discrepancies (Christiansen & Kerr 2001 eq. (1); NASA/TM-2009-214785
+//! eq. 4-2 against pyBLOSSUM; Ryan & Christiansen 2011's V_LV; docs/ballistic-limit.md):
 //! 1. Christiansen & Kerr's k_h rule keeps the **printed direction** (the linear k_h below the
 //!    0.126 threshold), with the formula's ratio t_b / (t_w^(2/3) S^(1/3)) also in the test: the
 //!    printed S^(1/2) there makes k_h jump, and only one ratio lets the branches meet at 1.35.

@@ -2,7 +2,7 @@
 //! not dimensionally homogeneous, so they live here behind the SI API of the crate root and
 //! nowhere else. Inputs are assumed valid (checked by the caller).
 //!
-//! Sources (physics-reference section 2, verified against rendered pages):
+//! Sources (the equations as printed in these, read from rendered pages):
 //! - NNO: Christiansen 1993 eqs. 9-12; NASA/TM-2009-214785 eqs. 4-23 to 4-26.
 //! - Christiansen & Kerr 2001 eqs. (1)-(3) (IJIE 26, 93-104).
 //! - Cour-Palais single wall: NASA/TM-2009-214785 eqs. 4-1 to 4-6.
@@ -72,8 +72,8 @@ fn nno_high(w: &Whipple, rho_p: f64, cos_t: f64, v: f64) -> f64 {
 
 /// JSC Whipple "new non-optimum" critical diameter (cm). The shatter regime is the exact linear
 /// interpolation in V between the end-point equations at V_n = 3 and 7 km/s (the handbook's
-/// rounded 1.248 and 1.071 differ from it in the 4th figure; this is the form the
-/// physics-reference test vectors use).
+/// rounded 1.248 and 1.071 differ from it in the 4th figure; in this form the handbook's
+/// worked example, t_b 0.1 cm, t_w 0.25 cm, S 10 cm, 6.5 km/s, gives 0.4453 cm).
 pub fn nno(w: &Whipple, rho_p: f64, v: f64, theta_deg: f64) -> (f64, Regime) {
     let c = clamped_cos(theta_deg);
     let (v_lo, v_hi) = (3.0 / c, 7.0 / c);
@@ -93,7 +93,7 @@ pub fn nno(w: &Whipple, rho_p: f64, v: f64, theta_deg: f64) -> (f64, Regime) {
     }
 }
 
-/// How to read Christiansen & Kerr's k_h rule (physics-reference 2.6). Both use the ratio
+/// How to read Christiansen & Kerr's k_h rule (Christiansen & Kerr 2001, eq. (1)). Both use the ratio
 /// R = t_b / (t_w^(2/3) S^(1/3)) of the k_h formula.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum KhRule {
@@ -204,7 +204,7 @@ pub struct Wall {
 
 /// Cour-Palais / JSC single-wall critical diameter (cm). The density-ratio exponent is 1/2
 /// below rho_p/rho_t = 1.5 and 2/3 above, as handbook eq. 4-2 (pyBLOSSUM's 3/2 is taken as a
-/// typo, physics-reference 2.2). The obliquity uses V cos(theta), no clamp.
+/// typo, NASA/TM-2009-214785 eqs. 4-1 to 4-6). The obliquity uses V cos(theta), no clamp.
 pub fn cour_palais(w: &Wall, rho_p: f64, v: f64, theta_deg: f64, failure: WallFailure) -> f64 {
     let beta = if rho_p / w.rho_t < 1.5 {
         0.5

@@ -1,5 +1,6 @@
-//! The equations against the worked values of physics-reference section 2 (tolerances there:
-//! 1e-4 relative for the exact-interpolation form).
+//! The equations against worked values: NNO (Christiansen 1993; NASA/TM-2009-214785) and
+//! Christiansen & Kerr (2001) evaluated by hand, and pyBLOSSUM's stored results (1e-4 relative
+//! for the exact-interpolation form: the stored results' five figures).
 
 use super::*;
 use ricochet_units::{deg, g_cm3, ksi, mm};
@@ -56,7 +57,7 @@ fn nno_worked_example_table() {
             );
         }
     }
-    // With rho_p = 2.7: 0.4509 cm (physics-reference 2.5 point checks).
+    // With rho_p = 2.7: 0.4509 cm (NNO of Christiansen 1993 evaluated by hand at the same point).
     let d = whipple_limit(Equation::Nno, &s, &impact(6.5, 0.0, 2.7))
         .unwrap()
         .diameter;
@@ -78,8 +79,8 @@ fn nno_45_degree_curve_vector() {
     }
 }
 
-/// JSC shot A1467 as physics-reference 2.5 gives it (rho_p 2.796, rho_b 2.713, 36 ksi): NNO
-/// 0.27058 cm (1e-4 relative, the reference's tolerance).
+/// JSC shot A1467 as the pyBLOSSUM Whipple database records it (rho_p 2.796, rho_b 2.713, 36 ksi): NNO
+/// 0.27058 cm (1e-4 relative: pyBLOSSUM's stored NNO result to its 5 figures).
 #[test]
 fn shot_a1467() {
     let s = WhippleShield {

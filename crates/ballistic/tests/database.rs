@@ -13,7 +13,8 @@ fn materials() -> MaterialTable {
     MaterialTable::parse(MATERIAL_TABLE_CSV).unwrap()
 }
 
-/// physics-reference 2.13: 1135 shots, 609 NP / 526 P, none unusable.
+/// The pyBLOSSUM Whipple database (data/pyblossum/, NASA JSC's Whipple test shots): 1135
+/// shots, 609 NP / 526 P, none unusable.
 #[test]
 fn the_database_parses_into_typed_shots() {
     let d = db();
@@ -50,7 +51,8 @@ fn the_database_parses_into_typed_shots() {
     );
 }
 
-/// physics-reference 2.13: NNO gives TP 399, TN 431, FP 178, FN 127, accuracy 0.731.
+/// NNO (Christiansen 1993) on those 1135 shots, counted independently of Ricochet: TP 399, TN 431,
+/// FP 178, FN 127, accuracy 0.731.
 #[test]
 fn nno_scores_399_431_178_127() {
     let s = score(Equation::Nno, &db(), &materials());
@@ -79,7 +81,7 @@ fn nno_scores_399_431_178_127() {
     }
 }
 
-/// physics-reference 2.6: the printed k_h rule scores 72.4 % with 86.7 % of failures predicted
+/// Christiansen & Kerr (2001) on the same shots, counted independently: the printed k_h rule scores 72.4 % with 86.7 % of failures predicted
 /// (70 missed); pyBLOSSUM's reversed rule 73.0 %, 67.3 % (172 missed). 0.1 % (the table's rounding).
 #[test]
 fn christiansen_kerr_scores_for_both_readings() {

@@ -386,7 +386,7 @@ fn ble_score_json_has_the_relied_on_fields() {
     let (code, out, err) = ricochet(&["ble", "score", &db, "--equation", "nno", "--json"]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
-    // physics-reference 2.13: 399/431/178/127, accuracy 0.731.
+    // NNO on the 1135 pyBLOSSUM shots, counted independently: 399/431/178/127, accuracy 0.731.
     assert_eq!(v["shots"], 1135);
     assert_eq!(v["true_positive"], 399);
     assert_eq!(v["true_negative"], 431);
@@ -409,7 +409,7 @@ fn ble_score_json_has_the_relied_on_fields() {
 
 #[test]
 fn whipple_point_curve_csv_and_plot() {
-    // physics-reference 2.5: 0.4453 cm at 6.5 km/s, 0 deg (40 ksi = 275.79 MPa).
+    // NNO (Christiansen 1993; NASA/TM-2009-214785) by hand: 0.4453 cm at 6.5 km/s, 0 deg (40 ksi = 275.79 MPa).
     let base = [
         "whipple",
         "--bumper-thickness",

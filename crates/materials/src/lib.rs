@@ -143,7 +143,8 @@ impl JohnsonCookDamage {
 }
 
 /// Which sound speed a caller means. The Schonberg equations use "the target's speed of sound";
-/// Ricochet defaults to [`SoundSpeed::Bulk`] (physics-reference 1.2) and records the choice.
+/// Ricochet defaults to [`SoundSpeed::Bulk`] (the C_t of the Cour-Palais and JSC equations,
+/// NASA/TM-2009-214785, is a bulk speed; docs/trajectory-equations.md) and records the choice.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SoundSpeed {
     /// sqrt(K/rho), K = E / (3 (1 - 2 nu)).

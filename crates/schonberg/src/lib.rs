@@ -5,7 +5,7 @@
 //! from the plate normal, and the same form for the ricochet cloud angle `alpha_c`, measured from
 //! the plate surface on the forward side. The coefficients are data ([`CoefficientSet`]).
 //!
-//! The printed forms misbehave (physics-reference 1.3), so every result is guarded: `gamma1` is
+//! The printed forms misbehave (evaluated in docs/trajectory-equations.md), so every result is guarded: `gamma1` is
 //! clamped to at most `theta`, `alpha_c` to at most the specular angle `90 deg - theta`, and the
 //! result carries [`Warnings`] when it was clamped or an input lies outside the data range.
 //! The power laws are evaluated in logarithms, so no finite valid input can produce NaN or inf.

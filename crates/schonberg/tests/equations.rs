@@ -5,7 +5,7 @@ use proptest::prelude::*;
 use ricochet_schonberg::*;
 use ricochet_units::{deg, km_s, mm, to_deg};
 
-const C_REF: f64 = 5.35; // km/s, the sound speed physics-reference 1.3 evaluates with
+const C_REF: f64 = 5.35; // km/s, the Hugoniot intercept of Al 6061-T6 (Marsh 1980, LASL Shock Hugoniot Data)
 
 fn impact(v_km_s: f64, theta_deg: f64, t_over_d: f64) -> Impact {
     Impact::new(

@@ -13,7 +13,7 @@ use ricochet_sph::{
 /// The symmetric Al 6061-T6 plate impact from 1 to 30 km/s (closing speed): the plateau
 /// pressure stays within 3 % of the Hugoniot's rho0 U_s u_p and the shock speed within 2 % of
 /// c0 + s u_p (the tolerances of the 6.2 km/s verification case: 3 % is the spread of the
-/// published plateau pressures, 80-82 GPa, sph-reference anchors; 2 % that of U_s) from 8 GPa to 1.06 TPa, with
+/// published plateau pressures, 80-82 GPa, from the Steinberg 1996 and Marsh 1980 Hugoniots; 2 % that of U_s) from 8 GPa to 1.06 TPa, with
 /// momentum to round-off and energy to 1e-3; at 30 km/s the metal is compressed 2.4 times.
 /// (At 0.5 km/s the weak, smeared shock measures 2.0 % fast: left out, not loosened.)
 #[test]

@@ -31,8 +31,8 @@ fn noh_planar_implosion() {
 }
 
 /// Symmetric Al 6061-T6 impact at 6.2 km/s (Hugoniot impedance match) on the material file's Steinberg set:
-/// P = 80.27 GPa (3 %: the published plateau pressures spread over 80-82 GPa, sph-reference
-/// anchors), U_s = 9.58 km/s (2 %: against the reference's 9.48 km/s the material file's
+/// P = 80.27 GPa (3 %: the plateau pressures of the published Hugoniots, Steinberg 1996 and Marsh
+/// 1980, spread over 80-82 GPa), U_s = 9.58 km/s (2 %: against the reference's 9.48 km/s the material file's
 /// Steinberg set differs by 1 %).
 #[test]
 fn symmetric_aluminium_plate_impact() {

@@ -132,8 +132,8 @@ pub(super) fn linear_solid(
 }
 
 /// The Gray et al. (2001) oscillating plate in 2-D plane strain at 6 and 12 particles through
-/// the thickness: the period at 12 against thin-plate theory (T = 0.254 s, sph-reference
-/// anchors [C]; 10 %: Gray et al. (2001) report their SPH periods within a few per cent of it at
+/// the thickness: the period at 12 against thin-plate theory (T = 0.254 s, Gray, Monaghan and
+/// Swift 2001, CMAME 190; 10 %: Gray et al. (2001) report their SPH periods within a few per cent of it at
 /// finer resolution, and 12 particles through the thickness is coarse),
 /// and the convergence: the period's error falls from 6 to 12 by more than 1.5 (first order
 /// would halve it; a verification needs two
