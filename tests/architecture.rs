@@ -596,3 +596,49 @@ fn no_path_outside_the_repository() {
     }
     assert!(found.is_empty(), "paths outside the repository: {found:#?}");
 }
+
+/// Unsafe code is forbidden by the workspace's lints in every member but sph, whose own table
+/// denies it; only sph's force passes (and its allocation-counting test) allow it back.
+#[test]
+fn unsafe_code_only_in_the_force_passes() {
+    let ws = std::fs::read_to_string(root().join("Cargo.toml")).unwrap();
+    assert!(ws.contains("[workspace.lints.rust]\nunsafe_code = \"forbid\""));
+    assert!(ws.contains("undocumented_unsafe_blocks = \"deny\""));
+    for dir in workspace_dirs() {
+        let m = std::fs::read_to_string(root().join(&dir).join("Cargo.toml")).unwrap();
+        if dir == "crates/sph" {
+            assert!(
+                m.contains("unsafe_code = \"deny\""),
+                "{dir}: unsafe code not denied"
+            );
+        } else {
+            assert!(
+                m.contains("[lints]\nworkspace = true"),
+                "{dir} does not take the lints"
+            );
+        }
+    }
+    let mut files = Vec::new();
+    for d in ["crates", "xtask", "tests"] {
+        walk(&root().join(d), &mut files);
+    }
+    let allowed = [
+        "crates/sph/src/forces.rs",
+        "crates/sph/tests/no_allocation.rs",
+        "tests/architecture.rs",
+    ];
+    let users: Vec<String> = files
+        .iter()
+        .map(|f| f.strip_prefix(root()).unwrap().display().to_string())
+        .filter(|f| !allowed.contains(&f.as_str()))
+        .filter(|f| {
+            std::fs::read_to_string(root().join(f))
+                .unwrap()
+                .contains("allow(unsafe_code)")
+        })
+        .collect();
+    assert!(
+        users.is_empty(),
+        "unsafe code allowed outside the force passes: {users:?}"
+    );
+}

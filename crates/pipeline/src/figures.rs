@@ -372,6 +372,9 @@ pub fn pareto_chart(curves: &[ParetoCurve]) -> LineChart {
     }
 }
 
+/// A set of test shots on a limit plot: label, (velocity km/s, diameter mm), perforated.
+pub type TestMarkers = (String, Vec<(Real, Real)>, bool);
+
 /// One incidence angle of an equation's ballistic-limit plot: the curve (velocity km/s,
 /// critical diameter mm) and the database's tests of the configuration (label, points,
 /// perforated).
@@ -379,7 +382,7 @@ pub fn pareto_chart(curves: &[ParetoCurve]) -> LineChart {
 pub struct LimitAngle {
     pub label: String,
     pub curve: Vec<(Real, Real)>,
-    pub tests: Vec<(String, Vec<(Real, Real)>, bool)>,
+    pub tests: Vec<TestMarkers>,
 }
 
 /// An equation's ballistic-limit plot: a curve per angle, the tests as filled (perforated) and

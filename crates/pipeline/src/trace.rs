@@ -697,8 +697,8 @@ pub fn run_sweep(
             figures::check_extension(&format!("--{what}"), p, what)?;
             let h = figures::normal_energy_map(
                 &title,
-                &xs,
-                &angles,
+                xs,
+                angles,
                 &grid,
                 (to_mm(worst.offset.0), to_deg(worst.incidence)),
             );

@@ -16,6 +16,10 @@
 //! - The kernel and the viscosity are branch-free (max instead of if), and the support test of
 //!   the skinned list compacts the batch without a branch per pair.
 
+// The one place unsafe code is allowed (the crate denies it): unchecked neighbour reads
+// whose indices the pass checks once, and the SIMD rows of `forces/rows3d_simd.rs`.
+#![allow(unsafe_code)]
+
 use std::ops::Range;
 
 use ricochet_units::Real;
@@ -623,7 +627,7 @@ fn rows_pass<
             b.scalars::<A, X>(&pi, params);
             for l in 0..b.len {
                 let j = b.j[l] as usize;
-                // SAFETY (this and the three below): j < n, checked in `pass`.
+                // SAFETY: j < n, checked in `pass`.
                 let pj = unsafe { core.get_unchecked(j) };
                 let mut xij = [0.0; D];
                 let mut vij = [0.0; D];
@@ -646,6 +650,7 @@ fn rows_pass<
                 // Force direction tg = T_ij grad_i W with T_ij the pair's stress term.
                 let mut tg = [0.0; D];
                 if S {
+                    // SAFETY: j < n, checked in `pass`.
                     let sj = unsafe { stress.get_unchecked(j) };
                     let f = b.f[l];
                     // The pair's stress is symmetric: its upper triangle, used both ways.
@@ -678,6 +683,7 @@ fn rows_pass<
                     // grad_j W_ji = -grad_i W_ij, so both ends add the same sign. M is
                     // symmetric (grad W is along x_ij): its upper triangle only, mirrored
                     // afterwards. The volumes are folded into the gradient first.
+                    // SAFETY: j < n, checked in `pass`.
                     let gj = unsafe { sums.grad.get_unchecked_mut(j) };
                     let mut gi_vol = [0.0; D];
                     let mut gj_vol = [0.0; D];
@@ -703,6 +709,7 @@ fn rows_pass<
                     work = madd::<F>(vij[k], tg[k], work);
                 }
                 let mu = b.mu[l];
+                // SAFETY: j < n, checked in `pass`.
                 let aj = unsafe { sums.acc.get_unchecked_mut(j) };
                 for k in 0..D {
                     acc_i.a[k] = madd::<F>(pj.m, tg[k], acc_i.a[k]);
@@ -833,21 +840,33 @@ mod tests {
                             0 => rows_pass_base::<3, true, true, true, $a, false>(
                                 &cells, rows, &core, &stress, &params, &mut sums,
                             ),
-                            1 => unsafe {
-                                rows_pass_avx2::<3, true, true, true, $a, false>(
-                                    &cells, rows, &core, &stress, &params, &mut sums,
-                                )
-                            },
-                            2 => unsafe {
-                                rows3d_simd::rows_pass_256::<true, $a>(
-                                    &cells, rows, &core, &stress, &params, &mut sums,
-                                )
-                            },
-                            _ => unsafe {
-                                rows3d_simd::rows_pass_512::<true, $a>(
-                                    &cells, rows, &core, &stress, &params, &mut sums,
-                                )
-                            },
+                            1 => {
+                                // SAFETY: AVX2 and FMA checked above; the list indexes
+                                // these particles.
+                                unsafe {
+                                    rows_pass_avx2::<3, true, true, true, $a, false>(
+                                        &cells, rows, &core, &stress, &params, &mut sums,
+                                    )
+                                }
+                            }
+                            2 => {
+                                // SAFETY: AVX2 and FMA checked above; the list indexes
+                                // these particles.
+                                unsafe {
+                                    rows3d_simd::rows_pass_256::<true, $a>(
+                                        &cells, rows, &core, &stress, &params, &mut sums,
+                                    )
+                                }
+                            }
+                            _ => {
+                                // SAFETY: AVX-512F and VL checked below; the list
+                                // indexes these particles.
+                                unsafe {
+                                    rows3d_simd::rows_pass_512::<true, $a>(
+                                        &cells, rows, &core, &stress, &params, &mut sums,
+                                    )
+                                }
+                            }
                         }
                     };
                 }

@@ -4,6 +4,9 @@
 //! grows its grid and pair list with headroom when the cloud's box or pair count grows; a
 //! steady run stays inside it.)
 
+// A counting global allocator must implement the unsafe `GlobalAlloc`.
+#![allow(unsafe_code)]
+
 use ricochet_sph::{fixtures, Simulation};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -13,6 +16,8 @@ struct Counting;
 static COUNTING: AtomicBool = AtomicBool::new(false);
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
 
+// SAFETY: every call is forwarded unchanged to the system allocator, which upholds
+// `GlobalAlloc`'s contract; the counter has no effect on the memory returned.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
         if COUNTING.load(Ordering::Relaxed) {

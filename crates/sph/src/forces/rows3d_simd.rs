@@ -21,8 +21,11 @@ use crate::kernel;
 use crate::neighbours::CellList;
 
 /// Lanes 0-2 of a row (the sign bit of each 64-bit mask lane).
+/// # Safety
+/// The CPU must have AVX (every caller runs with AVX2 enabled).
 #[inline(always)]
 unsafe fn row_mask() -> __m256i {
+    // SAFETY: AVX is enabled in every caller (this function's contract).
     unsafe { _mm256_set_epi64x(0, -1, -1, -1) }
 }
 
@@ -30,32 +33,49 @@ unsafe fn row_mask() -> __m256i {
 /// `copy_nonoverlapping`, whose precondition check in debug-assertion builds (the `ci`
 /// profile, which the tests use) made the pass 1.5x slower there; a plain array
 /// read or write compiles to the same single instruction in an optimised build.
+/// # Safety
+/// `p` must be valid for reading four consecutive `f64`.
 #[inline(always)]
 unsafe fn load4(p: *const f64) -> __m256d {
+    // SAFETY: `p` is valid for four `f64` (this function's contract); `f64` alignment suffices
+    // for `[f64; 4]`, and `__m256d` has the same size.
     unsafe { std::mem::transmute::<[f64; 4], __m256d>(*(p as *const [f64; 4])) }
 }
 
 /// Stores four doubles at `p`, unaligned (see [`load4`]).
+/// # Safety
+/// `p` must be valid for writing four consecutive `f64`.
 #[inline(always)]
 unsafe fn store4(p: *mut f64, v: __m256d) {
+    // SAFETY: `p` is valid for writing four `f64` (this function's contract); `f64` alignment
+    // suffices for `[f64; 4]`.
     unsafe { *(p as *mut [f64; 4]) = std::mem::transmute::<__m256d, [f64; 4]>(v) }
 }
 
 /// Loads three doubles at `p` into lanes 0-2 (lane 3 zero), reading nothing past them.
+/// # Safety
+/// `p` must be valid for reading three consecutive `f64`, and the CPU must have AVX.
 #[inline(always)]
 unsafe fn load3(p: *const f64) -> __m256d {
+    // SAFETY: the masked load reads lanes 0-2 only, which `p` covers (this function's contract).
     unsafe { _mm256_maskload_pd(p, row_mask()) }
 }
 
 /// Lane k of `v` in all four lanes.
+/// # Safety
+/// The CPU must have AVX2.
 #[inline(always)]
 unsafe fn lane<const K: i32>(v: __m256d) -> __m256d {
+    // SAFETY: AVX2 is enabled in every caller (this function's contract).
     unsafe { _mm256_permute4x64_pd::<K>(v) }
 }
 
 /// The sum of the four lanes.
+/// # Safety
+/// The CPU must have AVX.
 #[inline(always)]
 unsafe fn hsum(v: __m256d) -> Real {
+    // SAFETY: AVX is enabled in every caller (this function's contract).
     unsafe {
         let s = _mm_add_pd(_mm256_castpd256_pd128(v), _mm256_extractf128_pd::<1>(v));
         _mm_cvtsd_f64(_mm_add_sd(s, _mm_unpackhi_pd(s, s)))
@@ -120,8 +140,12 @@ const _: () = {
 
 /// Words `off..off + 4` of four records as four lane vectors (a 4 x 4 transpose made of
 /// half-vector loads and in-lane unpacks).
+///
+/// # Safety
+/// Each `p[k]` must be valid for reading words `off..off + 4`, and the CPU must have AVX.
 #[inline(always)]
 unsafe fn columns(p: [*const f64; 4], off: usize) -> [__m256d; 4] {
+    // SAFETY: the four records cover words `off..off + 4` (this function's contract).
     unsafe {
         // Two words at q, read as a plain [f64; 2] (see [`load4`]).
         let two = |q: *const f64| {
@@ -166,6 +190,8 @@ unsafe fn prepare<const A: bool>(
     core: &[Core<3>],
     params: &PassParams,
 ) {
+    // SAFETY: the CPU, the chunk's length and its indices are as this function's contract
+    // says; every record read lies inside `core`.
     unsafe {
         debug_assert!(chunk.len() <= BATCH && BATCH.is_multiple_of(4));
         let base = core.as_ptr() as *const f64;
@@ -299,8 +325,12 @@ unsafe fn prepare<const A: bool>(
 
 /// The kernel shape f(q) and df/dq in lanes (the formulas of `kernel::shape` and
 /// `kernel::dshape`).
+///
+/// # Safety
+/// The CPU must have AVX.
 #[inline(always)]
 unsafe fn shapes(q: __m256d) -> (__m256d, __m256d) {
+    // SAFETY: AVX is enabled in every caller (this function's contract).
     unsafe {
         let zero = _mm256_setzero_pd();
         let t2 = _mm256_max_pd(_mm256_sub_pd(_mm256_set1_pd(2.0), q), zero);
@@ -333,6 +363,7 @@ pub(super) unsafe fn rows_pass_256<const C: bool, const A: bool>(
     params: &PassParams,
     sums: &mut Sums<3>,
 ) {
+    // SAFETY: the contract of `rows_pass` is this function's.
     unsafe { rows_pass::<C, A>(cells, rows, core, stress, params, sums) }
 }
 
@@ -349,10 +380,15 @@ pub(super) unsafe fn rows_pass_512<const C: bool, const A: bool>(
     params: &PassParams,
     sums: &mut Sums<3>,
 ) {
+    // SAFETY: the contract of `rows_pass` is this function's.
     unsafe { rows_pass::<C, A>(cells, rows, core, stress, params, sums) }
 }
 
 /// The body of both builds.
+///
+/// # Safety
+/// As [`rows_pass_256`]: the CPU must have AVX2 and FMA, every listed index must be below
+/// `core.len()`, and `stress` and the sums must hold one record per particle.
 #[inline(always)]
 unsafe fn rows_pass<const C: bool, const A: bool>(
     cells: &CellList<3>,
@@ -362,6 +398,8 @@ unsafe fn rows_pass<const C: bool, const A: bool>(
     params: &PassParams,
     sums: &mut Sums<3>,
 ) {
+    // SAFETY: the CPU and the indices are as this function's contract says: every record read
+    // or written lies inside `core`, `stress` and the sums.
     unsafe {
         let zero = _mm256_setzero_pd();
         let acc_base = sums.acc.as_mut_ptr();
