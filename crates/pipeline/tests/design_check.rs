@@ -62,10 +62,20 @@ fn the_paper_lattice_is_checked_stage_by_stage() {
     );
     assert_eq!(calls.len(), 5);
     assert!(calls.iter().all(|c| !c.1));
-    // The analytic envelope's worst case is the design report's (0.3003 at 36 deg,
-    // docs/analytic-design.md).
+    // The analytic stage reports the envelope's worst case of the design itself (the stage is
+    // plumbing: `ricochet design` on the same request, to the bit), a fraction of the incident
+    // kinetic energy in (0, 1), and it passes only below the criterion (0.9 here).
     let a = &r.verdicts[0];
-    assert!((a.value.unwrap() - 0.3003).abs() < 1e-3, "{a:?}");
+    let design = ricochet_pipeline::design::run(&DesignStudy {
+        request: DesignStudy::request(None).unwrap(),
+        out_dir: dir.join("design-again"),
+        no_optimise: false,
+        no_plots: true,
+    })
+    .unwrap();
+    let worst = design.report.envelope_worst.normal_energy_fraction;
+    assert_eq!(a.value, Some(worst), "{a:?}");
+    assert!(worst > 0.0 && worst < 0.9 && a.status == Status::Pass, "{a:?}");
     let sph: Vec<_> = r.verdicts.iter().filter(|v| v.stage == "sph").collect();
     // The check, the coarser run (information) and the comparison of their verdicts.
     assert_eq!(sph.len(), 3, "{sph:?}");

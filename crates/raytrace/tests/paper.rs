@@ -1,5 +1,10 @@
 //! The paper's lattice: the traced angles of Zheng et al. section 2 (Fig. 6), symmetry, the
 //! energy budget over random impacts, and sweeps.
+//!
+//! The Figure 6 tests check the reconstruction, not an independent prediction: the paper gives
+//! no plate thicknesses, and the embedded lattice's were inferred from these very angles
+//! (docs/lattice-format.md, docs/analytic-design.md). They hold the tracer and the
+//! reconstruction to the figure; agreement with it says nothing about the tracer's accuracy.
 
 use proptest::prelude::*;
 use ricochet_lattice::{Lattice, Shape3};
@@ -58,7 +63,8 @@ fn main_path(sc: &Scene, t: &Trace) -> Vec<(String, Real)> {
         .collect()
 }
 
-/// Zheng et al. section 2 / Fig. 6a: at normal incidence the debris meets the inclined plates at
+/// Zheng et al. section 2 / Fig. 6a (the reconstruction's check, see the module doc): at normal
+/// incidence the debris meets the inclined plates at
 /// 20, 50 and 51 deg and the side plate at 65 deg, ending about 45 deg off the incidence
 /// direction. Tolerance 3 deg: the paper's own spread between its theory and its test at the
 /// first inclined plate (23 vs 20 deg, section 3), since the ray tracer follows that theory.
@@ -80,7 +86,7 @@ fn normal_incidence_follows_figure_6a() {
     }
 }
 
-/// Fig. 6b: at 30 deg the debris meets the first inclined plate at about 50 deg; the paper also
+/// Fig. 6b (the reconstruction's check): at 30 deg the debris meets the first inclined plate at about 50 deg; the paper also
 /// says the transmitted cloud then crosses the later plates at small angles and reaches the rear
 /// wall after five layers at 32 deg from its normal (section 3.3, 3 deg as above).
 #[test]
@@ -108,7 +114,7 @@ fn thirty_degrees_follows_figure_6b() {
     }
 }
 
-/// Fig. 6c: at 60 deg the bumper ricochets and the debris meets plate 1 at about 70 deg.
+/// Fig. 6c (the reconstruction's check): at 60 deg the bumper ricochets and the debris meets plate 1 at about 70 deg.
 #[test]
 fn sixty_degrees_follows_figure_6c() {
     let sc = scene();

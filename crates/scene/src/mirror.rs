@@ -7,7 +7,7 @@
 //! a point-in-solid fill can differ by a boundary point between a plate and its mirror) and the
 //! projectile's centre and path lie in the plane. Such a projectile is filled on a grid offset
 //! by half a spacing across the plane whether or not the plane is used
-//! (`ricochet_sph::setup::ball_points_offset`, in `scene_build.rs`), so no particle sits on it
+//! (`ricochet_sph::setup::ball_points_offset`, in `build.rs`), so no particle sits on it
 //! and the half model is the whole one's half, point for point.
 
 use std::collections::HashMap;
