@@ -75,7 +75,10 @@ fn the_paper_lattice_is_checked_stage_by_stage() {
     .unwrap();
     let worst = design.report.envelope_worst.normal_energy_fraction;
     assert_eq!(a.value, Some(worst), "{a:?}");
-    assert!(worst > 0.0 && worst < 0.9 && a.status == Status::Pass, "{a:?}");
+    assert!(
+        worst > 0.0 && worst < 0.9 && a.status == Status::Pass,
+        "{a:?}"
+    );
     let sph: Vec<_> = r.verdicts.iter().filter(|v| v.stage == "sph").collect();
     // The check, the coarser run (information) and the comparison of their verdicts.
     assert_eq!(sph.len(), 3, "{sph:?}");

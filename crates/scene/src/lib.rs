@@ -1,5 +1,5 @@
-//! SPH scenes of shields (the layer between the solver and the commands): what a scene is and
-//! how it is checked ([`format`]), reading what a user names ([`input`]), bodies filled with
+//! SPH scenes of shields (the layer between the solver and the commands): what a scene is
+//! ([`format`]) and how it is checked (`check.rs`), reading what a user names ([`input`]), bodies filled with
 //! particles and the projectile placed on its path ([`build`], [`plate_fill`]) as the
 //! parts the diagnostics read ([`parts`]), the shots a
 //! user names as scenes ([`shots`]), symmetry planes ([`mirror`]), trace-driven pruning
@@ -10,6 +10,7 @@
 //! commands above it call it.
 
 pub mod build;
+mod check;
 pub mod debris;
 mod error;
 pub mod format;
