@@ -149,6 +149,23 @@ fn the_paper_lattice_is_checked_stage_by_stage() {
     assert_eq!(reused.len(), 5);
     assert!(reused.iter().all(|&k| k), "{reused:?}");
     assert_eq!(strict.verdicts, r.verdicts);
+    // A stage kept by another results version (an older build's) is stale: run again, said so.
+    let kept = dir.join("stages/analytic.json");
+    let mut old: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&kept).unwrap()).unwrap();
+    old["results_version"] = 0.into();
+    std::fs::write(&kept, old.to_string()).unwrap();
+    let (mut stale, mut done) = (Vec::new(), Vec::new());
+    let again = run(&study(0.9), &dir, &mut |e| match e {
+        Event::Stale { name, version, .. } => stale.push((name.to_string(), version)),
+        Event::Done { name, reused, .. } => done.push((name.to_string(), reused)),
+        _ => {}
+    })
+    .unwrap();
+    assert_eq!(stale, [("analytic".to_string(), 0)]);
+    assert_eq!(done[0], ("analytic".to_string(), false), "{done:?}");
+    assert!(done[1..].iter().all(|d| d.1), "{done:?}");
+    assert_eq!(again.verdicts, r.verdicts);
     let tight = run(&study(0.1), &dir, &mut |_| {}).unwrap();
     assert_eq!(tight.verdict, Status::Fail);
     std::fs::remove_dir_all(&dir).ok();
