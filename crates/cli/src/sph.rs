@@ -147,6 +147,35 @@ pub(crate) fn stop_on_signal() -> Arc<AtomicBool> {
     stop
 }
 
+/// Whether the single run of this process has reached its steps (where the solver polls the
+/// stop flag after each one).
+static STEPPING: AtomicBool = AtomicBool::new(false);
+
+/// [`stop_on_signal`] for a command that runs one scene: a signal before the first step
+/// (building the scene, tracing the debris' reach for pruning, sorting the particles) ends the
+/// process at once with exit status 130 and says so; nothing is lost, every file is written
+/// atomically and no step has run. From the first step on ([`stepping`]) it stops the run
+/// after the current step with a checkpoint and the summary, as [`stop_on_signal`].
+pub(crate) fn stop_on_signal_in_any_phase() -> Arc<AtomicBool> {
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = stop.clone();
+    let _ = ctrlc::set_handler(move || {
+        flag.store(true, Ordering::Relaxed);
+        if !STEPPING.load(Ordering::Relaxed) {
+            eprintln!(
+                "interrupted before the first step (while building the scene): nothing was run"
+            );
+            std::process::exit(130);
+        }
+    });
+    stop
+}
+
+/// Marks the run as stepping: from now on a signal stops it after the current step.
+pub(crate) fn stepping() {
+    STEPPING.store(true, Ordering::Relaxed);
+}
+
 /// The simulated-time progress bar (per mille of the end time, with the elapsed time and the
 /// ETA), hidden when `quiet` or when standard error is not a terminal.
 pub(crate) fn time_bar(quiet: bool) -> indicatif::ProgressBar {
@@ -195,9 +224,10 @@ pub fn impact(a: &SphImpactArgs) -> Result<()> {
             estimate.seconds
         );
     }
-    let stop = stop_on_signal();
+    let stop = stop_on_signal_in_any_phase();
     let bar = time_bar(a.quiet);
     let mut progress = |t: Real, end: Real, _steps: u64| {
+        stepping();
         bar.set_position((1000.0 * t / end) as u64);
         bar.set_message(format!("{:.3} us", t * 1e6));
     };

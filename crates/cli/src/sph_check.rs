@@ -350,9 +350,10 @@ pub fn sph(c: &SphCommand) -> Result<()> {
         restart: common.restart,
         max_particles: common.max_particles,
     };
-    let stop = crate::sph::stop_on_signal();
+    let stop = crate::sph::stop_on_signal_in_any_phase();
     let bar = crate::sph::time_bar(common.quiet);
     let mut progress = |t: Real, end: Real, steps: u64| {
+        crate::sph::stepping();
         bar.set_position((1000.0 * t / end) as u64);
         bar.set_message(format!("{:.3} us, step {steps}", t * 1e6));
     };

@@ -218,6 +218,84 @@ fn restarts_refuse_other_inputs_damaged_files_and_past_end_times() {
     std::fs::remove_dir_all(&d).ok();
 }
 
+/// A signal while the scene is still being built (the whole 3-D paper lattice at 0.25 mm, 3.2 M
+/// particles, takes seconds to fill before it is refused above `--max-particles`) ends the
+/// process at once with status 130 and says so; left alone the same command ends with the
+/// size refusal (status 2), so the status tells which happened.
+#[test]
+fn a_signal_while_building_ends_the_run_at_once() {
+    if !std::path::Path::new("/bin/kill").exists()
+        && !std::path::Path::new("/usr/bin/kill").exists()
+    {
+        return;
+    }
+    let d = scratch("signal-building");
+    let child = Command::new(env!("CARGO_BIN_EXE_ricochet"))
+        .args([
+            "sph",
+            "lattice",
+            "zheng2025",
+            "--dim",
+            "3d",
+            "--angle",
+            "0",
+            "--velocity",
+            "6.23",
+            "--diameter",
+            "5.02",
+            "--particle-spacing",
+            "0.25",
+            "--mirror",
+            "none",
+            "--max-particles",
+            "2500000",
+            "--quiet",
+            "--out",
+        ])
+        .arg(&d)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1000));
+    let killed = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let o = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(130), "{o:?}");
+    assert!(err.contains("interrupted before the first step"), "{err}");
+    assert!(!d.join("summary.json").exists());
+    std::fs::remove_dir_all(&d).ok();
+}
+
+/// A spacing that would fill plates forever is refused from the scene's dimensions before
+/// anything is built, naming the estimate and the limit.
+#[test]
+fn an_absurd_spacing_is_refused_before_building() {
+    let e = refused(
+        &[
+            "sph",
+            "lattice",
+            "zheng2025",
+            "--angle",
+            "0",
+            "--velocity",
+            "6",
+            "--diameter",
+            "5",
+            "--particle-spacing",
+            "1e-9",
+            "--out",
+            "/tmp/ricochet-absurd-spacing",
+        ],
+        &["particles", "--max-particles", "nothing was built"],
+    );
+    assert!(e.contains("0.000000001"), "{e}");
+}
+
 /// SIGINT and SIGTERM stop the run after a checkpoint and the summary, with status 130.
 #[test]
 fn signals_stop_with_a_checkpoint_and_status_130() {

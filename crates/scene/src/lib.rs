@@ -4,7 +4,8 @@
 //! parts the diagnostics read ([`parts`]), the shots a
 //! user names as scenes ([`shots`]), symmetry planes ([`mirror`]), trace-driven pruning
 //! ([`prune`]), the run's observer with its debris clouds, bumper hole and rear-wall verdict
-//! ([`debris`]), the run itself ([`run`]) and runs kept for reuse ([`kept`]).
+//! ([`debris`]), the size estimate that refuses a scene before it is built
+//! ([`estimate`]), the run itself ([`run`]) and runs kept for reuse ([`kept`]).
 //!
 //! It depends on the solver, the lattice and the ray tracer, never on the pipeline: the
 //! commands above it call it.
@@ -13,6 +14,7 @@ pub mod build;
 mod check;
 pub mod debris;
 mod error;
+pub mod estimate;
 pub mod format;
 pub mod input;
 pub mod kept;

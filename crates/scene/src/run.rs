@@ -225,6 +225,8 @@ pub fn run_scene<'a>(
 ) -> Result<CheckReport> {
     r.scene.check()?;
     let scene = r.scene.resolved();
+    // Refused from its dimensions before anything is built.
+    scene.check_size(r.max_particles)?;
     let lib = MaterialLibrary::embedded()?;
     // A restart prunes for the run's first end time, so the particles match its checkpoint.
     let first_end = r

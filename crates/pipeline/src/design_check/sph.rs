@@ -84,6 +84,8 @@ pub(super) fn sph_stage(
         };
         let scene = shot.scene()?;
         let resolved = scene.resolved();
+        // Refused from its dimensions before the plan builds it to count its work.
+        resolved.check_size(crate::sph_check::MAX_PARTICLES)?;
         let units = work_units(
             &resolved.build(&lib)?,
             resolved.end_time_us * 1e-6,
