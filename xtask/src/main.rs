@@ -291,8 +291,9 @@ fn ci() -> Result<()> {
     // Optimised, with debug assertions and overflow checks (`[profile.ci]`).
     test.args(["test", "--workspace", "--profile", "ci", "--no-fail-fast"]);
     run(test)?;
-    // The numerical-stability battery's quick subset (the full one: `cargo xtask stress`).
-    run(built_cli(&["stress", "--quick"]))?;
+    // The full numerical-stability battery (1173 seeded cases, under 15 s on 2 cores): the
+    // quick subset missed the thin fast flyers whose energy budget broke (docs/stress.md).
+    run(built_cli(&["stress"]))?;
     // A quick design check, and its report.html opened in a real headless browser.
     let dir = project_root().join("target/ci-design-check");
     let report = dir.to_string_lossy().into_owned();
@@ -473,7 +474,7 @@ fn main() -> Result<()> {
             run(c)
         }
         _ => {
-            eprintln!("usage: cargo xtask <task>\n\ntasks:\n  ci       fmt check, clippy -D warnings, tests (optimised, with assertions: the ci profile), dependency hygiene\n  design   the analytic design of the embedded default's plate chain\n  verify   the SPH verification suite [--quick] [--json]\n  design-check  the whole pipeline on a lattice [LATTICE.json] [--quick | --full] [--out DIR]\n  stress   the numerical-stability battery [--quick] [--json] [--seed N]\n  check-frames  SPH frames (binary and ASCII) read by VTK's reader (installs python3-vtk9)\n  bench-check  run time against error of the lattice check: bench.csv and a Pareto plot [--quick]\n  bench-rings  the rubber rings back to back with PySPH, one core each [PYSPH_VENV]\n  mpi-check  the ballistic-limit sweep under mpirun -n 2 and -n 4 gives the single-process curve (installs OpenMPI)");
+            eprintln!("usage: cargo xtask <task>\n\ntasks:\n  ci       fmt check, clippy -D warnings, tests (optimised, with assertions: the ci profile), the full stress battery, dependency hygiene\n  design   the analytic design of the embedded default's plate chain\n  verify   the SPH verification suite [--quick] [--json]\n  design-check  the whole pipeline on a lattice [LATTICE.json] [--quick | --full] [--out DIR]\n  stress   the numerical-stability battery [--quick] [--json] [--seed N]\n  check-frames  SPH frames (binary and ASCII) read by VTK's reader (installs python3-vtk9)\n  bench-check  run time against error of the lattice check: bench.csv and a Pareto plot [--quick]\n  bench-rings  the rubber rings back to back with PySPH, one core each [PYSPH_VENV]\n  mpi-check  the ballistic-limit sweep under mpirun -n 2 and -n 4 gives the single-process curve (installs OpenMPI)");
             bail!("unknown task {task:?}")
         }
     }

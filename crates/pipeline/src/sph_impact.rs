@@ -227,18 +227,25 @@ impl ImpactStudy {
                 .max(1.0) as usize,
         );
         let mut p = Particles::<1>::default();
+        let h_factor = 2.0;
         let fill = |body: u16, density: Real, v: Real| BodyFill {
             body: BodyId(body),
             material: MaterialId(body),
             density,
             velocity: [v],
             spacing: dx,
-            h_factor: 2.0,
+            h_factor,
             e: 0.0,
         };
-        // The flyer ends at x = 0 where the target begins.
+        // The flyer starts just outside the target's kernel support: its front particle 2h
+        // from the target's first, so the contact force grows from zero as the kernel's tail
+        // enters (the cubic spline and its slope vanish at 2h) instead of acting at full
+        // strength at t = 0. Started in contact, the first steps at 11-13 km/s lost 1.1-1.7e-3
+        // of the energy (docs/stress.md); the target begins at x = 0 and first contact is at
+        // GAP / V.
+        let gap = (2.0 * h_factor - 1.0) * dx;
         p.fill(
-            (0..nf).map(|i| [-(nf as Real) * dx + (i as Real + 0.5) * dx]),
+            (0..nf).map(|i| [-(nf as Real) * dx + (i as Real + 0.5) * dx - gap]),
             &fill(0, flyer.density, km_s(a.velocity_km_s)),
         );
         p.fill(
