@@ -65,6 +65,10 @@ pub struct SphImpactArgs {
     /// Refuse runs that would write more VTU frames than this.
     #[arg(long, value_name = "N", default_value_t = RunLimits::default().max_frames)]
     max_frames: u64,
+    /// A materials file of the schema of data/materials.json (docs/materials.md), merged over
+    /// the embedded materials: its keys may name the flyer and the target.
+    #[arg(long, value_name = "FILE")]
+    materials: Option<std::path::PathBuf>,
 }
 
 #[derive(clap::Args)]
@@ -212,6 +216,11 @@ pub fn impact(a: &SphImpactArgs) -> Result<()> {
             max_steps: a.max_steps,
             max_frames: a.max_frames,
         },
+        material_file: a
+            .materials
+            .as_deref()
+            .map(ricochet_pipeline::inputs::material_file)
+            .transpose()?,
     };
     let estimate = study.estimate()?;
     if estimate.seconds > 10.0 && !a.quiet {

@@ -134,6 +134,11 @@ pub struct Common {
     /// solver.neighbour_skin; by default chosen at every build from the motion).
     #[arg(long, value_name = "FRACTION")]
     skin: Option<f64>,
+    /// A materials file of the schema of data/materials.json (Mie-Grueneisen EOS, Johnson-Cook
+    /// strength and damage, every value with its source; docs/materials.md), merged over the
+    /// embedded materials for this run: its keys name the bodies' materials.
+    #[arg(long, value_name = "FILE")]
+    materials: Option<PathBuf>,
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -343,6 +348,9 @@ pub fn sph(c: &SphCommand) -> Result<()> {
     }
     if let Some(k) = common.skin {
         scene.solver.neighbour_skin = Some(k);
+    }
+    if let Some(f) = &common.materials {
+        scene.material_file = Some(ricochet_pipeline::inputs::material_file(f)?);
     }
     let run = SceneRun {
         scene,

@@ -229,6 +229,74 @@ fn materials_listing_and_provenance() {
     assert!(out.contains("al6061-t6") && out.contains("km/s"));
 }
 
+/// A user's materials file (`--materials`, the schema of data/materials.json) lets a scene use
+/// a material the embedded library lacks: a 4340 steel projectile on a Whipple shield. Without
+/// the file the key is unknown; with it the projectile has the steel's density (its mass is
+/// the sphere's at 7.81 g/cm3 within 1 %: the ball of points holds about the sphere's volume),
+/// and `scene.json` carries the file, so `sph run` of it runs the same scene.
+#[test]
+fn a_users_materials_file_defines_a_steel_projectile() {
+    let dir = std::env::temp_dir().join(format!("ricochet-cli-steel-{}", std::process::id()));
+    let out = dir.to_string_lossy().into_owned();
+    let file = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../data/examples/steel-4340-materials.json"
+    );
+    let shot = [
+        "sph",
+        "whipple",
+        "--bumper-thickness",
+        "1",
+        "--spacing",
+        "20",
+        "--wall-thickness",
+        "2",
+        "--diameter",
+        "2",
+        "--velocity",
+        "3",
+        "--projectile-material",
+        "steel-4340",
+        "--particle-spacing",
+        "0.25",
+        "--end-time",
+        "1",
+        "--quiet",
+        "--json",
+        "--out",
+        &out,
+    ];
+    let (code, _, err) = ricochet(&shot);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("unknown material `steel-4340`"), "{err}");
+    let mut with = shot.to_vec();
+    with.extend(["--materials", file]);
+    let (code, json, err) = ricochet(&with);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let p = &v["parts"][0];
+    assert_eq!(p["material"], "steel-4340");
+    let sphere = 4.0 / 3.0 * std::f64::consts::PI * 1e-9 * 7810.0;
+    let m = p["mass_kg"].as_f64().unwrap();
+    assert!((m / sphere - 1.0).abs() < 0.01, "{m} against {sphere}");
+    let scene = dir.join("scene.json");
+    let again = dir.join("again");
+    let (code, json2, err) = ricochet(&[
+        "sph",
+        "run",
+        &scene.to_string_lossy(),
+        "--quiet",
+        "--json",
+        "--out",
+        &again.to_string_lossy(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v2: serde_json::Value = serde_json::from_str(&json2).unwrap();
+    assert_eq!(v2["parts"], v["parts"]);
+    assert_eq!(v2["kinetic_energy_final_j"], v["kinetic_energy_final_j"]);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 #[test]
 fn angle_plot_writes_png_and_svg() {
     let dir = std::env::temp_dir().join(format!("ricochet-cli-plot-{}", std::process::id()));

@@ -18,6 +18,9 @@ pub use shock::{impedance_match, Hugoniot, ShockState};
 /// The material file shipped with Ricochet.
 pub const DEFAULT_MATERIALS_JSON: &str = include_str!("../../../data/materials.json");
 
+/// The origin of the materials shipped in `data/materials.json`.
+pub const EMBEDDED_ORIGIN: &str = "embedded data/materials.json";
+
 /// Errors from loading or querying material data.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum MaterialError {
@@ -189,6 +192,9 @@ impl SoundSpeed {
 pub struct Material {
     /// Lower-case key (`al6061-t6`).
     pub key: String,
+    /// Which file it came from: [`EMBEDDED_ORIGIN`] or a user's materials file (its name as
+    /// the user gave it).
+    pub origin: String,
     /// Human-readable name.
     pub name: String,
     /// Density (kg/m3).
@@ -331,5 +337,62 @@ impl MaterialLibrary {
     /// The full citation of a reference key.
     pub fn reference(&self, key: &str) -> Option<&str> {
         self.references.get(key).map(String::as_str)
+    }
+
+    /// This library with a user's materials file (the same schema, validated field by field
+    /// like the embedded one) merged over it: its materials add to these or replace those of
+    /// the same key, its references and aliases are added. A reference key this library
+    /// already cites with other words is refused, so no value's source changes its meaning.
+    /// `origin` names the file in errors and in each of its materials' [`Material::origin`].
+    pub fn with_file(&self, text: &str, origin: &str) -> Result<Self, MaterialError> {
+        let within = |e: MaterialError| match e {
+            MaterialError::Parse(m) => MaterialError::Parse(format!("{origin}: {m}")),
+            MaterialError::Field { material, message } => MaterialError::Field {
+                material: format!("{material}` of `{origin}"),
+                message,
+            },
+            MaterialError::OutOfRange {
+                material,
+                field,
+                value,
+                allowed,
+            } => MaterialError::OutOfRange {
+                material: format!("{material}` of `{origin}"),
+                field,
+                value,
+                allowed,
+            },
+            MaterialError::UnknownReference {
+                material,
+                field,
+                source_key,
+            } => MaterialError::UnknownReference {
+                material: format!("{material}` of `{origin}"),
+                field,
+                source_key,
+            },
+            other => other,
+        };
+        let user = Self::from_json(text).map_err(within)?;
+        let mut out = self.clone();
+        for (k, v) in user.references {
+            match out.references.get(&k) {
+                Some(old) if *old != v => {
+                    return Err(MaterialError::Parse(format!(
+                        "{origin}: reference `{k}` is already the embedded library's, citing \
+                         \"{old}\"; give yours another key"
+                    )))
+                }
+                _ => {
+                    out.references.insert(k, v);
+                }
+            }
+        }
+        for (k, mut m) in user.materials {
+            m.origin = origin.to_string();
+            out.materials.insert(k, m);
+        }
+        out.aliases.extend(user.aliases);
+        Ok(out)
     }
 }

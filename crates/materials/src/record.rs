@@ -321,6 +321,7 @@ fn parse_material(
 
     Ok(Material {
         key: key.to_string(),
+        origin: crate::EMBEDDED_ORIGIN.to_string(),
         name,
         density: g_cm3(density),
         youngs_modulus: gpa(e),

@@ -258,3 +258,42 @@ fn lookup_by_key_alias_and_case() {
     let e = lib.get("unobtainium").unwrap_err().to_string();
     assert!(e.contains("unobtainium") && e.contains("al6061-t6"), "{e}");
 }
+
+/// A user's materials file (data/examples/steel-4340-materials.json) merges over the embedded
+/// library: its material is found with its values, sources and origin, the embedded ones are
+/// unchanged, and a file that redefines an embedded reference or has a bad value is refused
+/// naming the file.
+#[test]
+fn a_users_file_merges_over_the_embedded_library() {
+    let text = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../data/examples/steel-4340-materials.json"),
+    )
+    .unwrap();
+    let base = lib();
+    assert!(base.get("steel-4340").is_err());
+    let merged = base.with_file(&text, "steel.json").unwrap();
+    let s = merged.get("steel-4340").unwrap();
+    assert_eq!(s.origin, "steel.json");
+    assert!((s.density - 7810.0).abs() < 1e-9);
+    assert!((s.strength.a - 792e6).abs() < 1e-3);
+    assert_eq!(
+        s.provenance["johnson_cook.a_mpa"].source,
+        "johnson-cook1983-4340"
+    );
+    assert!(merged.reference("johnson-cook1983-4340").is_some());
+    let al = merged.get("al6061-t6").unwrap();
+    assert_eq!(al.origin, ricochet_materials::EMBEDDED_ORIGIN);
+    assert_eq!(al.density, base.get("al6061-t6").unwrap().density);
+    // An embedded reference key with other words is refused: its values' sources would change.
+    let clash = text.replace("\"handbook-steel\"", "\"pyblossum\"");
+    let e = base
+        .with_file(&clash, "clash.json")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("clash.json") && e.contains("pyblossum"), "{e}");
+    // A value out of its range is refused by field, naming the file.
+    let bad = text.replace("\"value\": 7.81", "\"value\": -7.81");
+    let e = base.with_file(&bad, "bad.json").unwrap_err().to_string();
+    assert!(e.contains("bad.json") && e.contains("density_g_cm3"), "{e}");
+}

@@ -118,6 +118,20 @@ pub fn values(flag: &str, text: &str, unit: &str) -> Result<Vec<Real>> {
     Ok(v)
 }
 
+/// A user's materials file (`--materials FILE`: the schema of data/materials.json): read under
+/// the input-size limit and validated field by field as merged over the embedded library, for
+/// a scene or a run to carry (the run merges it again; a kept run is tied to its values).
+pub fn material_file(path: &std::path::Path) -> Result<crate::scene::MaterialFile> {
+    let text = read_text(path, "materials file")?;
+    let origin = path.display().to_string();
+    MaterialLibrary::embedded()?
+        .with_file(&text, &origin)
+        .context("--materials")?;
+    let file: serde_json::Value =
+        serde_json::from_str(&text).map_err(|e| message(format!("--materials {origin}: {e}")))?;
+    Ok(crate::scene::MaterialFile { origin, file })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

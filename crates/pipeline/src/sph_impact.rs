@@ -36,6 +36,9 @@ pub struct ImpactStudy {
     pub out_dir: PathBuf,
     /// Size limits (raised by flags); a run above one is refused before it starts.
     pub limits: RunLimits,
+    /// A user's materials file merged over the embedded library (`--materials`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub material_file: Option<crate::scene::MaterialFile>,
 }
 
 /// The largest run `sph-impact` starts without being told to (`--max-particles`,
@@ -74,7 +77,8 @@ pub struct RunEstimate {
 
 /// The inputs a restart must share with the run that wrote the checkpoint, with their flags.
 /// `--end`, `--frame-interval`, `--out-dir` and the limits may change.
-const FIXED_ON_RESTART: [(&str, &str); 8] = [
+const FIXED_ON_RESTART: [(&str, &str); 9] = [
+    ("material_file", "--materials"),
     ("flyer_material", "--flyer-material"),
     ("target_material", "--target-material"),
     ("flyer_thickness_mm", "--flyer-thickness"),
@@ -86,6 +90,17 @@ const FIXED_ON_RESTART: [(&str, &str); 8] = [
 ];
 
 impl ImpactStudy {
+    /// The embedded materials with the study's materials file merged over them.
+    fn library(&self) -> Result<MaterialLibrary> {
+        let lib = MaterialLibrary::embedded()?;
+        Ok(match &self.material_file {
+            None => lib,
+            Some(m) => lib
+                .with_file(&m.file.to_string(), &m.origin)
+                .context("--materials")?,
+        })
+    }
+
     /// The inputs a checkpoint records (JSON of the fields that may not change on a restart).
     fn recorded(&self) -> String {
         let v = serde_json::to_value(self).unwrap_or_default();
@@ -125,7 +140,7 @@ impl ImpactStudy {
     pub fn estimate(&self) -> Result<RunEstimate> {
         let a = self;
         let (nf, nt) = self.counts()?;
-        let lib = MaterialLibrary::embedded()?;
+        let lib = self.library()?;
         let c = [&a.flyer_material, &a.target_material]
             .iter()
             .filter_map(|k| lib.get(k).ok())
@@ -204,7 +219,7 @@ impl ImpactStudy {
             None => Real::NEG_INFINITY,
         };
         self.estimate()?;
-        let lib = MaterialLibrary::embedded()?;
+        let lib = self.library()?;
         let model = MaterialModel {
             strength: a.strength,
             damage: a.strength,

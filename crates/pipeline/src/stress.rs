@@ -321,6 +321,7 @@ fn sph_case(
             restart: None,
             out_dir: dir.clone(),
             limits: RunLimits::default(),
+            material_file: None,
         };
         let r = run_impact(&study, None, None);
         let _ = std::fs::remove_dir_all(&dir);

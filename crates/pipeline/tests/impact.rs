@@ -21,6 +21,7 @@ fn a_thin_fast_flyer_keeps_the_energy_budget() {
         restart: None,
         out_dir: dir.clone(),
         limits: RunLimits::default(),
+        material_file: None,
     };
     let s = run_impact(&study, None, None).unwrap();
     let _ = std::fs::remove_dir_all(&dir);

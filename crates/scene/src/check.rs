@@ -35,6 +35,10 @@ const MAX_MM: Real = 1000.0;
 impl Scene {
     /// Every field in its range, and what the dimension can represent.
     pub fn check(&self) -> Result<()> {
+        if self.material_file.is_some() {
+            // Validated field by field, merged over the embedded library.
+            self.library()?;
+        }
         if self.format != SCENE_FORMAT {
             return Err(message(format!(
                 "scene.format = {:?}: expected {SCENE_FORMAT:?}",

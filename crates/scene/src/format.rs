@@ -6,7 +6,7 @@
 use ricochet_units::Real;
 use serde::{Deserialize, Serialize};
 
-use crate::error::{message, Result};
+use crate::error::{message, Context, Result};
 
 /// The format name and version a scene file carries.
 pub const SCENE_FORMAT: &str = "ricochet-scene/1";
@@ -386,10 +386,39 @@ pub struct Scene {
     /// Materials defined here, by name (they take precedence over the material file's keys).
     #[serde(default)]
     pub materials: std::collections::BTreeMap<String, CustomMaterial>,
+    /// A user's materials file (the schema of data/materials.json: Mie-Grueneisen EOS,
+    /// Johnson-Cook strength and damage, every value with its source), merged over the
+    /// embedded library for this scene. `--materials FILE` puts the file here; a scene file can
+    /// give it inline. Kept in `scene.json`, so a kept run is tied to the values it ran with.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub material_file: Option<MaterialFile>,
     pub bodies: Vec<Body>,
 }
 
+/// A user's materials file carried by a scene.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialFile {
+    /// Where it came from (the file's name as the user gave it, or `inline`): the materials'
+    /// origin in messages and in `ricochet materials`.
+    pub origin: String,
+    /// The file itself (its JSON object).
+    pub file: serde_json::Value,
+}
+
 impl Scene {
+    /// The material library of this scene: the embedded one, with the scene's
+    /// `material_file` merged over it.
+    pub fn library(&self) -> Result<ricochet_materials::MaterialLibrary> {
+        let lib = ricochet_materials::MaterialLibrary::embedded()?;
+        match &self.material_file {
+            None => Ok(lib),
+            Some(m) => Ok(lib
+                .with_file(&m.file.to_string(), &m.origin)
+                .context("material_file")?),
+        }
+    }
+
     /// Reads a scene from JSON text; unknown fields and a wrong format are errors.
     pub fn from_json(text: &str) -> Result<Self> {
         let s = Self::parse_unchecked(text)?;

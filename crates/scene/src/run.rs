@@ -6,7 +6,6 @@
 use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 
-use ricochet_materials::MaterialLibrary;
 use ricochet_sph::output::{read_checkpoint, FrameEncoding};
 use ricochet_sph::run::{run_observed, RunControl, Summary};
 use ricochet_sph::Simulation;
@@ -227,7 +226,7 @@ pub fn run_scene<'a>(
     let scene = r.scene.resolved();
     // Refused from its dimensions before anything is built.
     scene.check_size(r.max_particles)?;
-    let lib = MaterialLibrary::embedded()?;
+    let lib = scene.library()?;
     // A restart prunes for the run's first end time, so the particles match its checkpoint.
     let first_end = r
         .restart

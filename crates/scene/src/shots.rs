@@ -163,6 +163,7 @@ fn shot_scene(
         ascii_frames: false,
         solver: Solver::default(),
         materials: Default::default(),
+        material_file: None,
         bodies: vec![Body::Projectile(projectile), shield],
     };
     s.check()?;

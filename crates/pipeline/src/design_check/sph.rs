@@ -9,7 +9,6 @@ use super::study::DesignCheckStudy;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use ricochet_materials::MaterialLibrary;
 use ricochet_units::Real;
 
 use crate::error::{message, Result};
@@ -64,7 +63,6 @@ pub(super) fn sph_stage(
             report: serde_json::Value::Null,
         });
     }
-    let lib = MaterialLibrary::embedded()?;
     let mut scenes = Vec::new();
     for c in &runs {
         let shot = LatticeShot {
@@ -87,7 +85,7 @@ pub(super) fn sph_stage(
         // Refused from its dimensions before the plan builds it to count its work.
         resolved.check_size(crate::sph_check::MAX_PARTICLES)?;
         let units = work_units(
-            &resolved.build(&lib)?,
+            &resolved.build(&resolved.library()?)?,
             resolved.end_time_us * 1e-6,
             study.physics.velocity_km_s * 1e3,
         );
