@@ -82,6 +82,10 @@ pub struct BlcArgs {
     /// First diameter (mm) of a point with no calibrated start (default: NNO of the Whipple).
     #[arg(long = "initial-guess-mm", value_name = "MM")]
     initial_guess_mm: Option<f64>,
+    /// A materials file of the schema of data/materials.json (docs/materials.md), merged over
+    /// the embedded materials for every run.
+    #[arg(long, value_name = "FILE")]
+    materials: Option<PathBuf>,
     /// Also sweep the two comparison Whipples (same total thickness, same areal density).
     #[arg(long = "compare-sph")]
     compare_sph: bool,
@@ -146,6 +150,11 @@ fn study(a: &BlcArgs) -> Result<BlcStudy> {
     s.max_diameter_mm = a.max_diameter_mm;
     s.max_runs_per_point = a.max_runs_per_point;
     s.initial_guess_mm = a.initial_guess_mm;
+    s.material_file = a
+        .materials
+        .as_deref()
+        .map(ricochet_pipeline::inputs::material_file)
+        .transpose()?;
     let jobs = a.jobs.unwrap_or_else(cores).max(1);
     s.threads_per_run = a.threads_per_run.unwrap_or((cores() / jobs).max(1));
     Ok(s)

@@ -64,6 +64,10 @@ pub struct BlcStudy {
     pub threads_per_run: usize,
     /// The first diameter of a point with no calibrated start (mm); `None`: from NNO.
     pub initial_guess_mm: Option<Real>,
+    /// A user's materials file merged over the embedded library for every run (`--materials`;
+    /// it replaces a scene shield's own). NNO's first guess still uses the embedded materials.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub material_file: Option<crate::scene::MaterialFile>,
 }
 
 impl BlcStudy {
@@ -83,6 +87,7 @@ impl BlcStudy {
             max_runs_per_point: 12,
             threads_per_run: 1,
             initial_guess_mm: None,
+            material_file: None,
         }
     }
 
@@ -225,6 +230,9 @@ impl BlcStudy {
                 s
             }
         };
+        if self.material_file.is_some() {
+            s.material_file = self.material_file.clone();
+        }
         // A scene's projectile gets the shots' rule (`sph_check::projectile_spacing_mm`): the
         // smallest diameters a search tries stay resolved.
         if let BlcShield::Scene { .. } = &self.shield {
