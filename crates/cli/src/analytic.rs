@@ -149,6 +149,7 @@ pub fn design(a: &DesignArgs) -> Result<()> {
         out_dir: a.out_dir.clone(),
         no_optimise: a.no_optimise,
         no_plots: a.no_plots,
+        material_file: None,
     };
     let o = design::run(&study)?;
     if a.json {

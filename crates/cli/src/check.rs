@@ -52,6 +52,10 @@ pub struct DesignCheckArgs {
     /// Skip the SPH stage (it is then reported as not run).
     #[arg(long)]
     no_sph: bool,
+    /// A materials file of the schema of data/materials.json (docs/materials.md), merged over
+    /// the embedded materials for every stage: the lattice's plates may name its materials.
+    #[arg(long, value_name = "FILE")]
+    materials: Option<std::path::PathBuf>,
     /// Also sweep the lattice's own ballistic-limit curve by SPH in the ballistic stage (2-D,
     /// 0 deg; about 9 minutes on 2 cores at 3:8:1; kept in DIR/ballistic/blc/, resumable).
     #[arg(long)]
@@ -83,6 +87,11 @@ pub fn design_check(a: &DesignCheckArgs) -> Result<()> {
         physics: Physics {
             velocity_km_s: a.velocity,
             diameter_mm: a.diameter,
+            material_file: a
+                .materials
+                .as_deref()
+                .map(ricochet_pipeline::inputs::material_file)
+                .transpose()?,
             ..Physics::default()
         },
         sph: if a.no_sph {

@@ -161,6 +161,7 @@ impl PhysicsArgs {
             max_depth: self.max_depth,
             footprint_ratio: self.footprint_ratio,
             local_speed: self.local_speed,
+            material_file: None,
         }
     }
 }

@@ -297,6 +297,60 @@ fn a_users_materials_file_defines_a_steel_projectile() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// A lattice of a new printed alloy: its plates name a key only a user's materials file
+/// defines (here the paper's AlSi10Mg under another key). The design check refuses it without
+/// the file, naming the material, and runs its stages with it (`--no-sph`: the trace, the
+/// candidate's trace and the ballistic stage read the merged library).
+#[test]
+fn the_design_check_takes_a_users_materials_file() {
+    let dir = std::env::temp_dir().join(format!("ricochet-cli-alloy-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data");
+    let lattice = std::fs::read_to_string(format!("{root}/lattices/zheng2025.json"))
+        .unwrap()
+        .replace("\"alsi10mg-slm\"", "\"my-printed-alloy\"");
+    let lattice_path = dir.join("lattice.json");
+    std::fs::write(&lattice_path, lattice).unwrap();
+    let embedded: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(format!("{root}/materials.json")).unwrap())
+            .unwrap();
+    let mut record = embedded["materials"]["alsi10mg-slm"].clone();
+    record["name"] = "a new printed alloy (the paper's AlSi10Mg values)".into();
+    let file = serde_json::json!({
+        "format": "ricochet-materials/1",
+        "references": embedded["references"],
+        "materials": { "my-printed-alloy": record },
+    });
+    let file_path = dir.join("alloy.json");
+    std::fs::write(&file_path, file.to_string()).unwrap();
+    let out = dir.join("check");
+    let args = [
+        "design-check",
+        &*lattice_path.to_string_lossy(),
+        "--no-sph",
+        "--out",
+        &*out.to_string_lossy(),
+    ];
+    let (code, _, err) = ricochet(&args);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("my-printed-alloy"), "{err}");
+    let mut with = args.to_vec();
+    let f = file_path.to_string_lossy().into_owned();
+    with.extend(["--materials", &f]);
+    let (code, _, err) = ricochet(&with);
+    assert!(matches!(code, 0 | 1), "{err}");
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+    let trace = report["verdicts"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|v| v["stage"] == "trace")
+        .unwrap();
+    assert!(trace["value"].as_f64().unwrap() > 0.0, "{trace}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 #[test]
 fn angle_plot_writes_png_and_svg() {
     let dir = std::env::temp_dir().join(format!("ricochet-cli-plot-{}", std::process::id()));

@@ -13,7 +13,7 @@ use ricochet_schonberg::{coefficient_set, PiecewiseSplit};
 use ricochet_units::{deg, to_deg, to_km_s, to_mm, Real};
 use serde::Serialize;
 
-use crate::error::{message, Result};
+use crate::error::{message, Context, Result};
 use crate::figures;
 
 /// A design run: the request (docs/design-request-format.md) and what to write where.
@@ -24,6 +24,9 @@ pub struct DesignStudy {
     /// Skip the optimiser even if the request asks for it.
     pub no_optimise: bool,
     pub no_plots: bool,
+    /// A user's materials file merged over the embedded library (the request's material may
+    /// be one of its keys).
+    pub material_file: Option<crate::scene::MaterialFile>,
 }
 
 impl DesignStudy {
@@ -171,7 +174,12 @@ fn path_report(chain: &Chain, p: &DebrisPath) -> PathReport {
 /// Runs the design and writes its files.
 pub fn run(study: &DesignStudy) -> Result<DesignOutcome> {
     let req = &study.request;
-    let lib = MaterialLibrary::embedded()?;
+    let lib = match &study.material_file {
+        None => MaterialLibrary::embedded()?,
+        Some(m) => MaterialLibrary::embedded()?
+            .with_file(&m.file.to_string(), &m.origin)
+            .context("--materials")?,
+    };
     let (c, def) = crate::inputs::sound_speed(
         &lib,
         &req.material,

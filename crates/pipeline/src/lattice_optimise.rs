@@ -113,7 +113,7 @@ pub fn trace_cost(s: &LatticeOptimiseStudy, lattice: &LatticeFile) -> Result<Opt
         limits: TraceLimits::default(),
     };
     // A candidate the lattice rules refuse (overlap, fused plates) is infeasible, not an error.
-    let lib = ricochet_materials::MaterialLibrary::embedded()?;
+    let lib = s.physics.library()?;
     if ricochet_lattice::Lattice::from_file(lattice, &lib).is_err() {
         return Ok(None);
     }

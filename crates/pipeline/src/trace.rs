@@ -35,6 +35,23 @@ pub struct Physics {
     pub footprint_ratio: Real,
     /// Feed each ray's own slowed speed to the trajectory equations.
     pub local_speed: bool,
+    /// A user's materials file merged over the embedded library (`--materials`): the
+    /// lattice's plates and the projectile may name its materials.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub material_file: Option<crate::scene::MaterialFile>,
+}
+
+impl Physics {
+    /// The embedded materials with the user's file merged over them.
+    pub fn library(&self) -> Result<MaterialLibrary> {
+        let lib = MaterialLibrary::embedded()?;
+        Ok(match &self.material_file {
+            None => lib,
+            Some(m) => lib
+                .with_file(&m.file.to_string(), &m.origin)
+                .context("--materials")?,
+        })
+    }
 }
 
 impl Default for Physics {
@@ -50,6 +67,7 @@ impl Default for Physics {
             max_depth: 16,
             footprint_ratio: 1.0,
             local_speed: false,
+            material_file: None,
         }
     }
 }
@@ -157,7 +175,7 @@ impl Setup {
                 p.min_energy_fraction
             )));
         }
-        let lib = MaterialLibrary::embedded()?;
+        let lib = p.library()?;
         let lattice = crate::inputs::lattice(file, &lib, name)?;
         let def = crate::inputs::sound_speed_definition(
             "--sound-speed-definition",

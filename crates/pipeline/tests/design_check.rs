@@ -71,6 +71,7 @@ fn the_paper_lattice_is_checked_stage_by_stage() {
         out_dir: dir.join("design-again"),
         no_optimise: false,
         no_plots: true,
+        material_file: None,
     })
     .unwrap();
     let worst = design.report.envelope_worst.normal_energy_fraction;

@@ -37,6 +37,7 @@ pub(super) fn analytic(study: &DesignCheckStudy, dir: &Path) -> Result<StageReco
         out_dir: out.clone(),
         no_optimise: false,
         no_plots: false,
+        material_file: study.physics.material_file.clone(),
     })?;
     let worst = o.report.envelope_worst.normal_energy_fraction;
     let limit = study.criteria.max_normal_energy_fraction;

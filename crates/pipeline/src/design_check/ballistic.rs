@@ -11,7 +11,6 @@ use crate::blc::curve::BlcReport;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use ricochet_materials::MaterialLibrary;
 use ricochet_units::Real;
 
 use crate::ballistic::{run_whipple, WhippleReport, WhippleStudy};
@@ -37,7 +36,7 @@ pub(super) fn ballistic_stage(
         .iter()
         .find(|p| p.role == ricochet_lattice::Role::RearWall)
         .ok_or_else(|| message("the lattice has no rear wall"))?;
-    let lib = MaterialLibrary::embedded()?;
+    let lib = study.physics.library()?;
     let wall_mat = lib.get(&wall.material)?;
     let spacing = (wall.from_mm[1] - wall.thickness_mm / 2.0)
         - (bumper.from_mm[1] + bumper.thickness_mm / 2.0);

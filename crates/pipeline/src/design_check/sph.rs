@@ -80,7 +80,8 @@ pub(super) fn sph_stage(
             // the thin-plate rule by design (the bench does the same).
             allow_thin: matches!(c.kind, CaseKind::Coarse3d | CaseKind::Spacing),
         };
-        let scene = shot.scene()?;
+        let mut scene = shot.scene()?;
+        scene.material_file = study.physics.material_file.clone();
         let resolved = scene.resolved();
         // Refused from its dimensions before the plan builds it to count its work.
         resolved.check_size(crate::sph_check::MAX_PARTICLES)?;
