@@ -56,6 +56,7 @@ fn traced_angles(scene: &Scene) -> Vec<(String, Real)> {
             velocity_km_s: p.speed_km_s,
             diameter_mm: p.diameter_mm,
             projectile_material: p.material.clone(),
+            material_file: scene.material_file.clone(),
             ..crate::trace::Physics::default()
         },
         svg: None,
