@@ -568,28 +568,20 @@ fn no_path_outside_the_repository() {
         .output()
         .expect("git ls-files");
     let listed = String::from_utf8_lossy(&out.stdout).into_owned();
-    let forbidden = [
-        "../shared",
-        "shared/paper",
-        "shared/docs",
-        "shared/peers",
-        "shared/data",
-        "/work/",
-        "/root/",
-        "physics-reference",
-        "sph-reference",
-        "verdict-references",
-    ];
+    // Assembled from their parts, so this file names none of them and is checked like the rest.
+    let sub = |a: &str, b: &str| format!("{a}/{b}");
+    let mut forbidden = vec![sub("..", "shared")];
+    forbidden.extend(["paper", "docs", "peers", "data"].map(|d| sub("shared", d)));
+    forbidden.extend(["work", "root"].map(|d| format!("/{d}/")));
+    forbidden.extend(["physics", "sph"].map(|n| format!("{n}-reference")));
+    forbidden.push(format!("{}-references", "verdict"));
     let mut found = Vec::new();
-    for f in listed
-        .lines()
-        .filter(|f| !f.ends_with("Cargo.lock") && !f.ends_with("architecture.rs"))
-    {
+    for f in listed.lines().filter(|f| !f.ends_with("Cargo.lock")) {
         let Ok(text) = std::fs::read_to_string(root().join(f)) else {
             continue;
         };
-        for bad in forbidden {
-            if text.contains(bad) {
+        for bad in &forbidden {
+            if text.contains(bad.as_str()) {
                 found.push(format!("{f}: {bad}"));
             }
         }
