@@ -145,9 +145,23 @@ pub fn verify(a: &VerifyArgs) -> Result<()> {
 /// current step with a checkpoint and the summary. A second signal is not caught again: the
 /// handler only sets the flag.
 pub(crate) fn stop_on_signal() -> Arc<AtomicBool> {
+    on_signal(false)
+}
+
+/// The stop flag, set by SIGINT and SIGTERM; with `before_steps_exits`, a signal before
+/// [`stepping`] ends the process at once instead.
+fn on_signal(before_steps_exits: bool) -> Arc<AtomicBool> {
     let stop = Arc::new(AtomicBool::new(false));
     let flag = stop.clone();
-    let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
+    let _ = ctrlc::set_handler(move || {
+        flag.store(true, Ordering::Relaxed);
+        if before_steps_exits && !STEPPING.load(Ordering::Relaxed) {
+            eprintln!(
+                "interrupted before the first step (while building the scene): nothing was run"
+            );
+            std::process::exit(130);
+        }
+    });
     stop
 }
 
@@ -161,18 +175,7 @@ static STEPPING: AtomicBool = AtomicBool::new(false);
 /// atomically and no step has run. From the first step on ([`stepping`]) it stops the run
 /// after the current step with a checkpoint and the summary, as [`stop_on_signal`].
 pub(crate) fn stop_on_signal_in_any_phase() -> Arc<AtomicBool> {
-    let stop = Arc::new(AtomicBool::new(false));
-    let flag = stop.clone();
-    let _ = ctrlc::set_handler(move || {
-        flag.store(true, Ordering::Relaxed);
-        if !STEPPING.load(Ordering::Relaxed) {
-            eprintln!(
-                "interrupted before the first step (while building the scene): nothing was run"
-            );
-            std::process::exit(130);
-        }
-    });
-    stop
+    on_signal(true)
 }
 
 /// Marks the run as stepping: from now on a signal stops it after the current step.

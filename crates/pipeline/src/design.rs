@@ -8,7 +8,6 @@ use ricochet_design::{
     envelope, infer_thicknesses, inverse_design, optimise, trace, Chain, ChainFile, DesignRequest,
     Model, OptimiseOptions, PathEnd, DEFAULT_REQUEST_JSON,
 };
-use ricochet_materials::MaterialLibrary;
 use ricochet_schonberg::{coefficient_set, PiecewiseSplit};
 use ricochet_units::{deg, to_deg, to_km_s, to_mm, Real};
 use serde::Serialize;
@@ -174,12 +173,8 @@ fn path_report(chain: &Chain, p: &DebrisPath) -> PathReport {
 /// Runs the design and writes its files.
 pub fn run(study: &DesignStudy) -> Result<DesignOutcome> {
     let req = &study.request;
-    let lib = match &study.material_file {
-        None => MaterialLibrary::embedded()?,
-        Some(m) => MaterialLibrary::embedded()?
-            .with_file(&m.file.to_string(), &m.origin)
-            .context("--materials")?,
-    };
+    let lib =
+        crate::scene::MaterialFile::library(study.material_file.as_ref()).context("--materials")?;
     let (c, def) = crate::inputs::sound_speed(
         &lib,
         &req.material,

@@ -92,13 +92,7 @@ const FIXED_ON_RESTART: [(&str, &str); 9] = [
 impl ImpactStudy {
     /// The embedded materials with the study's materials file merged over them.
     fn library(&self) -> Result<MaterialLibrary> {
-        let lib = MaterialLibrary::embedded()?;
-        Ok(match &self.material_file {
-            None => lib,
-            Some(m) => lib
-                .with_file(&m.file.to_string(), &m.origin)
-                .context("--materials")?,
-        })
+        crate::scene::MaterialFile::library(self.material_file.as_ref()).context("--materials")
     }
 
     /// The inputs a checkpoint records (JSON of the fields that may not change on a restart).

@@ -5,7 +5,7 @@
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
-pub use ricochet_scene::kept::{finished, kept, kinetic_fractions, kinetic_history, Kept};
+pub use ricochet_scene::kept::{kept, kinetic_fractions, kinetic_history, Kept};
 use ricochet_scene::Scene;
 
 use crate::error::Result;

@@ -44,13 +44,7 @@ pub struct Physics {
 impl Physics {
     /// The embedded materials with the user's file merged over them.
     pub fn library(&self) -> Result<MaterialLibrary> {
-        let lib = MaterialLibrary::embedded()?;
-        Ok(match &self.material_file {
-            None => lib,
-            Some(m) => lib
-                .with_file(&m.file.to_string(), &m.origin)
-                .context("--materials")?,
-        })
+        crate::scene::MaterialFile::library(self.material_file.as_ref()).context("--materials")
     }
 }
 

@@ -406,17 +406,26 @@ pub struct MaterialFile {
     pub file: serde_json::Value,
 }
 
+impl MaterialFile {
+    /// The embedded materials with `file`, when there is one, merged over them: the one place a
+    /// scene, a run or a study gets its library from.
+    pub fn library(
+        file: Option<&MaterialFile>,
+    ) -> std::result::Result<ricochet_materials::MaterialLibrary, ricochet_materials::MaterialError>
+    {
+        let lib = ricochet_materials::MaterialLibrary::embedded()?;
+        match file {
+            None => Ok(lib),
+            Some(m) => lib.with_file(&m.file.to_string(), &m.origin),
+        }
+    }
+}
+
 impl Scene {
     /// The material library of this scene: the embedded one, with the scene's
     /// `material_file` merged over it.
     pub fn library(&self) -> Result<ricochet_materials::MaterialLibrary> {
-        let lib = ricochet_materials::MaterialLibrary::embedded()?;
-        match &self.material_file {
-            None => Ok(lib),
-            Some(m) => Ok(lib
-                .with_file(&m.file.to_string(), &m.origin)
-                .context("material_file")?),
-        }
+        MaterialFile::library(self.material_file.as_ref()).context("material_file")
     }
 
     /// Reads a scene from JSON text; unknown fields and a wrong format are errors.

@@ -54,14 +54,6 @@ pub fn kept(dir: &Path, scene: &Scene) -> Kept {
     }
 }
 
-/// A finished run's summary, when `dir` holds one for the same scene and results version.
-pub fn finished(dir: &Path, scene: &Scene) -> Option<serde_json::Value> {
-    match kept(dir, scene) {
-        Kept::Finished(v) => Some(v),
-        _ => None,
-    }
-}
-
 /// (time us, kinetic energy of projectile material and shield as a fraction of the first row)
 /// from a lattice check's `history.csv`; empty without one.
 pub fn kinetic_history(dir: &Path) -> Vec<(Real, Real)> {
