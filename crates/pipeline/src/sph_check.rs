@@ -26,9 +26,12 @@ pub fn run_scene<'a>(
     stop: Option<&'a AtomicBool>,
     progress: Option<&'a mut dyn FnMut(Real, Real, u64)>,
 ) -> Result<CheckReport> {
-    r.scene.check()?;
-    let traced = traced_angles(&r.scene.resolved());
-    Ok(ricochet_scene::run::run_scene(r, traced, stop, progress)?)
+    Ok(ricochet_scene::run::run_scene(
+        r,
+        &traced_angles,
+        stop,
+        progress,
+    )?)
 }
 
 /// The ray tracer's main-path impact angles (plate name, deg) for the scene's lattice shot.

@@ -213,12 +213,13 @@ impl CheckReport {
     }
 }
 
-/// Runs a scene with the diagnostics; `traced` are the ray tracer's main-path impact angles
-/// (plate name, deg) to report beside the measured ones. `stop` (Ctrl-C) ends it after the current step with a
-/// checkpoint and the summary; `progress` gets (time, end time, steps, particles).
+/// Runs a scene with the diagnostics; `traced` gives the ray tracer's main-path impact angles
+/// (plate name, deg) of the checked, resolved scene, reported beside the measured ones. `stop`
+/// (Ctrl-C) ends it after the current step with a checkpoint and the summary; `progress` gets
+/// (time, end time, steps).
 pub fn run_scene<'a>(
     r: &'a SceneRun,
-    traced: Vec<(String, Real)>,
+    traced: &dyn Fn(&Scene) -> Vec<(String, Real)>,
     stop: Option<&'a AtomicBool>,
     progress: Option<&'a mut dyn FnMut(Real, Real, u64)>,
 ) -> Result<CheckReport> {
@@ -266,6 +267,7 @@ pub fn run_scene<'a>(
     let json = serde_json::to_string_pretty(&scene)?;
     crate::write_json(&r.out_dir.join("scene.json"), &scene)
         .context(format!("writing {}", r.out_dir.display()))?;
+    let traced = traced(&scene);
     let BuiltScene {
         sim,
         parts,
