@@ -36,7 +36,9 @@ pub fn lattices_of(scene: &Scene) -> Option<Vec<LatticeFile>> {
 /// 4: the history's kinetic energy inside and outside the cell, the summary's first contacts,
 /// energy split, cloud angles, first-contact gauges, the bumper's aperture and the rear wall's
 /// permanent deflection (the verdicts as in 3).
-pub const RESULTS_VERSION: u32 = 4;
+/// 5: the bumper's split (`bumper_split`) and the energy the rear wall took up
+/// (`rear_wall.absorbed_energy_j`; the verdicts as in 3).
+pub const RESULTS_VERSION: u32 = 5;
 
 /// Why a run kept in a folder cannot be reused for a scene.
 #[derive(Debug, Clone, PartialEq)]

@@ -137,6 +137,9 @@ pub struct CheckReport {
     pub bumper_hole_mm: Option<Hole>,
     /// The bumper's open aperture (`debris/aperture.rs`), measured when `bumper_hole_mm` is.
     pub bumper_aperture_mm: Option<crate::debris::Aperture>,
+    /// How the bumper's impact divided the projectile and the bumper's debris at the end
+    /// (`debris/split.rs`): what the ray tracer's debris model is calibrated on.
+    pub bumper_split: Option<crate::debris::BumperSplit>,
     /// Each plate's first contact with debris, in time order.
     pub first_contacts: Vec<FirstContact>,
     pub cloud_angles_deg: Vec<CloudAngle>,
@@ -646,6 +649,7 @@ impl<'a> Ctx<'a> {
             first_contact_shock,
             bumper_hole_mm: hole,
             bumper_aperture_mm: obs.state.aperture.or_else(|| obs.bumper_aperture(&sim)),
+            bumper_split: obs.bumper_split(&sim),
             first_contacts,
             cloud_angles_deg,
             kinetic_energy,

@@ -272,3 +272,84 @@ impl WhippleShot {
         )
     }
 }
+
+/// A single plate and an oblique impact (`sph calibrate`): how one impact divides the debris,
+/// the ray tracer's debris model per impact. The plate is a block of `plate_thickness_mm`, its
+/// struck face on z = 0, reaching three projectile diameters up-range and across and eight
+/// down-range (the ricochet runs along it); the projectile comes in the x-z plane at `angle_deg`
+/// from the normal toward +x.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlateShot {
+    pub plate_thickness_mm: Real,
+    pub plate_material: String,
+    pub projectile_material: String,
+    pub diameter_mm: Real,
+    pub velocity_km_s: Real,
+    pub angle_deg: Real,
+    /// 2-D plane strain or 3-D (r-z only at 0 deg).
+    pub dimension: Dimension,
+    /// `None`: three particles through the plate.
+    pub particle_spacing_mm: Option<Real>,
+    /// `None`: the contact plus six projectile transits at the impact speed, when the clouds
+    /// have left the plate.
+    pub end_time_us: Option<Real>,
+    #[serde(default)]
+    pub allow_thin: bool,
+}
+
+impl PlateShot {
+    pub fn scene(&self) -> Result<Scene> {
+        let dx = self
+            .particle_spacing_mm
+            .unwrap_or_else(|| default_spacing_mm(self.plate_thickness_mm));
+        let d = self.diameter_mm;
+        let v = self.velocity_km_s.max(0.1);
+        let end = self
+            .end_time_us
+            .unwrap_or(((6.0 * d + 4.0 * dx) / v * 10.0).ceil() / 10.0);
+        // Whole spacings, so the block is symmetric about y = 0 particle for particle and the
+        // run models its half (`solver.mirror` auto).
+        let whole = |l: Real| (l / dx).ceil() * dx;
+        let (lo, hi, w) = (-whole(3.0 * d), whole(8.0 * d), whole(3.0 * d));
+        let (min_mm, max_mm) = match self.dimension {
+            Dimension::Three => (vec![lo, -w, 0.0], vec![hi, w, self.plate_thickness_mm]),
+            Dimension::Plane => (vec![lo, 0.0], vec![hi, self.plate_thickness_mm]),
+            Dimension::Axi => (vec![0.0, 0.0], vec![4.0 * d, self.plate_thickness_mm]),
+        };
+        let plate = Body::Box(crate::format::BoxBody {
+            name: "plate".into(),
+            material: self.plate_material.clone(),
+            min_mm,
+            max_mm,
+            velocity_km_s: None,
+            role: crate::format::BodyRole::Bumper,
+            particle_spacing_mm: dx,
+        });
+        let name = format!(
+            "plate {} mm {}, {} mm {} at {} km/s, {} deg ({})",
+            self.plate_thickness_mm,
+            self.plate_material,
+            d,
+            self.projectile_material,
+            self.velocity_km_s,
+            self.angle_deg,
+            self.dimension.name()
+        );
+        let projectile = projectile(
+            &self.projectile_material,
+            d,
+            self.velocity_km_s,
+            self.angle_deg,
+            0.0,
+            projectile_spacing_mm(d, dx, self.dimension),
+        );
+        shot_scene(
+            name,
+            self.dimension,
+            end,
+            self.allow_thin,
+            projectile,
+            plate,
+        )
+    }
+}

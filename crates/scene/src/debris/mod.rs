@@ -16,6 +16,7 @@ mod gauges;
 mod hole;
 mod observer;
 mod rear_wall;
+mod split;
 mod wall_failure;
 
 use ricochet_sph::Simulation;
@@ -31,6 +32,7 @@ pub(crate) use connectivity::joined_to;
 pub use damage::Site;
 pub use gauges::GaugeReading;
 pub use rear_wall::RearWall;
+pub use split::{BumperSplit, SplitSide};
 pub use wall_failure::WallFailure;
 
 /// A particle with no cloud.
@@ -106,6 +108,13 @@ pub struct DebrisState {
     /// Per gauge (`gauges.rs`): its pressure record in the first-contact window (s, Pa).
     #[serde(default)]
     pub gauge_series: Vec<Vec<(Real, Real)>>,
+    /// The rear wall's material: its kinetic plus internal energy at the first history row,
+    /// and its gain since at the last one (J, per m in 2-D, the whole scene): the energy the
+    /// debris gave the wall, the SPH counterpart of the ray tracer's rear-wall energy.
+    #[serde(default)]
+    pub rear_energy0_j: Option<Real>,
+    #[serde(default)]
+    pub rear_absorbed_j: Real,
 }
 
 /// The observer of a lattice-check run.
@@ -158,6 +167,8 @@ pub struct Debris {
     gauge_window_s: Real,
     /// The run's dimension (2 or 3).
     dims: usize,
+    /// The projectile's kinetic energy at the start (J, the model's particles).
+    projectile_kinetic0: Real,
     pub state: DebrisState,
 }
 
@@ -222,6 +233,10 @@ impl Debris {
                 .map(|q| q.spacing_m)
                 .fold(Real::INFINITY, Real::min)
             / speed.max(1.0);
+        let projectile_kinetic0 = (0..n)
+            .filter(|&i| parts[p.body[i] as usize].role == PartRole::Projectile)
+            .map(|i| 0.5 * p.mass[i] * p.v[i].iter().map(|c| c * c).sum::<Real>())
+            .sum();
         let state = DebrisState {
             contact: vec![-1; n],
             side_in: vec![0; n],
@@ -256,6 +271,7 @@ impl Debris {
             gauge_depth_m: 0.0,
             gauge_window_s: 0.0,
             dims: D,
+            projectile_kinetic0,
             state,
         }
     }

@@ -35,6 +35,7 @@ impl<const D: usize> Observer<D> for Debris {
         let (mut cp, mut cs, mut out) = (0.0, 0.0, 0.0);
         let mut bulge: Real = 0.0;
         let mut threat = 0.0;
+        let mut wall_energy = 0.0;
         for i in 0..p.len() {
             let b = p.body[i] as usize;
             let v2: Real = p.v[i].iter().map(|c| c * c).sum();
@@ -58,6 +59,7 @@ impl<const D: usize> Observer<D> for Debris {
             int += p.mass[i] * p.e[i];
             let part = &self.parts[b];
             if part.role == PartRole::RearWall {
+                wall_energy += k + p.mass[i] * p.e[i];
                 self.state.max_damage = self.state.max_damage.max(p.damage[i]);
                 if p.damage[i] < 1.0 {
                     let id = p.id[i] as usize;
@@ -75,6 +77,9 @@ impl<const D: usize> Observer<D> for Debris {
         }
         let copies = self.mirror.copies();
         (kp, ks, int, threat) = (copies * kp, copies * ks, copies * int, copies * threat);
+        let wall_energy = copies * wall_energy;
+        let e0 = *self.state.rear_energy0_j.get_or_insert(wall_energy);
+        self.state.rear_absorbed_j = wall_energy - e0;
         (cp, cs, out) = (copies * cp, copies * cs, copies * out);
         self.state.max_bulge_m = self.state.max_bulge_m.max(bulge);
         if self.rear_z.is_finite() {

@@ -147,6 +147,7 @@ impl Debris {
             max_bulge_mm: self.state.max_bulge_m * 1e3,
             max_damage: self.state.max_damage,
             mass_through_g: through * 1e3,
+            absorbed_energy_j: self.state.rear_absorbed_j,
         })
     }
 }
@@ -180,6 +181,10 @@ pub struct RearWall {
     pub max_damage: Real,
     /// Material of other bodies (and failed shield material) beyond the rear face: evidence.
     pub mass_through_g: Real,
+    /// The energy the wall's material took up: its kinetic plus internal energy at the last
+    /// history row less that at the first (J, J/m in 2-D), the SPH counterpart of the ray
+    /// tracer's rear-wall energy.
+    pub absorbed_energy_j: Real,
 }
 
 /// A settled wall's bulge swings by at most this fraction of its mean over the last fifth of
