@@ -5,6 +5,7 @@
 mod analytic;
 mod ballistic;
 mod blc;
+mod calibrate;
 mod check;
 mod rays;
 mod sph;

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use anyhow::Result;
 use ricochet_pipeline::inputs::{lattice_file, values};
 use ricochet_pipeline::trace::{
-    run_sweep, run_trace, Physics, SweepStudy, TraceLimits, TraceStudy,
+    run_sweep, run_trace, DebrisModelName, Physics, SweepStudy, TraceLimits, TraceStudy,
 };
 use ricochet_units::Real;
 
@@ -42,7 +42,12 @@ pub struct PhysicsArgs {
     /// Rays of a higher generation than this are not followed.
     #[arg(long, value_name = "N", default_value_t = 16)]
     max_depth: u32,
-    /// Plug footprint diameter over projectile diameter (dimensionless; 0 switches the loss off).
+    /// How each impact splits the debris: plug (the paper's split with the inelastic plug loss;
+    /// --footprint-ratio applies to it only) or calibrated (the single-plate SPH table
+    /// data/debris-calibration.json, `ricochet sph calibrate`; docs/ray-tracing.md).
+    #[arg(long, value_enum, default_value = "plug")]
+    debris_model: DebrisModelArg,
+    /// Plug footprint diameter over projectile diameter (dimensionless; 0 switches the loss off; --debris-model plug only).
     #[arg(long, value_name = "RATIO", default_value_t = 1.0)]
     footprint_ratio: Real,
     /// Feed each ray's own slowed speed to the trajectory equations (default: the projectile's, as the paper).
@@ -149,6 +154,12 @@ pub struct SweepArgs {
     max_traces: usize,
 }
 
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum DebrisModelArg {
+    Calibrated,
+    Plug,
+}
+
 impl PhysicsArgs {
     fn physics(&self) -> Physics {
         Physics {
@@ -161,6 +172,10 @@ impl PhysicsArgs {
             max_depth: self.max_depth,
             footprint_ratio: self.footprint_ratio,
             local_speed: self.local_speed,
+            debris_model: match self.debris_model {
+                DebrisModelArg::Calibrated => DebrisModelName::Calibrated,
+                DebrisModelArg::Plug => DebrisModelName::Plug,
+            },
             material_file: None,
         }
     }

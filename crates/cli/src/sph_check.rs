@@ -1,4 +1,4 @@
-//! `sph run`, `sph lattice`, `sph whipple`, `sph validate`, `sph bench`: arguments, the progress bar, Ctrl-C, printing.
+//! `sph run`, `sph lattice`, `sph whipple`, `sph validate`, `sph bench` (and `sph calibrate`): arguments, the progress bar, Ctrl-C, printing.
 
 use std::path::PathBuf;
 
@@ -26,6 +26,10 @@ pub enum SphCommand {
     /// early stop) and with both integrators; bench.csv and a Pareto plot. Finished runs are
     /// kept.
     Bench(BenchArgs),
+    /// The ray tracer's debris model from SPH: a sphere on a single plate over incidence,
+    /// thickness over diameter and speed; each run's split behind and in front of the plate
+    /// becomes a point of debris-calibration.json (docs/ray-tracing.md). Finished runs are kept.
+    Calibrate(crate::calibrate::CalibrateArgs),
 }
 
 #[derive(clap::Args)]
@@ -251,6 +255,7 @@ pub fn sph(c: &SphCommand) -> Result<()> {
     let (mut scene, common) = match c {
         SphCommand::Validate(a) => return crate::validate::validate(a),
         SphCommand::Bench(a) => return bench(a),
+        SphCommand::Calibrate(a) => return crate::calibrate::calibrate(a),
         SphCommand::Run(a) => {
             let text = ricochet_pipeline::inputs::read_text(&a.scene, "scene")?;
             let mut s = Scene::from_json(&text)

@@ -616,3 +616,96 @@ pub fn validation_map(points: &[(Real, Real, bool, bool)], title: &str) -> LineC
         shade_above: None,
     }
 }
+
+/// The ray tracer's rear-wall energy against SPH's (fractions of the projectile's kinetic
+/// energy), one point per shot: the plug model open, the calibrated model filled, the line of
+/// agreement dashed.
+pub fn trace_against_sph_chart(
+    plug: &[(Real, Real)],
+    calibrated: &[(Real, Real)],
+    title: &str,
+) -> LineChart {
+    let top = plug
+        .iter()
+        .chain(calibrated)
+        .flat_map(|p| [p.0, p.1])
+        .filter(|v| v.is_finite())
+        .fold(0.05, Real::max)
+        * 1.1;
+    LineChart {
+        title: title.into(),
+        x_label: "SPH: energy the rear wall took up / projectile's".into(),
+        y_label: "ray trace: energy at the rear wall / projectile's".into(),
+        x_range: (0.0, top),
+        y_range: (0.0, top),
+        series: vec![Series {
+            label: "trace = SPH".into(),
+            points: vec![(0.0, 0.0), (top, top)],
+            color: (0, 0, 0),
+            dash: Dash::Dashed,
+        }],
+        markers: vec![
+            ricochet_plot::Markers {
+                label: "plug model".into(),
+                points: plug.to_vec(),
+                color: (200, 30, 30),
+                filled: false,
+            },
+            ricochet_plot::Markers {
+                label: "calibrated model".into(),
+                points: calibrated.to_vec(),
+                color: (30, 90, 200),
+                filled: true,
+            },
+        ],
+        shade_above: None,
+    }
+}
+
+/// A calibration quantity against incidence (deg): one solid curve per SPH series (thickness
+/// over diameter, speed), the references (the paper's reading, the plug model) dashed.
+pub fn calibration_chart(
+    title: &str,
+    y_label: &str,
+    sph: &[(String, Vec<(Real, Real)>)],
+    references: &[(String, Vec<(Real, Real)>)],
+) -> LineChart {
+    let top = sph
+        .iter()
+        .chain(references)
+        .flat_map(|s| s.1.iter().map(|p| p.1))
+        .filter(|v| v.is_finite())
+        .fold(0.1, Real::max)
+        * 1.1;
+    let mut series: Vec<Series> = sph
+        .iter()
+        .enumerate()
+        .map(|(i, (label, points))| Series {
+            label: label.clone(),
+            points: points.clone(),
+            color: ricochet_plot::palette(i),
+            dash: Dash::Solid,
+        })
+        .collect();
+    series.extend(
+        references
+            .iter()
+            .enumerate()
+            .map(|(i, (label, points))| Series {
+                label: label.clone(),
+                points: points.clone(),
+                color: if i == 0 { (0, 0, 0) } else { (120, 120, 120) },
+                dash: Dash::Dashed,
+            }),
+    );
+    LineChart {
+        title: title.into(),
+        x_label: "incidence from the plate's normal (deg)".into(),
+        y_label: y_label.into(),
+        x_range: (0.0, 80.0),
+        y_range: (0.0, top),
+        series,
+        markers: Vec::new(),
+        shade_above: None,
+    }
+}

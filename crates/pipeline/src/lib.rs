@@ -15,6 +15,7 @@ pub mod ballistic;
 pub mod blc;
 pub mod check_bench;
 pub mod database_validation;
+pub mod debris_calibration;
 pub mod design;
 pub mod design_check;
 mod error;

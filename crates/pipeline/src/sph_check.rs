@@ -11,7 +11,8 @@ pub use ricochet_scene::run::{
 };
 pub use ricochet_scene::shots::{
     default_spacing_mm, projectile_spacing_mm, thinnest_mm, thinnest_plate_mm, wall_spacing_mm,
-    LatticeShot, WhippleShot, AXI_PROJECTILE_PARTICLES, PROJECTILE_PARTICLES, WALL_PARTICLES,
+    LatticeShot, PlateShot, WhippleShot, AXI_PROJECTILE_PARTICLES, PROJECTILE_PARTICLES,
+    WALL_PARTICLES,
 };
 use ricochet_scene::{Body, Scene};
 

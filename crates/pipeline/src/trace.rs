@@ -10,7 +10,8 @@ use std::time::Instant;
 use ricochet_lattice::{Lattice, LatticeFile};
 use ricochet_materials::MaterialLibrary;
 use ricochet_raytrace::{
-    sweep_range, trace, EquationSpeed, PlugModel, Scene, SweepCell, SweepSpec, Trace, TraceOptions,
+    sweep_range, trace, CalibratedModel, DebrisModel, EquationSpeed, PlugModel, Scene, SweepCell,
+    SweepSpec, Trace, TraceOptions,
 };
 use ricochet_schonberg::coefficient_set;
 use ricochet_units::{deg, km_s, mm, to_deg, to_km_s, to_mm, Real, Vec3};
@@ -35,10 +36,52 @@ pub struct Physics {
     pub footprint_ratio: Real,
     /// Feed each ray's own slowed speed to the trajectory equations.
     pub local_speed: bool,
+    /// Which debris model splits each impact (`--debris-model`).
+    #[serde(default)]
+    pub debris_model: DebrisModelName,
     /// A user's materials file merged over the embedded library (`--materials`): the
     /// lattice's plates and the projectile may name its materials.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub material_file: Option<crate::scene::MaterialFile>,
+}
+
+/// The ray tracer's debris model by name. The plug model stays the default: the calibrated
+/// one follows SPH's rear-wall energy closer on the paper lattice's 2-D checks but misses the
+/// cell-edge impact that SPH fails in 3-D (docs/ray-tracing.md, "Against SPH").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DebrisModelName {
+    /// The table of single-plate SPH shots (`data/debris-calibration.json`,
+    /// `ricochet_raytrace::CalibratedModel`).
+    Calibrated,
+    /// The paper's split with the inelastic plug loss (`ricochet_raytrace::PlugModel`).
+    #[default]
+    Plug,
+}
+
+impl DebrisModelName {
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Calibrated => "calibrated",
+            Self::Plug => "plug",
+        }
+    }
+}
+
+/// The debris model a set-up traces with.
+#[derive(Debug, Clone, PartialEq)]
+pub enum TraceModel {
+    Plug(PlugModel),
+    Calibrated(Box<CalibratedModel>),
+}
+
+impl TraceModel {
+    pub fn as_dyn(&self) -> &dyn DebrisModel {
+        match self {
+            Self::Plug(m) => m,
+            Self::Calibrated(m) => m.as_ref(),
+        }
+    }
 }
 
 impl Physics {
@@ -61,6 +104,7 @@ impl Default for Physics {
             max_depth: 16,
             footprint_ratio: 1.0,
             local_speed: false,
+            debris_model: DebrisModelName::default(),
             material_file: None,
         }
     }
@@ -146,7 +190,7 @@ pub fn warnings(
 pub struct Setup {
     pub lattice: Lattice,
     pub scene: Scene,
-    pub model: PlugModel,
+    pub model: TraceModel,
     pub density: Real,
 }
 
@@ -186,9 +230,14 @@ impl Setup {
                 p.footprint_ratio
             )));
         }
-        let model = PlugModel {
-            footprint_ratio: p.footprint_ratio,
-            ..PlugModel::default()
+        let model = match p.debris_model {
+            DebrisModelName::Plug => TraceModel::Plug(PlugModel {
+                footprint_ratio: p.footprint_ratio,
+                ..PlugModel::default()
+            }),
+            DebrisModelName::Calibrated => TraceModel::Calibrated(Box::new(
+                CalibratedModel::embedded().context("data/debris-calibration.json")?,
+            )),
         };
         Ok(Self {
             lattice,
@@ -205,7 +254,7 @@ impl Setup {
             mm(p.diameter_mm),
             self.density,
             coefficient_set(&p.coefficients)?,
-            &self.model,
+            self.model.as_dyn(),
         );
         o.min_energy = p.min_energy_fraction;
         o.max_depth = p.max_depth;
@@ -259,8 +308,12 @@ pub struct SegmentReport {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ModelReport {
     pub name: &'static str,
-    pub footprint_ratio: Real,
-    pub ricochet_speed_ratio: Real,
+    /// The plug model's (absent for the calibrated one).
+    pub footprint_ratio: Option<Real>,
+    pub ricochet_speed_ratio: Option<Real>,
+    /// The calibrated model's table: the command that made it.
+    pub calibration: Option<String>,
+
     pub equation_speed: &'static str,
     pub min_energy_fraction: Real,
     pub max_depth: u32,
@@ -363,9 +416,20 @@ fn trace_report(s: &Setup, a: &TraceStudy, t: &Trace) -> TraceReport {
         coefficients: a.physics.coefficients.clone(),
         sound_speed_definition: a.physics.sound_speed_definition.clone(),
         model: ModelReport {
-            name: "plug",
-            footprint_ratio: s.model.footprint_ratio,
-            ricochet_speed_ratio: s.model.split.ricochet_speed,
+            name: a.physics.debris_model.name(),
+            footprint_ratio: match &s.model {
+                TraceModel::Plug(m) => Some(m.footprint_ratio),
+                TraceModel::Calibrated(_) => None,
+            },
+            ricochet_speed_ratio: match &s.model {
+                TraceModel::Plug(m) => Some(m.split.ricochet_speed),
+                TraceModel::Calibrated(_) => None,
+            },
+            calibration: match &s.model {
+                TraceModel::Plug(_) => None,
+                TraceModel::Calibrated(m) => Some(m.table.provenance.command.clone()),
+            },
+
             equation_speed: if a.physics.local_speed {
                 "local"
             } else {

@@ -188,16 +188,20 @@ fn the_paper_lattice_is_checked_stage_by_stage() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// The ray trace's worst case on the paper lattice is an impact on the cell edge (0.636 of the
-/// energy along the wall normal, over the 0.5 limit): a screen. The check runs SPH in 3-D at
-/// that case, on the panel's cell centred on the impact, and the verdict is that run's. Ended at
-/// 8 us (the debris reaches p5 at 45 mm, not the wall): the plumbing; docs/design-check.md has
-/// the full run.
+/// The ray trace's worst case on the paper lattice (the plug model, the default) is an impact
+/// on the cell edge (0.636 of the energy along the wall normal, over the 0.5 limit): a screen.
+/// The check runs SPH in 3-D at that case, on the panel's cell centred on the impact, and the
+/// verdict is that run's. Ended at 8 us (the debris reaches p5 at 45 mm, not the wall): the
+/// plumbing; docs/design-check.md has the full run.
 #[test]
 fn the_traces_flagged_worst_case_is_judged_by_sph_in_3d() {
     let dir = std::env::temp_dir().join(format!("ricochet-dc-worst-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let mut s = study(0.5);
+    assert_eq!(
+        s.physics.debris_model,
+        ricochet_pipeline::trace::DebrisModelName::Plug
+    );
     s.sph = SphPlan {
         angles_deg: Vec::new(),
         worst_angle: false,

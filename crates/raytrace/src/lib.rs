@@ -6,11 +6,16 @@
 //! [`sweep`] maps the rear-wall normal energy over incidence angle and impact offset in
 //! parallel with rayon.
 
+mod calibrated;
 mod model;
 mod scene;
 mod sweep;
 mod trace;
 
+pub use calibrated::{
+    equivalent_ratio, CalibratedModel, CalibratedSplit, CalibrationPoint, CalibrationTable,
+    Provenance, CALIBRATION_FORMAT, EMBEDDED_CALIBRATION,
+};
 pub use model::{Child, DebrisModel, ImpactContext, Outcome, PlugModel};
 pub use scene::{CastBuffer, Crossing, PlateProps, Scene};
 pub use sweep::{sweep, sweep_range, SweepCell, SweepMap, SweepSpec};
@@ -55,6 +60,9 @@ pub enum RaytraceError {
         plate: String,
         quantity: &'static str,
     },
+    /// A debris calibration table is malformed.
+    #[error("debris calibration table: {0}")]
+    Calibration(String),
 }
 
 pub(crate) fn invalid(field: &str, value: impl ToString, allowed: &str) -> RaytraceError {

@@ -41,6 +41,11 @@ pub struct ImpactContext {
     /// Projectile density (kg/m3) and diameter (m).
     pub projectile_density: Real,
     pub projectile_diameter: Real,
+    /// The incoming ray's mass over the projectile's, and its cloud's diameter where it meets
+    /// the plate (m: the projectile's at the first impact, then grown by the cloud's spread
+    /// along its path).
+    pub ray_mass: Real,
+    pub cloud_diameter: Real,
 }
 
 /// One child cloud relative to the incoming ray.
@@ -50,6 +55,9 @@ pub struct Child {
     pub mass_ratio: Real,
     /// Child speed / incoming ray speed.
     pub speed_ratio: Real,
+    /// The tangent of the half-angle at which the child's cloud spreads (0: it keeps its
+    /// diameter).
+    pub spread: Real,
 }
 
 impl Child {
@@ -116,11 +124,13 @@ impl DebrisModel for PlugModel {
             Child {
                 mass_ratio: m + p,
                 speed_ratio: s.transmitted_speed * m / (m + p),
+                spread: 0.0,
             }
         });
         let ricochet = (c.regime.has_ricochet() && r > 0.0).then_some(Child {
             mass_ratio: r,
             speed_ratio: s.ricochet_speed,
+            spread: 0.0,
         });
         Outcome {
             transmitted,
@@ -147,6 +157,8 @@ mod tests {
             crossed_thickness: 1.25e-3,
             projectile_density: 2700.0,
             projectile_diameter: 5e-3,
+            ray_mass: 1.0,
+            cloud_diameter: 5e-3,
         }
     }
 

@@ -261,6 +261,9 @@ struct Pending {
     leaving: [u32; 4],
     leaving_count: usize,
     main: bool,
+    /// The cloud's diameter at the origin (m) and the tangent of its spread half-angle.
+    diameter: Real,
+    spread: Real,
 }
 
 impl Pending {
@@ -361,6 +364,8 @@ pub fn trace_with(
         leaving: [0; 4],
         leaving_count: 0,
         main: true,
+        diameter: opts.diameter,
+        spread: 0.0,
     }];
     let mut last_main_dir = d0;
     while let Some(ray) = stack.pop() {
@@ -488,6 +493,8 @@ pub fn trace_with(
         seg.warnings = angles.warnings;
         out.warnings = out.warnings.union(angles.warnings);
         out.warned_impacts += !angles.warnings.is_empty() as u32;
+        // The cloud has spread on its way from its origin to the plate.
+        let cloud_diameter = ray.diameter + 2.0 * hit.t_in * ray.spread;
         let outcome = opts.model.outcome(&ImpactContext {
             incidence: theta,
             regime: angles.regime,
@@ -497,6 +504,8 @@ pub fn trace_with(
             crossed_thickness: (hit.t_out - hit.t_in) * cos_t,
             projectile_density: opts.projectile_density,
             projectile_diameter: opts.diameter,
+            ray_mass: ray.mass,
+            cloud_diameter,
         });
         let tang = ray.dir - n * cos_t;
         let tn = tang.norm();
@@ -524,6 +533,8 @@ pub fn trace_with(
                 leaving: [hit.solid as u32, 0, 0, 0],
                 leaving_count: 1,
                 main: false,
+                diameter: cloud_diameter,
+                spread: c.spread,
             };
             children_energy += child.energy();
             push_child(child, opts, &mut stack, &mut out, id, solid.name.as_str())?;
@@ -541,6 +552,8 @@ pub fn trace_with(
                 leaving: hit.group,
                 leaving_count: hit.count,
                 main: ray.main,
+                diameter: cloud_diameter,
+                spread: c.spread,
             };
             if ray.main {
                 last_main_dir = child.dir;
