@@ -127,6 +127,12 @@ impl Debris {
                 }
             }
         }
+        // In r-z the rings' radial momentum cancels in the whole body: only the axial is real.
+        if self.axi {
+            for t in &mut sides {
+                t.momentum_kg_m_s[0] = 0.0;
+            }
+        }
         // Across each side's mean velocity, in a second pass (a reflection leaves the square of
         // the cross component as it is).
         let mean: Vec<([Real; 3], Real)> = sides
