@@ -128,3 +128,33 @@ fn the_rear_wall_takes_up_the_energy_of_the_planar_impact() {
         "absorbed {got:.4} of the flyer's energy, planar impact {expected:.4}"
     );
 }
+
+/// The comparison's statistics by hand, and its shots: every angle at every offset unless the
+/// pairs are named, each refused outside the paper lattice's half cell with the flag.
+#[test]
+fn the_comparison_counts_its_shots_and_correlates_by_hand() {
+    use ricochet_pipeline::debris_calibration::compare::{correlation, ComparisonStudy};
+    assert!((correlation(&[1.0, 2.0, 3.0], &[2.0, 4.0, 6.0]) - 1.0).abs() < 1e-12);
+    assert!((correlation(&[1.0, 2.0, 3.0], &[3.0, 2.0, 1.0]) + 1.0).abs() < 1e-12);
+    // x = (-1, 0, 1), y = (1, -2, 1): no linear trend.
+    assert!(correlation(&[-1.0, 0.0, 1.0], &[1.0, -2.0, 1.0]).abs() < 1e-12);
+    assert!(correlation(&[1.0, 1.0], &[1.0, 2.0]).is_nan());
+    let d = ComparisonStudy::default();
+    assert_eq!(
+        d.pairs().len(),
+        21,
+        "the default set: 7 angles at 3 offsets"
+    );
+    d.check().unwrap();
+    let named = ComparisonStudy {
+        shots: Some(vec![(0.0, 0.0), (30.0, 12.5)]),
+        ..ComparisonStudy::default()
+    };
+    assert_eq!(named.pairs(), [(0.0, 0.0), (30.0, 12.5)]);
+    let far = ComparisonStudy {
+        shots: Some(vec![(0.0, 40.0)]),
+        ..ComparisonStudy::default()
+    };
+    let e = far.check().unwrap_err().to_string();
+    assert!(e.contains("--compare-shots") && e.contains("40 mm"), "{e}");
+}
