@@ -313,7 +313,6 @@ pub struct ModelReport {
     pub ricochet_speed_ratio: Option<Real>,
     /// The calibrated model's table: the command that made it.
     pub calibration: Option<String>,
-
     pub equation_speed: &'static str,
     pub min_energy_fraction: Real,
     pub max_depth: u32,
@@ -404,6 +403,10 @@ fn trace_report(s: &Setup, a: &TraceStudy, t: &Trace) -> TraceReport {
         energy_fraction,
     };
     let d = t.main_path.final_direction;
+    let (footprint_ratio, ricochet_speed_ratio, calibration) = match &s.model {
+        TraceModel::Plug(m) => (Some(m.footprint_ratio), Some(m.split.ricochet_speed), None),
+        TraceModel::Calibrated(m) => (None, None, Some(m.table.provenance.command.clone())),
+    };
     TraceReport {
         lattice: s.lattice.name.clone(),
         incidence_deg: a.angle_deg,
@@ -417,19 +420,9 @@ fn trace_report(s: &Setup, a: &TraceStudy, t: &Trace) -> TraceReport {
         sound_speed_definition: a.physics.sound_speed_definition.clone(),
         model: ModelReport {
             name: a.physics.debris_model.name(),
-            footprint_ratio: match &s.model {
-                TraceModel::Plug(m) => Some(m.footprint_ratio),
-                TraceModel::Calibrated(_) => None,
-            },
-            ricochet_speed_ratio: match &s.model {
-                TraceModel::Plug(m) => Some(m.split.ricochet_speed),
-                TraceModel::Calibrated(_) => None,
-            },
-            calibration: match &s.model {
-                TraceModel::Plug(_) => None,
-                TraceModel::Calibrated(m) => Some(m.table.provenance.command.clone()),
-            },
-
+            footprint_ratio,
+            ricochet_speed_ratio,
+            calibration,
             equation_speed: if a.physics.local_speed {
                 "local"
             } else {

@@ -139,6 +139,7 @@ impl CalibrationTable {
                 self.points.len()
             )));
         }
+        let mut seen = vec![false; nodes];
         for p in &self.points {
             let fields = [
                 ("transmitted_mass_ratio", p.transmitted_mass_ratio, 20.0),
@@ -176,16 +177,12 @@ impl CalibrationTable {
                     ));
                 }
             }
-            if self.index(p).is_none() {
+            let Some(k) = self.index(p) else {
                 return Err(table_error(format!(
                     "point `{}` ({} deg, t/d {}, {} km/s) is not on the grid",
                     p.run, p.incidence_deg, p.thickness_over_diameter, p.speed_km_s
                 )));
-            }
-        }
-        let mut seen = vec![false; nodes];
-        for p in &self.points {
-            let k = self.index(p).unwrap_or(0);
+            };
             if seen[k] {
                 return Err(table_error(format!("grid node of `{}` given twice", p.run)));
             }

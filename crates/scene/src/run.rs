@@ -649,7 +649,7 @@ impl<'a> Ctx<'a> {
             first_contact_shock,
             bumper_hole_mm: hole,
             bumper_aperture_mm: obs.state.aperture.or_else(|| obs.bumper_aperture(&sim)),
-            bumper_split: obs.bumper_split(&sim),
+            bumper_split: obs.bumper_split(&sim, self.initial_kinetic),
             first_contacts,
             cloud_angles_deg,
             kinetic_energy,

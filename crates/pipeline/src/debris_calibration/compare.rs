@@ -195,52 +195,50 @@ pub fn compare(
     let mut rows = Vec::new();
     let pairs = study.pairs();
     let n = pairs.len();
-    {
-        for (angle, offset) in pairs {
-            let name = format!("a{angle}-o{offset}-{}", study.dimension.name());
-            progress(&name, rows.len(), n);
-            let shot = LatticeShot {
-                lattice: "zheng2025".into(),
-                angle_deg: angle,
-                velocity_km_s: study.velocity_km_s,
-                diameter_mm: study.diameter_mm,
-                offset_mm: offset,
-                projectile_material: "al6061-paper".into(),
-                dimension: study.dimension,
-                particle_spacing_mm: study.particle_spacing_mm,
-                end_time_us: study.end_time_us,
-                cells: LatticeCells::One,
-                allow_thin: study.dimension == Dimension::Three,
-            };
-            let (r, _) = run_kept(&out.join("runs").join(&name), &shot.scene()?, stop)?;
-            match r["stop_reason"].as_str() {
-                Some("interrupted") => return Err(message(format!("interrupted in {name}"))),
-                Some("failed") => {
-                    return Err(message(format!(
-                        "{name} failed: {}",
-                        r["error"].as_str().unwrap_or("no reason recorded")
-                    )))
-                }
-                _ => {}
+    for (angle, offset) in pairs {
+        let name = format!("a{angle}-o{offset}-{}", study.dimension.name());
+        progress(&name, rows.len(), n);
+        let shot = LatticeShot {
+            lattice: "zheng2025".into(),
+            angle_deg: angle,
+            velocity_km_s: study.velocity_km_s,
+            diameter_mm: study.diameter_mm,
+            offset_mm: offset,
+            projectile_material: "al6061-paper".into(),
+            dimension: study.dimension,
+            particle_spacing_mm: study.particle_spacing_mm,
+            end_time_us: study.end_time_us,
+            cells: LatticeCells::One,
+            allow_thin: study.dimension == Dimension::Three,
+        };
+        let (r, _) = run_kept(&out.join("runs").join(&name), &shot.scene()?, stop)?;
+        match r["stop_reason"].as_str() {
+            Some("interrupted") => return Err(message(format!("interrupted in {name}"))),
+            Some("failed") => {
+                return Err(message(format!(
+                    "{name} failed: {}",
+                    r["error"].as_str().unwrap_or("no reason recorded")
+                )))
             }
-            let k0 = r["initial_kinetic_energy_j"].as_f64().unwrap_or(0.0);
-            let wall = &r["rear_wall"];
-            let absorbed = wall["absorbed_energy_j"].as_f64().unwrap_or(0.0);
-            let plug = study.trace(angle, offset, DebrisModelName::Plug)?;
-            let cal = study.trace(angle, offset, DebrisModelName::Calibrated)?;
-            rows.push(ComparisonRow {
-                angle_deg: angle,
-                offset_mm: offset,
-                sph_verdict: r["verdict"].as_str().unwrap_or("none").into(),
-                sph_rear_wall_fraction: absorbed / k0.max(Real::MIN_POSITIVE),
-                plug_rear_wall_fraction: plug.0,
-                plug_rear_wall_normal_fraction: plug.1,
-                calibrated_rear_wall_fraction: cal.0,
-                calibrated_rear_wall_normal_fraction: cal.1,
-                sph_wall_time_s: r["wall_time_s"].as_f64().unwrap_or(Real::NAN),
-                run: name,
-            });
+            _ => {}
         }
+        let k0 = r["initial_kinetic_energy_j"].as_f64().unwrap_or(0.0);
+        let wall = &r["rear_wall"];
+        let absorbed = wall["absorbed_energy_j"].as_f64().unwrap_or(0.0);
+        let plug = study.trace(angle, offset, DebrisModelName::Plug)?;
+        let cal = study.trace(angle, offset, DebrisModelName::Calibrated)?;
+        rows.push(ComparisonRow {
+            angle_deg: angle,
+            offset_mm: offset,
+            sph_verdict: r["verdict"].as_str().unwrap_or("none").into(),
+            sph_rear_wall_fraction: absorbed / k0.max(Real::MIN_POSITIVE),
+            plug_rear_wall_fraction: plug.0,
+            plug_rear_wall_normal_fraction: plug.1,
+            calibrated_rear_wall_fraction: cal.0,
+            calibrated_rear_wall_normal_fraction: cal.1,
+            sph_wall_time_s: r["wall_time_s"].as_f64().unwrap_or(Real::NAN),
+            run: name,
+        });
     }
     let col = |f: fn(&ComparisonRow) -> Real| rows.iter().map(f).collect::<Vec<_>>();
     let sph = col(|r| r.sph_rear_wall_fraction);

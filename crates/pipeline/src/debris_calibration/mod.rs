@@ -216,6 +216,12 @@ fn write_figures(
         .map(|&a| (a, paper.split(ricochet_units::deg(a)).ricochet_mass))
         .collect();
     let plug = ricochet_raytrace::PlugModel::default();
+    let lib = ricochet_materials::MaterialLibrary::embedded()?;
+    let density = |name: &str| -> Result<Real> { Ok(lib.get(name)?.density) };
+    let (plate_density, projectile_density) = (
+        density(&study.plate_material)?,
+        density(&study.projectile_material)?,
+    );
     let plug_energy = |td: Real, transmitted: bool| -> Vec<(Real, Real)> {
         angles
             .iter()
@@ -226,10 +232,10 @@ fn write_figures(
                     incidence: ricochet_units::deg(a),
                     regime,
                     speed: 6.5e3,
-                    plate_density: 2670.0,
+                    plate_density,
                     plate_thickness: td * study.diameter_mm * 1e-3,
                     crossed_thickness: td * study.diameter_mm * 1e-3,
-                    projectile_density: 2700.0,
+                    projectile_density,
                     projectile_diameter: study.diameter_mm * 1e-3,
                     ray_mass: 1.0,
                     cloud_diameter: study.diameter_mm * 1e-3,

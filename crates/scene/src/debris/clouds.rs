@@ -25,15 +25,10 @@ impl Debris {
     pub(super) fn classify<const D: usize>(&mut self, sim: &Simulation<D>) {
         let p = &sim.particles;
         let n = p.len();
-        let is_debris = |i: usize| {
-            let id = p.id[i] as usize;
-            let part = &self.parts[p.body[i] as usize];
-            let x = lift3(&p.x[i]);
-            part.role == PartRole::Projectile
-                || (p.damage[i] >= 1.0
-                    && dot(&sub(&x, &self.x0[id]), &sub(&x, &self.x0[id])).sqrt() > part.spacing_m)
-        };
-        let debris: Vec<usize> = (0..n).into_par_iter().filter(|&i| is_debris(i)).collect();
+        let debris: Vec<usize> = (0..n)
+            .into_par_iter()
+            .filter(|&i| self.is_debris(sim, i))
+            .collect();
         if debris.is_empty() {
             return;
         }

@@ -167,8 +167,6 @@ pub struct Debris {
     gauge_window_s: Real,
     /// The run's dimension (2 or 3).
     dims: usize,
-    /// The projectile's kinetic energy at the start (J, the model's particles).
-    projectile_kinetic0: Real,
     pub state: DebrisState,
 }
 
@@ -233,10 +231,6 @@ impl Debris {
                 .map(|q| q.spacing_m)
                 .fold(Real::INFINITY, Real::min)
             / speed.max(1.0);
-        let projectile_kinetic0 = (0..n)
-            .filter(|&i| parts[p.body[i] as usize].role == PartRole::Projectile)
-            .map(|i| 0.5 * p.mass[i] * p.v[i].iter().map(|c| c * c).sum::<Real>())
-            .sum();
         let state = DebrisState {
             contact: vec![-1; n],
             side_in: vec![0; n],
@@ -271,7 +265,6 @@ impl Debris {
             gauge_depth_m: 0.0,
             gauge_window_s: 0.0,
             dims: D,
-            projectile_kinetic0,
             state,
         }
     }
@@ -297,6 +290,18 @@ impl Debris {
         // A checkpoint from before the first contacts were kept.
         self.state.first_contact.resize(self.parts.len(), None);
         Ok(())
+    }
+
+    /// Whether particle `i` is debris: projectile material, or shield material fully failed
+    /// and moved more than its spacing from where it started.
+    pub(super) fn is_debris<const D: usize>(&self, sim: &Simulation<D>, i: usize) -> bool {
+        let p = &sim.particles;
+        let part = &self.parts[p.body[i] as usize];
+        if part.role == PartRole::Projectile {
+            return true;
+        }
+        let d = sub(&lift3(&p.x[i]), &self.x0[p.id[i] as usize]);
+        p.damage[i] >= 1.0 && dot(&d, &d).sqrt() > part.spacing_m
     }
 
     /// The body-to-id record of the first particles: body per id (for frames after a restart).

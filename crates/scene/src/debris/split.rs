@@ -6,8 +6,9 @@
 //! single-plate shots calibrate it (`ricochet sph calibrate`, docs/ray-tracing.md).
 //!
 //! The sides are cut by position along the bumper's normal against its faces at the start, each
-//! side's material faster than 1 % of the impact speed and not heading back into the plate. Bumper material counts only as debris (fully
-//! damaged and moved more than a spacing): a plate that bulges but holds stays in the plate.
+//! side's material faster than 1 % of the impact speed and not heading back into the plate.
+//! Bumper material counts only as debris (fully damaged and moved more than a spacing): a plate
+//! that bulges but holds stays in the plate.
 
 use ricochet_sph::Simulation;
 use ricochet_units::Real;
@@ -53,7 +54,13 @@ pub struct BumperSplit {
 
 impl Debris {
     /// The split of the bumper's impact now; `None` without a bumper or a projectile.
-    pub fn bumper_split<const D: usize>(&self, sim: &Simulation<D>) -> Option<BumperSplit> {
+    /// `projectile_kinetic_j` is the projectile's kinetic energy at the start (the whole
+    /// scene's, the built scene's `initial_kinetic`).
+    pub fn bumper_split<const D: usize>(
+        &self,
+        sim: &Simulation<D>,
+        projectile_kinetic_j: Real,
+    ) -> Option<BumperSplit> {
         let b = self.parts.iter().position(|q| q.role == PartRole::Bumper)?;
         let proj = self
             .parts
@@ -86,12 +93,10 @@ impl Debris {
             if body != b && body != proj {
                 continue;
             }
-            let id = p.id[i] as usize;
             let x = lift3(&p.x[i]);
             let v = lift3(&p.v[i]);
             let is_proj = body == proj;
-            let moved = dot(&sub(&x, &self.x0[id]), &sub(&x, &self.x0[id])).sqrt();
-            let debris = is_proj || (p.damage[i] >= 1.0 && moved > self.parts[b].spacing_m);
+            let debris = self.is_debris(sim, i);
             // A side's material has left the plate: faster than the observer's `slow` (1 % of
             // the impact speed) and not heading back into it (within 60 deg of the normal into
             // the plate). What lies in front of the struck face at rest or still moving into it
@@ -195,7 +200,7 @@ impl Debris {
         Some(BumperSplit {
             plate: self.parts[b].name.clone(),
             projectile_mass_g: m0 * copies * 1e3,
-            projectile_kinetic_energy_j: self.projectile_kinetic0 * copies,
+            projectile_kinetic_energy_j: projectile_kinetic_j,
             transmitted,
             ricochet,
             in_plate,
