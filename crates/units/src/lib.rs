@@ -7,6 +7,9 @@
 //! empirical equations whose native units are part of their definition.
 
 pub mod arr;
+pub mod fit;
+
+pub use fit::least_squares;
 
 /// The scalar type used throughout.
 pub type Real = f64;
