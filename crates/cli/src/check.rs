@@ -69,6 +69,10 @@ pub struct DesignCheckArgs {
     /// The sweep's tolerance: half-width of each point's final bracket (mm).
     #[arg(long = "blc-tolerance-mm", value_name = "MM", default_value_t = 0.1)]
     blc_tolerance_mm: Real,
+    /// A candidate lattice file to judge beside the original (e.g. `ricochet optimise`'s
+    /// DIR/best-lattice.json) instead of the ray trace optimiser's.
+    #[arg(long, value_name = "FILE")]
+    candidate: Option<String>,
     /// Print report.json to standard output.
     #[arg(long)]
     json: bool,
@@ -104,6 +108,7 @@ pub fn design_check(a: &DesignCheckArgs) -> Result<()> {
                 axisymmetric: false,
                 worst_case_3d_spacings_mm: Vec::new(),
                 candidate_angles_deg: Vec::new(),
+                comparison_spacing_factors: Vec::new(),
                 ..SphPlan::default()
             }
         } else {
@@ -132,6 +137,7 @@ pub fn design_check(a: &DesignCheckArgs) -> Result<()> {
         } else {
             None
         },
+        candidate_lattice: a.candidate.as_deref().map(lattice_file).transpose()?,
     };
     let mut at = (0, 0);
     let r = run(&study, &a.out, &mut |e| {

@@ -7,6 +7,7 @@ mod ballistic;
 mod blc;
 mod calibrate;
 mod check;
+mod optimise;
 mod rays;
 mod sph;
 mod sph_check;
@@ -60,6 +61,10 @@ enum Command {
     /// The whole pipeline on a candidate lattice: analytic design, ray-trace sweep, SPH and
     /// ballistic-limit stages, report.json and report.html (also `cargo xtask design-check`).
     DesignCheck(check::DesignCheckArgs),
+    /// The lattice's plate inclinations searched for the largest SPH critical diameter over the
+    /// incidence envelope, the calibrated ray trace ordering the candidates and SPH judging
+    /// them (kept and resumable in DIR; docs/design-loop.md).
+    Optimise(optimise::OptimiseArgs),
     /// The seeded numerical-stability battery over the whole chain (also `cargo xtask stress`).
     Stress(sph::StressArgs),
 }
@@ -104,6 +109,7 @@ fn main() {
         Command::Sph(c) => sph_check::sph(c),
         Command::Stress(a) => sph::stress(a),
         Command::DesignCheck(a) => check::design_check(a),
+        Command::Optimise(a) => optimise::optimise(a),
     };
     if let Err(e) = r {
         eprintln!("error: {e:#}");

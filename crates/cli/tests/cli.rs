@@ -540,6 +540,31 @@ fn trace_and_sweep_reject_bad_input_naming_the_field() {
             vec!["sph", "calibrate", "--compare", "--compare-offsets", "50"],
             "--compare-offsets: 50 mm",
         ),
+        (vec!["optimise", "--angles", "0,80"], "--angles = 80 deg"),
+        (vec!["optimise", "--bounds", "p1:5"], "--bounds: `p1:5`"),
+        (vec!["optimise", "--bounds", "p1:5:x"], "`x` in `p1:5:x`"),
+        (
+            vec!["optimise", "--bounds", "p9:5:10"],
+            "`p9` is not an inclined plate group",
+        ),
+        (
+            vec!["optimise", "--debris-model", "guess"],
+            "--debris-model",
+        ),
+        (vec!["optimise", "--jobs", "0"], "--jobs = 0"),
+        (vec!["optimise", "--velocity", "-1"], "--velocity = -1 km/s"),
+        (
+            vec!["optimise", "--confirm-spacing", "1.5"],
+            "--confirm-spacing = 1.5",
+        ),
+        (
+            vec!["optimise", "--tolerance-mm", "9"],
+            "--tolerance-mm = 9 mm",
+        ),
+        (
+            vec!["design-check", "--candidate", "/nonexistent/c.json"],
+            "/nonexistent/c.json",
+        ),
     ] {
         let (code, _, err) = ricochet(&args);
         assert_eq!(code, 2, "{args:?}: {err}");

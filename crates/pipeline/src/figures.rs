@@ -709,3 +709,41 @@ pub fn calibration_chart(
         shade_above: None,
     }
 }
+
+/// The centre cell's plates of a lattice, without rays: a design's section at equal scales.
+pub fn lattice_diagram(l: &Lattice, title: &str) -> Diagram {
+    let half = to_mm(l.cell_width) / 2.0;
+    let mut polygons = Vec::new();
+    let (mut z0, mut z1) = (Real::INFINITY, Real::NEG_INFINITY);
+    for p in &l.plates {
+        let pts: Vec<(f64, f64)> = p
+            .section_corners(0.0)
+            .iter()
+            .map(|q| (to_mm(q.x), to_mm(q.y)))
+            .collect();
+        for q in &pts {
+            z0 = z0.min(q.1);
+            z1 = z1.max(q.1);
+        }
+        let fill = match p.role {
+            Role::Bumper | Role::RearWall => (90, 90, 90),
+            Role::Side => (70, 110, 170),
+            Role::Inclined => (140, 140, 140),
+        };
+        polygons.push(Polygon { points: pts, fill });
+    }
+    if !z0.is_finite() {
+        (z0, z1) = (0.0, 1.0);
+    }
+    Diagram {
+        title: title.to_string(),
+        x_label: "x across the cell (mm)".into(),
+        y_label: "depth z (mm)".into(),
+        x_range: (-half - 2.0, half + 2.0),
+        y_range: (z0 - 2.0, z1 + 2.0),
+        polygons,
+        strokes: Vec::new(),
+        dots: Vec::new(),
+        legend: Vec::new(),
+    }
+}

@@ -18,6 +18,7 @@ pub mod database_validation;
 pub mod debris_calibration;
 pub mod design;
 pub mod design_check;
+pub mod design_loop;
 mod error;
 pub mod figures;
 pub mod inputs;

@@ -32,8 +32,12 @@ fn study(limit: f64) -> DesignCheckStudy {
             spacing_factors: vec![1.4],
             // The optimised candidate's check at 0 deg, as short.
             candidate_angles_deg: vec![0.0],
+            // The comparison by critical diameter is the third test's.
+            comparison_spacing_factors: Vec::new(),
+            comparison_tolerance_mm: 0.25,
         },
         blc: None,
+        candidate_lattice: None,
     }
 }
 
@@ -256,4 +260,72 @@ fn the_traces_flagged_worst_case_is_judged_by_sph_in_3d() {
         "the old edge's p5 apex on the new axis"
     );
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A given candidate (the paper lattice with p1 turned to 28 deg, as `ricochet optimise`'s
+/// best) is compared with the original by SPH critical diameter at the same spacing: the report's
+/// `design_comparison` has both areal densities as the lattices' plates give them, a bracket of
+/// at most two tolerances for each, each side's verdict at the checked angle as its SPH check
+/// read it, and the page draws the two lattices and their brackets.
+#[test]
+fn a_given_candidate_is_compared_by_sph_critical_diameter() {
+    let dir = std::env::temp_dir().join(format!("ricochet-dc-cmp-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut s = study(0.9);
+    let turned =
+        ricochet_lattice::edit::with_inclinations(&s.lattice, &[("p1".into(), 28.0)]).unwrap();
+    s.candidate_lattice = Some(turned.clone());
+    s.sph.spacing_factors = Vec::new();
+    s.sph.comparison_spacing_factors = vec![1.0];
+    s.sph.comparison_tolerance_mm = 1.0;
+    let r = run(&s, &dir, &mut |_| {}).unwrap();
+    let c = r.design_comparison.as_ref().expect("design_comparison");
+    assert_eq!(c.dimension, "2d");
+    assert_eq!((c.velocity_km_s, c.angle_deg), (6.23, 0.0));
+    let lib = ricochet_materials::MaterialLibrary::embedded().unwrap();
+    let areal = |l| ricochet_pipeline::blc::whipples::areal_density_kg_m2(l, &lib).unwrap();
+    assert!((c.original.areal_density_kg_m2 - areal(&s.lattice)).abs() < 1e-9);
+    assert!((c.candidate.areal_density_kg_m2 - areal(&turned)).abs() < 1e-9);
+    // `ricochet blc`'s figure for the paper lattice.
+    assert!(
+        (c.original.areal_density_kg_m2 - 22.93).abs() < 0.01,
+        "{c:?}"
+    );
+    assert!((c.candidate.inclinations_deg["p1"] - 28.0).abs() < 1e-3);
+    for side in [&c.original, &c.candidate] {
+        assert_eq!(side.brackets.len(), 1);
+        let b = &side.brackets[0];
+        assert!(
+            b.pass_mm < b.fail_mm && b.fail_mm - b.pass_mm <= 2.0 + 1e-9,
+            "{b:?}"
+        );
+        assert!((side.sph_critical_diameter_mm - 0.5 * (b.pass_mm + b.fail_mm)).abs() < 1e-12);
+        assert_eq!(side.verdicts.len(), 1);
+        assert!(
+            ["pass", "critical", "fail"].contains(&side.verdicts[0].verdict.as_str()),
+            "{side:?}"
+        );
+    }
+    // The original's verdict is its SPH stage's 0-deg check.
+    let case = r.stages[2].sph_cases();
+    let v0 = case.iter().find(|k| k.case == "2d-0deg").unwrap();
+    assert_eq!(
+        v0.summary["rear_wall"]["verdict"].as_str().unwrap(),
+        c.original.verdicts[0].verdict
+    );
+    let cand = r.stages.iter().find(|s| s.stage == "candidate").unwrap();
+    assert!(cand.report["optimiser"].is_null());
+    for f in [
+        "candidate/lattices.svg",
+        "candidate/limits.svg",
+        "candidate/limits.png",
+    ] {
+        assert!(dir.join(f).is_file(), "{f}");
+    }
+    let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
+    assert!(html.contains("candidate/lattices.svg") && html.contains("candidate/limits.svg"));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("report.json")).unwrap()).unwrap();
+    assert!(json["design_comparison"]["candidate"]["sph_critical_diameter_mm"].is_number());
+    let _ = std::fs::remove_dir_all(&dir);
 }

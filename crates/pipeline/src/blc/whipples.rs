@@ -37,7 +37,18 @@ pub struct ComparisonWhipple {
 /// joints' overlaps, about t^2 each, counted twice: about 3 % on the paper lattice).
 pub fn lattice_mass(lattice: &str) -> Result<(Real, Real)> {
     let f = lattice_file(lattice)?;
-    let lib = MaterialLibrary::embedded()?;
+    Ok((
+        same_thickness_whipple(lattice)?.total_thickness_mm,
+        areal_density_kg_m2(&f, &MaterialLibrary::embedded()?)?,
+    ))
+}
+
+/// A lattice file's areal density (kg/m2), as [`lattice_mass`] counts it, its materials from
+/// `lib`.
+pub fn areal_density_kg_m2(
+    f: &ricochet_lattice::LatticeFile,
+    lib: &MaterialLibrary,
+) -> Result<Real> {
     let mut mass = 0.0;
     for p in &f.plates {
         let (dx, dz) = (p.to_mm[0] - p.from_mm[0], p.to_mm[1] - p.from_mm[1]);
@@ -47,10 +58,7 @@ pub fn lattice_mass(lattice: &str) -> Result<(Real, Real)> {
             * 1e-3
             * lib.get(&p.material)?.density;
     }
-    Ok((
-        same_thickness_whipple(lattice)?.total_thickness_mm,
-        mass / (f.cell_width_mm * 1e-3),
-    ))
+    Ok(mass / (f.cell_width_mm * 1e-3))
 }
 
 /// The Whipple of the lattice's bumper and rear wall at its depth, in 6061.

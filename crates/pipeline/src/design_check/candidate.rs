@@ -1,5 +1,7 @@
-//! The candidate stage: the lattice's plate inclinations optimised by the ray trace, and the
-//! candidate checked by SPH beside the original.
+//! The candidate stage: the lattice's plate inclinations optimised by the ray trace (or the
+//! lattice given with `--candidate`, such as `ricochet optimise`'s best), the candidate checked
+//! by SPH beside the original, and the two compared by SPH critical diameter
+//! (`comparison.rs`).
 
 use super::report::Event;
 use super::report::Status;
@@ -14,6 +16,9 @@ use ricochet_units::Real;
 use crate::error::Result;
 use crate::trace::run_sweep;
 
+use super::comparison::{compare, AngleVerdict};
+use super::figures::comparison_figures;
+use super::report::SphCaseReport;
 use super::sph::sph_stage;
 use super::trace::sweep_study;
 
@@ -24,6 +29,7 @@ use super::trace::sweep_study;
 pub(super) fn candidate_stage(
     study: &DesignCheckStudy,
     dir: &Path,
+    done: &[StageRecord],
     progress: &mut dyn FnMut(Event),
 ) -> Result<StageRecord> {
     let not_run = |note: String| StageRecord {
@@ -45,61 +51,32 @@ pub(super) fn candidate_stage(
         captions: Default::default(),
         report: serde_json::Value::Null,
     };
-    let Some(opt) = study.request.as_ref().and_then(|r| r.optimise.as_ref()) else {
-        return Ok(not_run(
-            "no optimiser bounds (the design request's `optimise.bounds_deg`)".into(),
-        ));
-    };
-    let groups = ricochet_lattice::edit::groups(&study.lattice);
-    let bounds: std::collections::BTreeMap<String, [Real; 2]> = opt
-        .bounds_deg
-        .iter()
-        .filter(|(n, _)| groups.iter().any(|g| &g.name == *n))
-        .map(|(n, b)| (n.clone(), *b))
-        .collect();
-    if bounds.is_empty() {
-        return Ok(not_run(format!(
-            "the request's bounds ({}) name no inclined plate group of the lattice",
-            opt.bounds_deg
-                .keys()
-                .cloned()
-                .collect::<Vec<_>>()
-                .join(", ")
-        )));
-    }
     let out = dir.join("candidate");
-    let mut s = crate::lattice_optimise::LatticeOptimiseStudy::new(
-        &study.lattice_name,
-        &study.lattice,
-        &study.physics,
-        bounds,
-    );
-    s.monotone = opt.monotone;
-    let o = crate::lattice_optimise::optimise(&s)?;
+    let (candidate, optimiser, changes) = match &study.candidate_lattice {
+        Some(l) => {
+            let before = ricochet_lattice::edit::groups(&study.lattice);
+            let changes: Vec<String> = ricochet_lattice::edit::groups(l)
+                .iter()
+                .map(|g| {
+                    let was = before
+                        .iter()
+                        .find(|b| b.name == g.name)
+                        .map_or(Real::NAN, |b| b.inclination_deg);
+                    format!("{} {:.1} -> {:.1} deg", g.name, was, g.inclination_deg)
+                })
+                .collect();
+            (l.clone(), None, changes)
+        }
+        None => match optimised(study, &out, progress)? {
+            Ok((o, changes)) => (o.lattice.clone(), Some(o), changes),
+            Err(note) => return Ok(not_run(note)),
+        },
+    };
     let path = out.join("lattice.json");
-    crate::write_json(&path, &o.lattice)?;
-    crate::write_json(&out.join("optimiser.json"), &o)?;
-    let changes: Vec<String> = o
-        .groups
-        .iter()
-        .map(|g| format!("{} {:.1} -> {:.1} deg", g.group, g.before_deg, g.after_deg))
-        .collect();
-    progress(Event::Step {
-        name: "candidate",
-        what: format!(
-            "optimised by the trace: {} ({} candidates, {} refused)",
-            changes.join(", "),
-            o.evaluations,
-            o.refused
-        ),
-        done: 1,
-        total: None,
-        elapsed_s: o.wall_time_s,
-        eta_s: None,
-    });
+    crate::write_json(&path, &candidate)?;
     let cand = DesignCheckStudy {
         lattice_name: path.to_string_lossy().into_owned(),
-        lattice: o.lattice.clone(),
+        lattice: candidate.clone(),
         sph: SphPlan {
             angles_deg: study.sph.candidate_angles_deg.clone(),
             worst_angle: false,
@@ -111,33 +88,29 @@ pub(super) fn candidate_stage(
             offsets_mm: Vec::new(),
             spacing_factors: Vec::new(),
             candidate_angles_deg: Vec::new(),
+            comparison_spacing_factors: Vec::new(),
+            comparison_tolerance_mm: study.sph.comparison_tolerance_mm,
         },
         blc: None,
+        candidate_lattice: None,
         ..study.clone()
     };
     let limit = study.criteria.max_normal_energy_fraction;
-    let mut verdicts = vec![Verdict {
-        stage: "candidate".into(),
-        criterion: "the lattice optimised by the ray trace (cost: worst plus mean rear-wall normal energy over incidence 0-75 deg by 5 and offsets about 1 mm apart across the cell, its edges included, ricochets followed)".into(),
-        value: Some(o.after.value()),
-        limit: None,
-        unit: "fraction of incident kinetic energy".into(),
-        status: Status::Info,
-        note: format!(
-            "{}; cost {:.4} -> {:.4} (worst {:.4} -> {:.4}, mean {:.4} -> {:.4}); {} candidates in {:.1} s, {} refused by the lattice rules; written to candidate/lattice.json",
-            changes.join(", "),
-            o.before.value(),
-            o.after.value(),
-            o.before.worst,
-            o.after.worst,
-            o.before.mean,
-            o.after.mean,
-            o.evaluations,
-            o.wall_time_s,
-            o.refused
-        ),
-        judges: None,
-    }];
+    let mut verdicts = Vec::new();
+    if let Some(o) = &optimiser {
+        verdicts.push(optimiser_row(o, &changes));
+    } else {
+        verdicts.push(Verdict {
+            stage: "candidate".into(),
+            criterion: "the candidate lattice given (--candidate)".into(),
+            value: None,
+            limit: None,
+            unit: String::new(),
+            status: Status::Info,
+            note: format!("{}; written to candidate/lattice.json", changes.join(", ")),
+            judges: None,
+        });
+    }
     // The candidate's trace, as the trace stage judges the original.
     let sweep = sweep_study(&cand);
     let (png, svg) = (out.join("sweep.png"), out.join("sweep.svg"));
@@ -216,6 +189,97 @@ pub(super) fn candidate_stage(
         }
         figures.push(key);
     }
+    // The comparison by SPH critical diameter, when both lattices' checks ran.
+    let original_cases = done
+        .iter()
+        .find(|r| r.stage == "sph")
+        .and_then(|r| r.sph_cases_if_run());
+    let comparison = match (&sph_cases, original_cases) {
+        (Some(c), Some(o)) if !study.sph.comparison_spacing_factors.is_empty() => {
+            let angles = &study.sph.candidate_angles_deg;
+            // About five runs a bracket (measured: 4-5 at 0.25 mm on the paper lattice), each as
+            // long as the original's 2-D 0-deg check at that spacing (finer: as the cube), two
+            // at once (1.55 times faster on 2 cores).
+            let run_s = o
+                .iter()
+                .find(|c| c.case == "2d-0deg")
+                .and_then(|c| c.summary.get("wall_time_s")?.as_f64())
+                .unwrap_or(10.0);
+            let eta: Real = study
+                .sph
+                .comparison_spacing_factors
+                .iter()
+                .map(|f| 2.0 * 5.0 * run_s / f.powi(3) / 1.55)
+                .sum();
+            progress(Event::Estimate {
+                name: "candidate",
+                eta_s: eta,
+            });
+            let (t0, mut n) = (std::time::Instant::now(), 0);
+            let cmp = compare(
+                study,
+                &candidate,
+                &path.to_string_lossy(),
+                &study.sph.comparison_spacing_factors,
+                (verdicts_at(&o, angles), verdicts_at(c, angles)),
+                &out.join("comparison"),
+                &mut |what| {
+                    n += 1;
+                    progress(Event::Step {
+                        name: "candidate",
+                        what,
+                        done: n,
+                        total: None,
+                        elapsed_s: t0.elapsed().as_secs_f64(),
+                        eta_s: None,
+                    })
+                },
+            )?;
+            for (who, sd) in [("original", &cmp.original), ("candidate", &cmp.candidate)] {
+                verdicts.push(Verdict {
+                    stage: "candidate".into(),
+                    criterion: format!(
+                        "the {who}'s SPH critical diameter at {} km/s, 0 deg (2-D; {:.2} kg/m2)",
+                        cmp.velocity_km_s, sd.areal_density_kg_m2
+                    ),
+                    value: Some(sd.sph_critical_diameter_mm),
+                    limit: None,
+                    unit: "mm".into(),
+                    status: Status::Info,
+                    note: format!(
+                        "brackets (pass .. fail) {}; {}",
+                        sd.brackets
+                            .iter()
+                            .map(|b| format!(
+                                "{:.3} .. {:.3} mm at {} mm spacing ({} runs)",
+                                b.pass_mm, b.fail_mm, b.particle_spacing_mm, b.runs
+                            ))
+                            .collect::<Vec<_>>()
+                            .join("; "),
+                        cmp.note
+                    ),
+                    judges: None,
+                });
+            }
+            comparison_figures(&cmp, study, &candidate, &out)?;
+            for f in ["candidate/lattices.svg", "candidate/limits.svg"] {
+                figures.push(f.into());
+            }
+            captions.insert(
+                "candidate/lattices.svg".into(),
+                "The original lattice (left) and the candidate (right), with their SPH critical diameters at 0 deg and areal densities.".into(),
+            );
+            captions.insert(
+                "candidate/limits.svg".into(),
+                format!(
+                    "The two lattices' SPH critical-diameter brackets at {} km/s, 0 deg (2-D), at each spacing: {}",
+                    cmp.velocity_km_s, cmp.note
+                ),
+            );
+            Some(cmp)
+        }
+        _ => None,
+    };
     Ok(StageRecord {
         stage: "candidate".into(),
         inputs_hash: String::new(),
@@ -225,8 +289,112 @@ pub(super) fn candidate_stage(
         figures,
         captions,
         report: serde_json::to_value(CandidateReport {
-            optimiser: o,
+            optimiser,
             sph: sph_cases,
+            comparison,
         })?,
     })
+}
+
+/// The trace optimiser's candidate (`lattice_optimise`, bounds from the design request), or
+/// why there is none.
+fn optimised(
+    study: &DesignCheckStudy,
+    out: &Path,
+    progress: &mut dyn FnMut(Event),
+) -> Result<std::result::Result<(crate::lattice_optimise::LatticeOptimised, Vec<String>), String>> {
+    let Some(opt) = study.request.as_ref().and_then(|r| r.optimise.as_ref()) else {
+        return Ok(Err(
+            "no optimiser bounds (the design request's `optimise.bounds_deg`) and no --candidate"
+                .into(),
+        ));
+    };
+    let groups = ricochet_lattice::edit::groups(&study.lattice);
+    let bounds: std::collections::BTreeMap<String, [Real; 2]> = opt
+        .bounds_deg
+        .iter()
+        .filter(|(n, _)| groups.iter().any(|g| &g.name == *n))
+        .map(|(n, b)| (n.clone(), *b))
+        .collect();
+    if bounds.is_empty() {
+        return Ok(Err(format!(
+            "the request's bounds ({}) name no inclined plate group of the lattice",
+            opt.bounds_deg
+                .keys()
+                .cloned()
+                .collect::<Vec<_>>()
+                .join(", ")
+        )));
+    }
+    let mut s = crate::lattice_optimise::LatticeOptimiseStudy::new(
+        &study.lattice_name,
+        &study.lattice,
+        &study.physics,
+        bounds,
+    );
+    s.monotone = opt.monotone;
+    let o = crate::lattice_optimise::optimise(&s)?;
+    crate::write_json(&out.join("optimiser.json"), &o)?;
+    let changes: Vec<String> = o
+        .groups
+        .iter()
+        .map(|g| format!("{} {:.1} -> {:.1} deg", g.group, g.before_deg, g.after_deg))
+        .collect();
+    progress(Event::Step {
+        name: "candidate",
+        what: format!(
+            "optimised by the trace: {} ({} candidates, {} refused)",
+            changes.join(", "),
+            o.evaluations,
+            o.refused
+        ),
+        done: 1,
+        total: None,
+        elapsed_s: o.wall_time_s,
+        eta_s: None,
+    });
+    Ok(Ok((o, changes)))
+}
+
+/// The trace optimiser's row.
+fn optimiser_row(o: &crate::lattice_optimise::LatticeOptimised, changes: &[String]) -> Verdict {
+    Verdict {
+        stage: "candidate".into(),
+        criterion: "the lattice optimised by the ray trace (cost: worst plus mean rear-wall normal energy over incidence 0-75 deg by 5 and offsets about 1 mm apart across the cell, its edges included, ricochets followed)".into(),
+        value: Some(o.after.value()),
+        limit: None,
+        unit: "fraction of incident kinetic energy".into(),
+        status: Status::Info,
+        note: format!(
+            "{}; cost {:.4} -> {:.4} (worst {:.4} -> {:.4}, mean {:.4} -> {:.4}); {} candidates in {:.1} s, {} refused by the lattice rules; written to candidate/lattice.json",
+            changes.join(", "),
+            o.before.value(),
+            o.after.value(),
+            o.before.worst,
+            o.after.worst,
+            o.before.mean,
+            o.after.mean,
+            o.evaluations,
+            o.wall_time_s,
+            o.refused
+        ),
+        judges: None,
+    }
+}
+
+/// The checks' verdicts at `angles` from a stage's SPH case reports (`2d-<angle>deg`).
+fn verdicts_at(cases: &[SphCaseReport], angles: &[Real]) -> Vec<AngleVerdict> {
+    angles
+        .iter()
+        .map(|&a| AngleVerdict {
+            angle_deg: a,
+            dimension: "2d".into(),
+            verdict: cases
+                .iter()
+                .find(|c| c.case == format!("2d-{a}deg"))
+                .and_then(|c| c.summary.get("rear_wall")?.get("verdict")?.as_str())
+                .unwrap_or("not run")
+                .to_string(),
+        })
+        .collect()
 }

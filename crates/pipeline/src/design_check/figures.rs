@@ -326,3 +326,97 @@ pub(super) fn energy_chart(curves: &[EnergyCurve], dir: &Path) -> Result<()> {
     write_line_chart(&chart, &dir.join("sph/energy.svg"))?;
     Ok(())
 }
+
+/// The design comparison's figures: the two lattices side by side (`candidate/lattices`) and
+/// their SPH critical-diameter brackets at each spacing (`candidate/limits`).
+pub(super) fn comparison_figures(
+    c: &super::comparison::DesignComparison,
+    study: &DesignCheckStudy,
+    candidate: &ricochet_lattice::LatticeFile,
+    out: &Path,
+) -> Result<()> {
+    use ricochet_plot::Markers;
+    let lib = study.physics.library()?;
+    let mut panels = Vec::new();
+    for (title, file, side) in [
+        ("original", &study.lattice, &c.original),
+        ("candidate", candidate, &c.candidate),
+    ] {
+        let l = ricochet_lattice::Lattice::from_file(file, &lib)?;
+        panels.push(crate::figures::lattice_diagram(
+            &l,
+            &format!(
+                "{title}: {:.2} mm critical, {:.2} kg/m2",
+                side.sph_critical_diameter_mm, side.areal_density_kg_m2
+            ),
+        ));
+    }
+    for ext in ["svg", "png"] {
+        crate::figures::write_diagram_grid(&panels, 2, &out.join(format!("lattices.{ext}")))?;
+    }
+    let mut series = Vec::new();
+    let mut markers = Vec::new();
+    let (mut y0, mut y1) = (study.physics.diameter_mm, study.physics.diameter_mm);
+    for (k, (name, side)) in [("original", &c.original), ("candidate", &c.candidate)]
+        .into_iter()
+        .enumerate()
+    {
+        // The candidate's points a little to the right, so that equal brackets stay apart.
+        let shift = 0.004 * k as Real;
+        let at = |b: &super::comparison::SpacingBracket| b.particle_spacing_mm + shift;
+        for b in &side.brackets {
+            y0 = y0.min(b.pass_mm);
+            y1 = y1.max(b.fail_mm);
+            series.push(Series {
+                label: String::new(),
+                points: vec![(at(b), b.pass_mm), (at(b), b.fail_mm)],
+                color: palette(k),
+                dash: Dash::Solid,
+            });
+        }
+        markers.push(Markers {
+            label: format!("{name}: largest pass"),
+            points: side.brackets.iter().map(|b| (at(b), b.pass_mm)).collect(),
+            color: palette(k),
+            filled: false,
+        });
+        markers.push(Markers {
+            label: format!("{name}: smallest fail"),
+            points: side.brackets.iter().map(|b| (at(b), b.fail_mm)).collect(),
+            color: palette(k),
+            filled: true,
+        });
+    }
+    let xs: Vec<Real> = c.particle_spacings_mm.clone();
+    let (x0, x1) = xs
+        .iter()
+        .fold((Real::INFINITY, Real::NEG_INFINITY), |(a, b), &x| {
+            (a.min(x), b.max(x))
+        });
+    series.push(Series {
+        label: format!("the study's projectile, {} mm", study.physics.diameter_mm),
+        points: vec![
+            (x0 - 0.05, study.physics.diameter_mm),
+            (x1 + 0.05, study.physics.diameter_mm),
+        ],
+        color: palette(7),
+        dash: Dash::Dashed,
+    });
+    let chart = LineChart {
+        title: format!(
+            "SPH critical diameter at {} km/s, 0 deg (2-D): original and candidate",
+            c.velocity_km_s
+        ),
+        x_label: "shield particle spacing (mm)".into(),
+        y_label: "critical diameter bracket (mm)".into(),
+        x_range: (x0 - 0.05, x1 + 0.05),
+        y_range: (y0 - 0.5, y1 + 0.5),
+        series,
+        markers,
+        shade_above: None,
+    };
+    for ext in ["svg", "png"] {
+        write_line_chart(&chart, &out.join(format!("limits.{ext}")))?;
+    }
+    Ok(())
+}

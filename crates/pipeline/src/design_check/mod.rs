@@ -13,6 +13,7 @@
 mod analytic;
 mod ballistic;
 mod candidate;
+mod comparison;
 mod figures;
 mod html;
 mod plan;
@@ -30,6 +31,7 @@ use trace::trace_stage;
 
 use crate::error::Result;
 
+pub use comparison::{AngleVerdict, DesignComparison, DesignSide, SpacingBracket};
 pub use html::html;
 pub use report::*;
 pub use study::*;
@@ -50,7 +52,10 @@ pub fn run(
         ("analytic", Box::new(|_, _| analytic::analytic(study, dir))),
         ("trace", Box::new(|_, _| trace_stage(study, dir))),
         ("sph", Box::new(|done, p| sph_stage(study, dir, done, p))),
-        ("candidate", Box::new(|_, p| candidate_stage(study, dir, p))),
+        (
+            "candidate",
+            Box::new(|done, p| candidate_stage(study, dir, done, p)),
+        ),
         (
             "ballistic",
             Box::new(|done, p| ballistic_stage(study, dir, done, p)),
@@ -107,8 +112,14 @@ pub fn run(
     }
     let mut verdicts: Vec<Verdict> = done.iter().flat_map(|s| s.verdicts.clone()).collect();
     let (verdict, decided_by) = decide(&mut verdicts, &study.lattice_name);
+    let design_comparison = done
+        .iter()
+        .find(|r| r.stage == "candidate")
+        .and_then(|r| r.report.get("comparison").cloned())
+        .and_then(|v| serde_json::from_value(v).ok());
     let report = DesignCheckReport {
         format: REPORT_FORMAT,
+        design_comparison,
         lattice: study.lattice.name.clone(),
         verdict,
         verdicts,

@@ -68,9 +68,12 @@ pub struct SphCaseReport {
 /// The candidate stage's report: the optimiser's result and the candidate's SPH checks.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct CandidateReport {
-    pub optimiser: crate::lattice_optimise::LatticeOptimised,
+    /// `None` when the candidate was given (`--candidate`).
+    pub optimiser: Option<crate::lattice_optimise::LatticeOptimised>,
     /// `None` when the SPH stage did not run (`--no-sph`).
     pub sph: Option<Vec<SphCaseReport>>,
+    /// The original and the candidate by SPH critical diameter; `None` without SPH.
+    pub comparison: Option<super::comparison::DesignComparison>,
 }
 
 /// The ballistic stage's report: the equivalent Whipple's NNO curve and, with `--blc`, the
@@ -106,6 +109,9 @@ pub struct DesignCheckReport {
     pub decided_by: String,
     pub stages: Vec<StageRecord>,
     pub inputs: DesignCheckStudy,
+    /// The original and the candidate side by side: areal density, SPH critical diameter at
+    /// the study's velocity and 0 deg, SPH verdicts at the checked angles (docs/design-check.md).
+    pub design_comparison: Option<super::comparison::DesignComparison>,
     pub wall_time_s: Real,
 }
 

@@ -7,6 +7,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::trace::Physics;
 
+/// The comparison's default bracket: half its width at most (mm). Coarse: two lattices' limits
+/// in the quick check's time (docs/design-check.md).
+pub const COMPARISON_TOLERANCE_MM: Real = 0.25;
+
 /// The design check's inputs.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DesignCheckStudy {
@@ -24,6 +28,10 @@ pub struct DesignCheckStudy {
     /// `None`: NNO of the equivalent Whipple only.
     #[serde(default)]
     pub blc: Option<BlcPlan>,
+    /// The candidate lattice to judge beside the original (`--candidate`, e.g. `ricochet
+    /// optimise`'s best-lattice.json); `None`: the ray trace's optimiser proposes one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub candidate_lattice: Option<LatticeFile>,
 }
 
 /// The SPH ballistic-limit sweep of the ballistic stage (docs/ballistic-limit-sph.md): 2-D at
@@ -75,6 +83,13 @@ pub struct SphPlan {
     /// The 2-D checks of the optimised candidate (the `candidate` stage): normal incidence and
     /// the paper's critical 30 deg by default, the plan's angles with `--full`.
     pub candidate_angles_deg: Vec<Real>,
+    /// The design comparison's critical diameters (original and candidate, 2-D at 0 deg) at
+    /// these multiples of the checks' spacing: the quick plan 1, the full 1 and 0.8; empty: no
+    /// comparison.
+    pub comparison_spacing_factors: Vec<Real>,
+    /// Half the width of the comparison's brackets at most (mm): coarse, so that the quick
+    /// check keeps its time.
+    pub comparison_tolerance_mm: Real,
 }
 
 impl Default for SphPlan {
@@ -90,6 +105,8 @@ impl Default for SphPlan {
             offsets_mm: Vec::new(),
             spacing_factors: vec![1.4],
             candidate_angles_deg: vec![0.0, 30.0],
+            comparison_spacing_factors: vec![1.0],
+            comparison_tolerance_mm: COMPARISON_TOLERANCE_MM,
         }
     }
 }
@@ -103,6 +120,7 @@ impl SphPlan {
             offsets_mm: vec![12.5, 22.0],
             spacing_factors: vec![1.4, 0.8],
             candidate_angles_deg: vec![0.0, 30.0, 60.0],
+            comparison_spacing_factors: vec![1.0, 0.8],
             ..Self::default()
         }
     }

@@ -1,0 +1,763 @@
+//! `ricochet optimise`: the design loop closed on SPH (docs/design-loop.md). The plate
+//! inclinations of a lattice are searched for the largest SPH critical diameter over the
+//! incidence envelope at the design speed, at no more than the original's areal density and with
+//! every check of the original at the design diameter still passing. The calibrated ray trace
+//! orders the candidates, SPH judges them (`search.rs`: a surrogate-managed pattern search); each
+//! candidate's limit is `ricochet blc` bracket searches (`limit.rs`), kept per run in
+//! `DIR/candidates/`, so an interrupted study resumes where it stopped. A candidate that beats
+//! the incumbent is judged again beside it at a finer spacing, and taken only when it beats it
+//! there too (`DIR/confirm-dx<spacing>mm/`).
+
+pub mod figures;
+pub mod limit;
+pub mod search;
+
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::time::Instant;
+
+use ricochet_lattice::edit::{groups, with_inclinations};
+use ricochet_lattice::LatticeFile;
+use ricochet_units::Real;
+use serde::{Deserialize, Serialize};
+
+use crate::blc::whipples::areal_density_kg_m2;
+use crate::error::{message, Result};
+use crate::scene::Dimension;
+use crate::trace::{run_sweep, DebrisModelName, Physics, SweepStudy, TraceLimits};
+pub use limit::{envelope_limit, AngleLimit, EnvelopeLimit, LimitPlan};
+use search::{Context, Ending, Model, Options, Phase, Problem, Score};
+
+pub const REPORT_FORMAT: &str = "ricochet-design-loop/1";
+
+/// The study: what is searched, against what, at what cost.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DesignLoopStudy {
+    pub lattice_name: String,
+    pub lattice: LatticeFile,
+    /// The shot: the design speed and diameter, the projectile; the trace's settings.
+    pub physics: Physics,
+    /// The free inclined plate groups and their bounds (deg), as the design request's
+    /// `optimise.bounds_deg`.
+    pub bounds_deg: BTreeMap<String, [Real; 2]>,
+    pub monotone: bool,
+    /// The incidence envelope (deg): the objective is the smallest critical diameter over it.
+    pub angles_deg: Vec<Real>,
+    /// Half the width of each critical-diameter bracket at most (mm).
+    pub tolerance_mm: Real,
+    /// The compass step (deg) at the start and the smallest.
+    pub initial_step_deg: Real,
+    pub min_step_deg: Real,
+    /// SPH-judged candidates at most, the original included.
+    pub max_candidates: usize,
+    /// The shield spacing of every candidate (mm); `None`: the original's default (three
+    /// particles through its thinnest plate).
+    pub particle_spacing_mm: Option<Real>,
+    /// A move is taken only when it improves at this times the spacing too (and the final
+    /// incumbent is judged there); `None`: moves are taken on the first spacing alone.
+    pub confirm_spacing_factor: Option<Real>,
+}
+
+impl DesignLoopStudy {
+    /// The default study: the envelope 0/30/60 deg (the paper's Table 1), 0.25 mm brackets, steps
+    /// of 8 down to 2 deg, 24 candidates, confirmed at 0.8 times the spacing.
+    pub fn new(
+        lattice_name: &str,
+        lattice: &LatticeFile,
+        physics: &Physics,
+        bounds_deg: BTreeMap<String, [Real; 2]>,
+    ) -> Self {
+        Self {
+            lattice_name: lattice_name.into(),
+            lattice: lattice.clone(),
+            physics: Physics {
+                debris_model: DebrisModelName::Calibrated,
+                ..physics.clone()
+            },
+            bounds_deg,
+            monotone: true,
+            angles_deg: vec![0.0, 30.0, 60.0],
+            tolerance_mm: 0.25,
+            initial_step_deg: 8.0,
+            min_step_deg: 2.0,
+            max_candidates: 24,
+            particle_spacing_mm: None,
+            confirm_spacing_factor: Some(0.8),
+        }
+    }
+
+    /// Every field in range; errors name the flag, the value and the range.
+    pub fn check(&self) -> Result<()> {
+        if self.angles_deg.is_empty() {
+            return Err(message("--angles needs at least one angle (deg)"));
+        }
+        for &a in &self.angles_deg {
+            if !(a.is_finite() && (0.0..=75.0).contains(&a)) {
+                return Err(message(format!(
+                    "--angles = {a} deg is outside the allowed range [0, 75] deg"
+                )));
+            }
+        }
+        let range = |flag: &str, v: Real, lo: Real, hi: Real, unit: &str| {
+            if v.is_finite() && (lo..=hi).contains(&v) {
+                Ok(())
+            } else {
+                Err(message(format!(
+                    "{flag} = {v} {unit} is outside the allowed range [{lo}, {hi}] {unit}"
+                )))
+            }
+        };
+        range("--tolerance-mm", self.tolerance_mm, 0.02, 2.0, "mm")?;
+        range("--step-deg", self.initial_step_deg, 0.5, 30.0, "deg")?;
+        range(
+            "--min-step-deg",
+            self.min_step_deg,
+            0.1,
+            self.initial_step_deg,
+            "deg",
+        )?;
+        if !(1..=500).contains(&self.max_candidates) {
+            return Err(message(format!(
+                "--max-candidates = {} is outside the allowed range [1, 500]",
+                self.max_candidates
+            )));
+        }
+        if let Some(s) = self.particle_spacing_mm {
+            range("--particle-spacing", s, 0.01, 5.0, "mm")?;
+        }
+        if let Some(f) = self.confirm_spacing_factor {
+            range(
+                "--confirm-spacing",
+                f,
+                0.3,
+                0.95,
+                "(fraction of the spacing)",
+            )?;
+        }
+        if self.bounds_deg.is_empty() {
+            return Err(message(
+                "the study frees no plate group: give bounds (a design request's \
+                 `optimise.bounds_deg`, or --bounds GROUP:LO:HI)",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// One SPH-judged candidate.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Candidate {
+    /// Its folder under `DIR/candidates/`.
+    pub name: String,
+    pub inclinations_deg: BTreeMap<String, Real>,
+    pub areal_density_kg_m2: Real,
+    /// The calibrated trace's rear-wall normal energy over the projectile's footprint, worst
+    /// over the envelope (fraction of the incident kinetic energy): the cheap model.
+    pub trace_energy_fraction: Real,
+    pub limit: EnvelopeLimit,
+    /// At the confirming spacing, in full: the original's, each incumbent's (what a move must
+    /// beat there) and the final one's.
+    pub fine_limit: Option<EnvelopeLimit>,
+    /// At the confirming spacing, a proposed move's one-sided test: does it stop the
+    /// incumbent's failing diameter there at every angle?
+    pub fine_check: Option<FineCheckReport>,
+    pub phase: Phase,
+    pub step_deg: Real,
+    pub model: Model,
+    pub predicted: Option<Real>,
+    pub accepted: bool,
+    pub wall_time_s: Real,
+}
+
+/// One neighbour of the final poll.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PollNeighbour {
+    pub inclinations_deg: BTreeMap<String, Real>,
+    /// `judged` (by SPH: see `candidates`), `heavier` (than the original), `lattice_rules`
+    /// (a joint or an overlap), `bounds` (outside the bounds or the monotone order).
+    pub outcome: String,
+    pub note: String,
+}
+
+/// A proposed move's runs at the confirming spacing.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FineCheckReport {
+    pub particle_spacing_mm: Real,
+    /// The incumbent's smallest failing diameter there (mm).
+    pub diameter_mm: Real,
+    /// Stopped at every angle (`critical` counts as not stopped).
+    pub stopped: bool,
+    /// (angle deg, verdict), the binding angle first; a failure there ends the test.
+    pub verdicts: Vec<(Real, String)>,
+}
+
+/// The final incumbent and the original at the confirming spacing.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Confirmation {
+    pub particle_spacing_mm: Real,
+    pub original: EnvelopeLimit,
+    pub best: EnvelopeLimit,
+    /// The incumbent is not the original, and its bracket is above the original's at this
+    /// spacing too.
+    pub confirmed: bool,
+}
+
+/// `DIR/report.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DesignLoopReport {
+    pub format: String,
+    pub study: DesignLoopStudy,
+    pub dimension: String,
+    pub particle_spacing_mm: Real,
+    /// The areal density a candidate may have at most (the original's, kg/m2).
+    pub max_areal_density_kg_m2: Real,
+    /// Every SPH-judged candidate in the order judged, the original first.
+    pub candidates: Vec<Candidate>,
+    /// The incumbent at the end: the original unless a candidate beat it.
+    pub best: Option<Candidate>,
+    pub ending: Option<Ending>,
+    pub confirmation: Option<Confirmation>,
+    /// Points refused without SPH (bounds, order, lattice rules, areal density).
+    pub refused: usize,
+    /// At a local optimum: each neighbour of the final poll (the incumbent +- the step in each
+    /// free inclination) and what became of it, the evidence of the optimum.
+    pub final_poll: Vec<PollNeighbour>,
+    /// What the study found, in one sentence.
+    pub verdict: String,
+    pub sph_runs: usize,
+    pub wall_time_s: Real,
+}
+
+/// What the study tells its caller as it goes.
+#[derive(Debug, Clone)]
+pub enum LoopEvent {
+    /// An SPH run finished.
+    Run { candidate: usize, what: String },
+    /// A candidate was judged: `left_at_most` more at most, `eta_s` their time at the mean so far.
+    Candidate {
+        done: usize,
+        left_at_most: usize,
+        what: String,
+        elapsed_s: Real,
+        eta_s: Real,
+    },
+}
+
+struct Loop<'a> {
+    study: &'a DesignLoopStudy,
+    dir: &'a Path,
+    plan: LimitPlan,
+    /// The confirming spacing's plan.
+    fine_plan: Option<LimitPlan>,
+    fine: BTreeMap<String, EnvelopeLimit>,
+    checks: BTreeMap<String, FineCheckReport>,
+    free: Vec<String>,
+    max_areal: Real,
+    lib: ricochet_materials::MaterialLibrary,
+    report: DesignLoopReport,
+    progress: &'a mut dyn FnMut(LoopEvent),
+    started: Instant,
+}
+
+/// The folder name of a point.
+fn name_of(free: &[String], x: &[Real]) -> String {
+    free.iter()
+        .zip(x)
+        .map(|(g, v)| format!("{g}-{v:.3}"))
+        .collect::<Vec<_>>()
+        .join("_")
+}
+
+impl Loop<'_> {
+    fn lattice(&self, x: &[Real]) -> Option<LatticeFile> {
+        let edits: Vec<(String, Real)> = self.free.iter().cloned().zip(x.iter().copied()).collect();
+        let l = with_inclinations(&self.study.lattice, &edits).ok()?;
+        ricochet_lattice::Lattice::from_file(&l, &self.lib).ok()?;
+        Some(l)
+    }
+
+    /// The calibrated trace over the projectile's footprint at each envelope angle.
+    fn trace_energy(&self, l: &LatticeFile) -> Result<Real> {
+        let d = self.study.physics.diameter_mm;
+        let sweep = SweepStudy {
+            lattice_name: self.study.lattice_name.clone(),
+            lattice: l.clone(),
+            angles_deg: self.study.angles_deg.clone(),
+            offsets_mm: [-0.5, -0.25, 0.0, 0.25, 0.5]
+                .iter()
+                .map(|f| f * d)
+                .collect(),
+            offsets_y_mm: vec![0.0],
+            azimuth_deg: 0.0,
+            physics: self.study.physics.clone(),
+            limits: TraceLimits::default(),
+        };
+        let r = run_sweep(&sweep, None, None)?.report;
+        Ok(r.normal_energy_fraction
+            .iter()
+            .map(|row| row.iter().sum::<Real>() / row.len().max(1) as Real)
+            .fold(0.0, Real::max))
+    }
+
+    fn write(&self) -> Result<()> {
+        crate::write_json(&self.dir.join("report.json"), &self.report)
+    }
+}
+
+impl Problem for Loop<'_> {
+    fn cheap(&mut self, x: &[Real]) -> Result<Option<Real>> {
+        let Some(l) = self.lattice(x) else {
+            return Ok(None);
+        };
+        if areal_density_kg_m2(&l, &self.lib)? > self.max_areal * (1.0 + 1e-9) {
+            return Ok(None);
+        }
+        Ok(Some(self.trace_energy(&l)?))
+    }
+
+    fn evaluate(&mut self, x: &[Real], cx: Context) -> Result<Score> {
+        let t0 = Instant::now();
+        let l = self
+            .lattice(x)
+            .ok_or_else(|| message("the lattice to judge does not load"))?;
+        let name = name_of(&self.free, x);
+        let out = self.dir.join("candidates").join(&name);
+        let path = out.join("lattice.json");
+        crate::write_json(&path, &l)?;
+        let index = self.report.candidates.len();
+        let progress = &mut *self.progress;
+        let mut on_run = |r: &crate::blc::log::RunRecord, _n: usize| {
+            progress(LoopEvent::Run {
+                candidate: index,
+                what: format!(
+                    "{} deg, {:.3} mm: {} ({:.1} s)",
+                    r.angle_deg, r.diameter_mm, r.verdict, r.wall_time_s
+                ),
+            })
+        };
+        let limit = envelope_limit(&self.plan, &path.to_string_lossy(), &out, &mut on_run)?;
+        let score = Score {
+            feasible: limit.checks_pass,
+            low: limit.low_mm,
+            high: limit.high_mm,
+        };
+        let improves = cx.incumbent.is_some_and(|i| score.beats(&i));
+        let c = Candidate {
+            name: name.clone(),
+            inclinations_deg: self.free.iter().cloned().zip(x.iter().copied()).collect(),
+            areal_density_kg_m2: areal_density_kg_m2(&l, &self.lib)?,
+            trace_energy_fraction: self.trace_energy(&l)?,
+            limit,
+            fine_limit: None,
+            fine_check: None,
+            phase: cx.phase,
+            step_deg: cx.step_deg,
+            model: Model::None,
+            predicted: None,
+            // Whether the search took it is known once it is confirmed (filled in at the end).
+            accepted: cx.incumbent.is_none(),
+            wall_time_s: t0.elapsed().as_secs_f64(),
+        };
+        self.report.sph_runs += c.limit.runs;
+        self.report.candidates.push(c.clone());
+        self.report.wall_time_s = self.started.elapsed().as_secs_f64();
+        self.write()?;
+        let elapsed = self.started.elapsed().as_secs_f64();
+        let done = self.report.candidates.len();
+        (self.progress)(LoopEvent::Candidate {
+            done,
+            left_at_most: cx.left_at_most,
+            what: format!(
+                "{} {name}: critical diameter {:.3} .. {:.3} mm (binding {} deg), checks {}{}",
+                match cx.phase {
+                    Phase::Start => "original",
+                    Phase::Search => "search",
+                    Phase::Poll => "poll",
+                },
+                c.limit.low_mm,
+                c.limit.high_mm,
+                c.limit.binding_angle_deg,
+                if c.limit.checks_pass { "pass" } else { "fail" },
+                match (improves, &self.fine_plan) {
+                    (true, Some(f)) => format!(
+                        ": improves on the incumbent, confirming at {} mm",
+                        f.particle_spacing_mm
+                    ),
+                    (true, None) => ": the new incumbent".into(),
+                    _ => String::new(),
+                }
+            ),
+            elapsed_s: elapsed,
+            eta_s: elapsed / done as Real * cx.left_at_most as Real,
+        });
+        Ok(score)
+    }
+
+    fn fine(&mut self, x: &[Real]) -> Result<Option<Score>> {
+        let Some(fine) = self.fine_plan.clone() else {
+            return Ok(None);
+        };
+        let l = self.fine_limit(&fine, &name_of(&self.free, x))?;
+        Ok(Some(Score {
+            feasible: l.checks_pass,
+            low: l.low_mm,
+            high: l.high_mm,
+        }))
+    }
+
+    fn fine_at_least(&mut self, x: &[Real], above: Real) -> Result<bool> {
+        let fine = self
+            .fine_plan
+            .clone()
+            .ok_or_else(|| message("no confirming spacing"))?;
+        let name = name_of(&self.free, x);
+        let out = self.fine_dir(&fine).join(&name);
+        let path = self.dir.join("candidates").join(&name).join("lattice.json");
+        let index = self.index_of(&name);
+        let progress = &mut *self.progress;
+        let mut on_run = |r: &crate::blc::log::RunRecord, _n: usize| {
+            progress(LoopEvent::Run {
+                candidate: index,
+                what: format!(
+                    "at {:.3} mm: {} deg, {:.3} mm: {} ({:.1} s)",
+                    fine.particle_spacing_mm, r.angle_deg, r.diameter_mm, r.verdict, r.wall_time_s
+                ),
+            })
+        };
+        let (passed, verdicts) =
+            limit::stops_at(&fine, &path.to_string_lossy(), &out, above, &mut on_run)?;
+        self.report.sph_runs += verdicts.len();
+        self.checks.insert(
+            name,
+            FineCheckReport {
+                particle_spacing_mm: fine.particle_spacing_mm,
+                diameter_mm: above,
+                stopped: passed,
+                verdicts,
+            },
+        );
+        Ok(passed)
+    }
+}
+
+impl Loop<'_> {
+    /// A judged candidate's limit at the confirming spacing, once.
+    fn fine_dir(&self, fine: &LimitPlan) -> std::path::PathBuf {
+        self.dir
+            .join(format!("confirm-dx{:.3}mm", fine.particle_spacing_mm))
+    }
+
+    fn index_of(&self, name: &str) -> usize {
+        self.report
+            .candidates
+            .iter()
+            .position(|c| c.name == name)
+            .unwrap_or(usize::MAX)
+    }
+
+    fn fine_limit(&mut self, fine: &LimitPlan, name: &str) -> Result<EnvelopeLimit> {
+        if let Some(l) = self.fine.get(name) {
+            return Ok(l.clone());
+        }
+        let out = self.fine_dir(fine).join(name);
+        let path = self.dir.join("candidates").join(name).join("lattice.json");
+        let index = self.index_of(name);
+        let progress = &mut *self.progress;
+        let mut on_run = |r: &crate::blc::log::RunRecord, _n: usize| {
+            progress(LoopEvent::Run {
+                candidate: index,
+                what: format!(
+                    "at {:.3} mm: {} deg, {:.3} mm: {} ({:.1} s)",
+                    fine.particle_spacing_mm, r.angle_deg, r.diameter_mm, r.verdict, r.wall_time_s
+                ),
+            })
+        };
+        let l = envelope_limit(fine, &path.to_string_lossy(), &out, &mut on_run)?;
+        self.report.sph_runs += l.runs;
+        self.fine.insert(name.to_string(), l.clone());
+        Ok(l)
+    }
+}
+
+/// Runs (or resumes) the study in `dir` with `jobs` SPH runs at once.
+pub fn run(
+    study: &DesignLoopStudy,
+    dir: &Path,
+    jobs: usize,
+    progress: &mut dyn FnMut(LoopEvent),
+) -> Result<DesignLoopReport> {
+    study.check()?;
+    let started = Instant::now();
+    let gs = groups(&study.lattice);
+    let mut free = Vec::new();
+    let mut x0 = Vec::new();
+    let mut bounds = Vec::new();
+    for g in &gs {
+        if let Some(b) = study.bounds_deg.get(&g.name) {
+            if !(b[0].is_finite() && b[1].is_finite() && 0.0 < b[0] && b[0] <= b[1] && b[1] < 90.0)
+            {
+                return Err(message(format!(
+                    "bounds of `{}`: [{}, {}] deg; allowed 0 < lower <= upper < 90 deg",
+                    g.name, b[0], b[1]
+                )));
+            }
+            free.push(g.name.clone());
+            x0.push(g.inclination_deg);
+            bounds.push((b[0], b[1]));
+        }
+    }
+    if let Some(n) = study.bounds_deg.keys().find(|n| !free.contains(n)) {
+        return Err(message(format!(
+            "bounds: `{n}` is not an inclined plate group of the lattice (groups: {})",
+            gs.iter()
+                .map(|g| g.name.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        )));
+    }
+    let lib = study.physics.library()?;
+    let spacing = study.particle_spacing_mm.unwrap_or_else(|| {
+        crate::sph_check::default_spacing_mm(crate::sph_check::thinnest_mm(&study.lattice))
+    });
+    let max_areal = areal_density_kg_m2(&study.lattice, &lib)?;
+    crate::write_json(&dir.join("study.json"), study)?;
+    let plan = LimitPlan {
+        dimension: Dimension::Plane,
+        velocity_km_s: study.physics.velocity_km_s,
+        diameter_mm: study.physics.diameter_mm,
+        projectile_material: study.physics.projectile_material.clone(),
+        angles_deg: study.angles_deg.clone(),
+        particle_spacing_mm: spacing,
+        tolerance_mm: study.tolerance_mm,
+        jobs: jobs.max(1),
+        material_file: study.physics.material_file.clone(),
+    };
+    let fine_plan = study.confirm_spacing_factor.map(|f| LimitPlan {
+        particle_spacing_mm: (spacing * f * 1e3).round() / 1e3,
+        ..plan.clone()
+    });
+    let mut lp = Loop {
+        study,
+        dir,
+        plan: plan.clone(),
+        fine_plan: fine_plan.clone(),
+        fine: BTreeMap::new(),
+        checks: BTreeMap::new(),
+        free,
+        max_areal,
+        lib,
+        report: DesignLoopReport {
+            format: REPORT_FORMAT.into(),
+            study: study.clone(),
+            dimension: "2d".into(),
+            particle_spacing_mm: spacing,
+            max_areal_density_kg_m2: max_areal,
+            candidates: Vec::new(),
+            best: None,
+            ending: None,
+            confirmation: None,
+            refused: 0,
+            final_poll: Vec::new(),
+            verdict: String::new(),
+            sph_runs: 0,
+            wall_time_s: 0.0,
+        },
+        progress,
+        started,
+    };
+    let opts = Options {
+        initial_step_deg: study.initial_step_deg,
+        min_step_deg: study.min_step_deg,
+        max_evaluations: study.max_candidates,
+        bounds,
+        monotone: study.monotone,
+    };
+    let found = search::search(&mut lp, &x0, &opts)?;
+    lp.report.ending = Some(found.ending);
+    lp.report.refused = found.refused;
+    let best_name = name_of(&lp.free, &found.x);
+    // The original and the final incumbent at the confirming spacing too.
+    if let Some(fine) = &fine_plan {
+        let first = lp.report.candidates[0].name.clone();
+        let o = lp.fine_limit(fine, &first)?;
+        let b = lp.fine_limit(fine, &best_name)?;
+        lp.report.confirmation = Some(Confirmation {
+            particle_spacing_mm: fine.particle_spacing_mm,
+            confirmed: best_name != first
+                && b.checks_pass
+                && (!o.checks_pass || b.low_mm >= o.high_mm),
+            original: o,
+            best: b,
+        });
+    }
+    // What the search decided, beside each candidate: the ordering model, its prediction,
+    // whether it was taken, its limit at the confirming spacing.
+    for (c, s) in lp.report.candidates.iter_mut().zip(&found.steps) {
+        c.model = s.model;
+        c.predicted = s.predicted;
+        c.accepted = s.accepted;
+        c.fine_limit = lp.fine.get(&c.name).cloned();
+        c.fine_check = lp.checks.get(&c.name).cloned();
+    }
+    lp.report.best = lp
+        .report
+        .candidates
+        .iter()
+        .find(|c| c.name == best_name)
+        .cloned();
+    if let Ending::LocalOptimum { step_deg } = found.ending {
+        lp.report.final_poll = final_poll(&lp, &found.x, step_deg, &opts)?;
+    }
+    let original = lp.report.candidates[0].clone();
+    let best = lp.report.best.clone().unwrap_or_else(|| original.clone());
+    let improved = best.name != original.name;
+    crate::write_json(
+        &dir.join("best-lattice.json"),
+        &lp.lattice(&found.x)
+            .ok_or_else(|| message("the best lattice does not load"))?,
+    )?;
+    lp.report.verdict = verdict(&lp.report, &original, &best, improved);
+    lp.report.wall_time_s = started.elapsed().as_secs_f64();
+    lp.write()?;
+    figures::write(&lp.report, dir)?;
+    Ok(lp.report)
+}
+
+/// What became of each neighbour of the last poll around `x`.
+fn final_poll(lp: &Loop, x: &[Real], step: Real, o: &Options) -> Result<Vec<PollNeighbour>> {
+    let mut out = Vec::new();
+    for i in 0..x.len() {
+        for sign in [1.0, -1.0] {
+            let mut y = x.to_vec();
+            y[i] += sign * step;
+            let inside = y
+                .iter()
+                .zip(&o.bounds)
+                .all(|(&v, &(lo, hi))| v >= lo - 1e-9 && v <= hi + 1e-9)
+                && (!o.monotone || y.windows(2).all(|w| w[0] <= w[1] + 1e-9));
+            let name = name_of(&lp.free, &y);
+            let (outcome, note) = if !inside {
+                (
+                    "bounds",
+                    "outside the bounds or the monotone order".to_string(),
+                )
+            } else if let Some(c) = lp.report.candidates.iter().find(|c| c.name == name) {
+                (
+                    "judged",
+                    format!(
+                        "{:.3} .. {:.3} mm at {:.3} mm{}",
+                        c.limit.low_mm,
+                        c.limit.high_mm,
+                        lp.plan.particle_spacing_mm,
+                        match lp.checks.get(&name) {
+                            Some(k) => format!(
+                                "; at {:.3} mm {} {:.3} mm",
+                                k.particle_spacing_mm,
+                                if k.stopped { "stops" } else { "does not stop" },
+                                k.diameter_mm
+                            ),
+                            None => String::new(),
+                        }
+                    ),
+                )
+            } else {
+                match lp.lattice(&y) {
+                    None => (
+                        "lattice_rules",
+                        "refused by the lattice rules (a joint off its partner, an overlap)".into(),
+                    ),
+                    Some(l) => {
+                        let a = areal_density_kg_m2(&l, &lp.lib)?;
+                        (
+                            "heavier",
+                            format!(
+                                "{a:.3} kg/m2, heavier than the original's {:.3}",
+                                lp.max_areal
+                            ),
+                        )
+                    }
+                }
+            };
+            out.push(PollNeighbour {
+                inclinations_deg: lp.free.iter().cloned().zip(y.iter().copied()).collect(),
+                outcome: outcome.into(),
+                note,
+            });
+        }
+    }
+    Ok(out)
+}
+
+fn verdict(r: &DesignLoopReport, original: &Candidate, best: &Candidate, improved: bool) -> String {
+    let incl = |c: &Candidate| {
+        c.inclinations_deg
+            .iter()
+            .map(|(g, v)| format!("{g} {v:.1}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let bracket = |l: &EnvelopeLimit| format!("{:.3} .. {:.3} mm", l.low_mm, l.high_mm);
+    let both = match &r.confirmation {
+        Some(_) => "at both spacings",
+        None => "by SPH",
+    };
+    let ending = match r.ending {
+        Some(Ending::LocalOptimum { step_deg }) => format!(
+            "no neighbour at +-{step_deg} deg in any free inclination improves on it {both} (a local optimum at that step)"
+        ),
+        _ => format!("the budget of {} candidates was spent first", r.study.max_candidates),
+    };
+    let fine = match &r.confirmation {
+        Some(c) => format!(
+            " and {} against {} at {:.3} mm",
+            bracket(&c.best),
+            bracket(&c.original),
+            c.particle_spacing_mm
+        ),
+        None => String::new(),
+    };
+    let refused: Vec<String> = r
+        .candidates
+        .iter()
+        .filter(|c| c.fine_check.as_ref().is_some_and(|f| !f.stopped))
+        .map(incl)
+        .collect();
+    let refused = if refused.is_empty() {
+        String::new()
+    } else {
+        format!(
+            "; improved on the incumbent at {:.3} mm but not at the confirming spacing: {}",
+            r.particle_spacing_mm,
+            refused.join("; ")
+        )
+    };
+    if !improved {
+        return format!(
+            "the original ({}; critical diameter {} at {:.3} mm over {:?} deg{}; {:.2} kg/m2) stays: {}{}",
+            incl(original),
+            bracket(&original.limit),
+            r.particle_spacing_mm,
+            r.study.angles_deg,
+            r.confirmation
+                .as_ref()
+                .map_or(String::new(), |c| format!(", {} at {:.3} mm", bracket(&c.original), c.particle_spacing_mm)),
+            original.areal_density_kg_m2,
+            ending,
+            refused
+        );
+    }
+    format!(
+        "a better lattice ({}; {:.2} kg/m2 against {:.2}): critical diameter {} against the original's {} ({}) at {:.3} mm{}; {}{}",
+        incl(best),
+        best.areal_density_kg_m2,
+        original.areal_density_kg_m2,
+        bracket(&best.limit),
+        bracket(&original.limit),
+        incl(original),
+        r.particle_spacing_mm,
+        fine,
+        ending,
+        refused
+    )
+}
