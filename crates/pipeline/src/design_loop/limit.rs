@@ -83,6 +83,36 @@ impl EnvelopeLimit {
 const MIN_MM: Real = 0.3;
 const MAX_MM: Real = 20.0;
 
+/// The bracket search of `angles` at the plan's speed and spacing, from `guess_mm` within
+/// [`min_mm`, `max_mm`].
+fn blc_study(
+    plan: &LimitPlan,
+    lattice: &str,
+    angles: Vec<Real>,
+    guess_mm: Real,
+    min_mm: Real,
+    max_mm: Real,
+) -> BlcStudy {
+    let mut s = BlcStudy::new(
+        BlcShield::Lattice {
+            lattice: lattice.to_string(),
+            offset_mm: 0.0,
+            cells: LatticeCells::One,
+        },
+        plan.dimension,
+    );
+    s.velocities_km_s = vec![plan.velocity_km_s];
+    s.angles_deg = angles;
+    s.tolerance_mm = plan.tolerance_mm;
+    s.particle_spacing_mm = Some(plan.particle_spacing_mm);
+    s.projectile_material = plan.projectile_material.clone();
+    s.initial_guess_mm = Some(guess_mm);
+    s.min_diameter_mm = min_mm;
+    s.max_diameter_mm = max_mm;
+    s.material_file = plan.material_file.clone();
+    s
+}
+
 /// The envelope limit of the lattice file `lattice` (a path or `zheng2025`), its searches kept
 /// in `dir` (resumable: a finished run is never made again by the same build).
 pub fn envelope_limit(
@@ -95,24 +125,7 @@ pub fn envelope_limit(
         return Err(message("the incidence envelope needs at least one angle"));
     };
     let study = |angles: Vec<Real>, max_mm: Real| {
-        let mut s = BlcStudy::new(
-            BlcShield::Lattice {
-                lattice: lattice.to_string(),
-                offset_mm: 0.0,
-                cells: LatticeCells::One,
-            },
-            plan.dimension,
-        );
-        s.velocities_km_s = vec![plan.velocity_km_s];
-        s.angles_deg = angles;
-        s.tolerance_mm = plan.tolerance_mm;
-        s.particle_spacing_mm = Some(plan.particle_spacing_mm);
-        s.projectile_material = plan.projectile_material.clone();
-        s.initial_guess_mm = Some(plan.diameter_mm);
-        s.min_diameter_mm = MIN_MM;
-        s.max_diameter_mm = max_mm;
-        s.material_file = plan.material_file.clone();
-        s
+        blc_study(plan, lattice, angles, plan.diameter_mm, MIN_MM, max_mm)
     };
     let mut run = |s: &BlcStudy, sub: &str| -> Result<(Vec<AngleLimit>, Real)> {
         let (r, stats) = crate::blc::run_local(
@@ -213,23 +226,8 @@ pub fn stops_at(
             continue;
         }
         // One run a point: the bracket's ends are the diameter itself.
-        let mut s = BlcStudy::new(
-            BlcShield::Lattice {
-                lattice: lattice.to_string(),
-                offset_mm: 0.0,
-                cells: LatticeCells::One,
-            },
-            plan.dimension,
-        );
-        s.velocities_km_s = vec![plan.velocity_km_s];
-        s.angles_deg = angles;
-        s.particle_spacing_mm = Some(plan.particle_spacing_mm);
-        s.projectile_material = plan.projectile_material.clone();
-        s.initial_guess_mm = Some(d);
-        s.min_diameter_mm = d - 1e-4;
-        s.max_diameter_mm = d;
+        let mut s = blc_study(plan, lattice, angles, d, d - 1e-4, d);
         s.max_runs_per_point = 1;
-        s.material_file = plan.material_file.clone();
         let (r, _) = crate::blc::run_local(
             &s,
             &dir.join(sub),

@@ -412,21 +412,9 @@ impl Problem for Loop<'_> {
             .clone()
             .ok_or_else(|| message("no confirming spacing"))?;
         let name = name_of(&self.free, x);
-        let out = self.fine_dir(&fine).join(&name);
-        let path = self.dir.join("candidates").join(&name).join("lattice.json");
-        let index = self.index_of(&name);
-        let progress = &mut *self.progress;
-        let mut on_run = |r: &crate::blc::log::RunRecord, _n: usize| {
-            progress(LoopEvent::Run {
-                candidate: index,
-                what: format!(
-                    "at {:.3} mm: {} deg, {:.3} mm: {} ({:.1} s)",
-                    fine.particle_spacing_mm, r.angle_deg, r.diameter_mm, r.verdict, r.wall_time_s
-                ),
-            })
-        };
-        let (passed, verdicts) =
-            limit::stops_at(&fine, &path.to_string_lossy(), &out, above, &mut on_run)?;
+        let (passed, verdicts) = self.at_fine(&fine, &name, |lattice, out, on_run| {
+            limit::stops_at(&fine, lattice, out, above, on_run)
+        })?;
         self.report.sph_runs += verdicts.len();
         self.checks.insert(
             name,
@@ -442,27 +430,25 @@ impl Problem for Loop<'_> {
 }
 
 impl Loop<'_> {
-    /// A judged candidate's limit at the confirming spacing, once.
-    fn fine_dir(&self, fine: &LimitPlan) -> std::path::PathBuf {
-        self.dir
+    /// `run` on a judged candidate's lattice at the confirming spacing, in its folder there,
+    /// each SPH run told as the candidate's.
+    fn at_fine<T>(
+        &mut self,
+        fine: &LimitPlan,
+        name: &str,
+        run: impl FnOnce(&str, &Path, &mut crate::blc::OnRun<'_>) -> Result<T>,
+    ) -> Result<T> {
+        let out = self
+            .dir
             .join(format!("confirm-dx{:.3}mm", fine.particle_spacing_mm))
-    }
-
-    fn index_of(&self, name: &str) -> usize {
-        self.report
+            .join(name);
+        let path = self.dir.join("candidates").join(name).join("lattice.json");
+        let index = self
+            .report
             .candidates
             .iter()
             .position(|c| c.name == name)
-            .unwrap_or(usize::MAX)
-    }
-
-    fn fine_limit(&mut self, fine: &LimitPlan, name: &str) -> Result<EnvelopeLimit> {
-        if let Some(l) = self.fine.get(name) {
-            return Ok(l.clone());
-        }
-        let out = self.fine_dir(fine).join(name);
-        let path = self.dir.join("candidates").join(name).join("lattice.json");
-        let index = self.index_of(name);
+            .unwrap_or(usize::MAX);
         let progress = &mut *self.progress;
         let mut on_run = |r: &crate::blc::log::RunRecord, _n: usize| {
             progress(LoopEvent::Run {
@@ -473,7 +459,17 @@ impl Loop<'_> {
                 ),
             })
         };
-        let l = envelope_limit(fine, &path.to_string_lossy(), &out, &mut on_run)?;
+        run(&path.to_string_lossy(), &out, &mut on_run)
+    }
+
+    /// A judged candidate's limit at the confirming spacing in full, once.
+    fn fine_limit(&mut self, fine: &LimitPlan, name: &str) -> Result<EnvelopeLimit> {
+        if let Some(l) = self.fine.get(name) {
+            return Ok(l.clone());
+        }
+        let l = self.at_fine(fine, name, |lattice, out, on_run| {
+            envelope_limit(fine, lattice, out, on_run)
+        })?;
         self.report.sph_runs += l.runs;
         self.fine.insert(name.to_string(), l.clone());
         Ok(l)
@@ -627,64 +623,56 @@ pub fn run(
 /// What became of each neighbour of the last poll around `x`.
 fn final_poll(lp: &Loop, x: &[Real], step: Real, o: &Options) -> Result<Vec<PollNeighbour>> {
     let mut out = Vec::new();
-    for i in 0..x.len() {
-        for sign in [1.0, -1.0] {
-            let mut y = x.to_vec();
-            y[i] += sign * step;
-            let inside = y
-                .iter()
-                .zip(&o.bounds)
-                .all(|(&v, &(lo, hi))| v >= lo - 1e-9 && v <= hi + 1e-9)
-                && (!o.monotone || y.windows(2).all(|w| w[0] <= w[1] + 1e-9));
-            let name = name_of(&lp.free, &y);
-            let (outcome, note) = if !inside {
-                (
-                    "bounds",
-                    "outside the bounds or the monotone order".to_string(),
-                )
-            } else if let Some(c) = lp.report.candidates.iter().find(|c| c.name == name) {
-                (
-                    "judged",
-                    format!(
-                        "{:.3} .. {:.3} mm at {:.3} mm{}",
-                        c.limit.low_mm,
-                        c.limit.high_mm,
-                        lp.plan.particle_spacing_mm,
-                        match lp.checks.get(&name) {
-                            Some(k) => format!(
-                                "; at {:.3} mm {} {:.3} mm",
-                                k.particle_spacing_mm,
-                                if k.stopped { "stops" } else { "does not stop" },
-                                k.diameter_mm
-                            ),
-                            None => String::new(),
-                        }
-                    ),
-                )
-            } else {
-                match lp.lattice(&y) {
-                    None => (
-                        "lattice_rules",
-                        "refused by the lattice rules (a joint off its partner, an overlap)".into(),
-                    ),
-                    Some(l) => {
-                        let a = areal_density_kg_m2(&l, &lp.lib)?;
-                        (
-                            "heavier",
-                            format!(
-                                "{a:.3} kg/m2, heavier than the original's {:.3}",
-                                lp.max_areal
-                            ),
-                        )
+    for y in search::poll_points(x, step) {
+        let inside = o.admits(&y);
+        let name = name_of(&lp.free, &y);
+        let (outcome, note) = if !inside {
+            (
+                "bounds",
+                "outside the bounds or the monotone order".to_string(),
+            )
+        } else if let Some(c) = lp.report.candidates.iter().find(|c| c.name == name) {
+            (
+                "judged",
+                format!(
+                    "{:.3} .. {:.3} mm at {:.3} mm{}",
+                    c.limit.low_mm,
+                    c.limit.high_mm,
+                    lp.plan.particle_spacing_mm,
+                    match lp.checks.get(&name) {
+                        Some(k) => format!(
+                            "; at {:.3} mm {} {:.3} mm",
+                            k.particle_spacing_mm,
+                            if k.stopped { "stops" } else { "does not stop" },
+                            k.diameter_mm
+                        ),
+                        None => String::new(),
                     }
+                ),
+            )
+        } else {
+            match lp.lattice(&y) {
+                None => (
+                    "lattice_rules",
+                    "refused by the lattice rules (a joint off its partner, an overlap)".into(),
+                ),
+                Some(l) => {
+                    let a = areal_density_kg_m2(&l, &lp.lib)?;
+                    (
+                        "heavier",
+                        format!(
+                            "{a:.3} kg/m2, heavier than the original's {:.3}",
+                            lp.max_areal
+                        ),
+                    )
                 }
-            };
-            out.push(PollNeighbour {
-                inclinations_deg: lp.free.iter().cloned().zip(y.iter().copied()).collect(),
-                outcome: outcome.into(),
-                note,
-            });
-        }
+            }
+        };
+        out.push(PollNeighbour {
+            inclinations_deg: lp.free.iter().cloned().zip(y.iter().copied()).collect(),
+            outcome: outcome.into(),
+            note,
+        });
     }
     Ok(out)
 }

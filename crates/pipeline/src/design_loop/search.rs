@@ -44,6 +44,30 @@ pub struct Options {
     pub monotone: bool,
 }
 
+impl Options {
+    /// Within the bounds and, when asked, the monotone order.
+    pub fn admits(&self, x: &[Real]) -> bool {
+        let inside = x
+            .iter()
+            .zip(&self.bounds)
+            .all(|(&v, &(lo, hi))| v >= lo - 1e-9 && v <= hi + 1e-9);
+        inside && (!self.monotone || x.windows(2).all(|w| w[0] <= w[1] + 1e-9))
+    }
+}
+
+/// The compass poll's points around `x`: +- `step` in each variable in turn.
+pub fn poll_points(x: &[Real], step: Real) -> Vec<Vec<Real>> {
+    let mut out = Vec::new();
+    for i in 0..x.len() {
+        for sign in [1.0, -1.0] {
+            let mut y = x.to_vec();
+            y[i] += sign * step;
+            out.push(y);
+        }
+    }
+    out
+}
+
 /// A costly evaluation as the search reads it: the objective's bracket (larger is better) and
 /// whether the point meets the constraints the bracket cannot show (the checks at the design
 /// diameter).
@@ -197,11 +221,7 @@ impl State<'_> {
     }
 
     fn in_bounds(&self, x: &[Real]) -> bool {
-        let inside = x
-            .iter()
-            .zip(&self.o.bounds)
-            .all(|(&v, &(lo, hi))| v >= lo - 1e-9 && v <= hi + 1e-9);
-        inside && (!self.o.monotone || x.windows(2).all(|w| w[0] <= w[1] + 1e-9))
+        self.o.admits(x)
     }
 
     fn cheap(&mut self, p: &mut dyn Problem, x: &[Real]) -> Result<Option<Real>> {
@@ -441,15 +461,7 @@ pub fn search(p: &mut dyn Problem, x0: &[Real], o: &Options) -> Result<Found> {
             }
         }
         // The poll.
-        let mut poll = Vec::new();
-        for i in 0..n {
-            for sign in [1.0, -1.0] {
-                let mut y = x.clone();
-                y[i] += sign * step;
-                poll.push(y);
-            }
-        }
-        let (ranked, model) = st.order(p, poll, &x, step)?;
+        let (ranked, model) = st.order(p, poll_points(&x, step), &x, step)?;
         let mut moved = false;
         let count = ranked.len();
         for (k, (y, v)) in ranked.into_iter().enumerate() {
@@ -511,6 +523,17 @@ mod tests {
     }
 
     impl Hill {
+        fn new(peak: Vec<Real>, refuse_above: Real, fine_peak: Option<Vec<Real>>) -> Self {
+            Self {
+                peak,
+                calls: 0,
+                refuse_above,
+                fine_peak,
+                fine_calls: 0,
+                fine_checks: 0,
+            }
+        }
+
         fn value(&self, x: &[Real]) -> Real {
             hill(x, &self.peak)
         }
@@ -573,14 +596,7 @@ mod tests {
     /// it, every accepted step a confirmed improvement, and ends at a local optimum.
     #[test]
     fn climbs_a_hill_and_stops_at_its_top() {
-        let mut h = Hill {
-            peak: vec![30.0, 40.0, 60.0],
-            calls: 0,
-            refuse_above: 100.0,
-            fine_peak: None,
-            fine_calls: 0,
-            fine_checks: 0,
-        };
+        let mut h = Hill::new(vec![30.0, 40.0, 60.0], 100.0, None);
         let f = search(&mut h, &[14.0, 56.0, 72.0], &options()).unwrap();
         assert!(matches!(f.ending, Ending::LocalOptimum { step_deg } if step_deg == 2.0));
         assert_eq!(h.calls, f.steps.len());
@@ -601,14 +617,7 @@ mod tests {
     /// points beyond the bounds, out of order or refused by the cheap model cost nothing.
     #[test]
     fn a_start_at_the_top_is_a_local_optimum() {
-        let mut h = Hill {
-            peak: vec![20.0, 52.9, 64.8],
-            calls: 0,
-            refuse_above: 21.0,
-            fine_peak: None,
-            fine_calls: 0,
-            fine_checks: 0,
-        };
+        let mut h = Hill::new(vec![20.0, 52.9, 64.8], 21.0, None);
         let f = search(&mut h, &[20.0, 52.9, 64.8], &options()).unwrap();
         assert_eq!(f.x, vec![20.0, 52.9, 64.8]);
         assert!(matches!(f.ending, Ending::LocalOptimum { .. }));
@@ -622,14 +631,7 @@ mod tests {
 
     #[test]
     fn the_budget_ends_the_search() {
-        let mut h = Hill {
-            peak: vec![30.0, 40.0, 60.0],
-            calls: 0,
-            refuse_above: 100.0,
-            fine_peak: None,
-            fine_calls: 0,
-            fine_checks: 0,
-        };
+        let mut h = Hill::new(vec![30.0, 40.0, 60.0], 100.0, None);
         let o = Options {
             max_evaluations: 4,
             ..options()
@@ -645,14 +647,7 @@ mod tests {
     #[test]
     fn a_move_the_finer_resolution_refuses_is_not_taken() {
         let start = vec![14.0, 56.0, 72.0];
-        let mut h = Hill {
-            peak: vec![30.0, 40.0, 60.0],
-            calls: 0,
-            refuse_above: 100.0,
-            fine_peak: Some(start.clone()),
-            fine_calls: 0,
-            fine_checks: 0,
-        };
+        let mut h = Hill::new(vec![30.0, 40.0, 60.0], 100.0, Some(start.clone()));
         let f = search(&mut h, &start, &options()).unwrap();
         assert_eq!(f.x, start);
         assert!(matches!(f.ending, Ending::LocalOptimum { .. }));
@@ -672,14 +667,7 @@ mod tests {
         assert_eq!(h.fine_calls, 1);
         assert_eq!(h.fine_checks, refused.len());
         // And with the same hill at both resolutions the climb is as without confirmation.
-        let mut same = Hill {
-            peak: vec![30.0, 40.0, 60.0],
-            calls: 0,
-            refuse_above: 100.0,
-            fine_peak: Some(vec![30.0, 40.0, 60.0]),
-            fine_calls: 0,
-            fine_checks: 0,
-        };
+        let mut same = Hill::new(vec![30.0, 40.0, 60.0], 100.0, Some(vec![30.0, 40.0, 60.0]));
         let g = search(&mut same, &start, &options()).unwrap();
         assert!(
             same.value(&g.x) >= same.value(&same.peak) - 0.45,
