@@ -79,11 +79,7 @@ pub struct DesignCheckArgs {
 }
 
 pub fn design_check(a: &DesignCheckArgs) -> Result<()> {
-    let request = match (&a.request, a.lattice == BUILTIN_LATTICE) {
-        (Some(p), _) => Some(DesignStudy::request(Some(p))?),
-        (None, true) => Some(DesignStudy::request(None)?),
-        (None, false) => None,
-    };
+    let request = DesignStudy::request_for(&a.lattice, a.request.as_deref())?;
     let study = DesignCheckStudy {
         lattice_name: a.lattice.clone(),
         lattice: lattice_file(&a.lattice)?,

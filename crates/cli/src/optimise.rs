@@ -76,11 +76,7 @@ pub struct OptimiseArgs {
 
 pub fn optimise(a: &OptimiseArgs) -> Result<()> {
     let lattice = lattice_file(&a.lattice)?;
-    let request = match (&a.request, a.lattice == BUILTIN_LATTICE) {
-        (Some(p), _) => Some(DesignStudy::request(Some(p))?),
-        (None, true) => Some(DesignStudy::request(None)?),
-        (None, false) => None,
-    };
+    let request = DesignStudy::request_for(&a.lattice, a.request.as_deref())?;
     let (mut bounds, monotone) = request
         .and_then(|r| r.optimise)
         .map_or((Default::default(), true), |o| (o.bounds_deg, o.monotone));

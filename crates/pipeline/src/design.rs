@@ -37,6 +37,16 @@ impl DesignStudy {
         };
         Ok(DesignRequest::from_json(&text)?)
     }
+
+    /// The design request of a lattice's plate chain: the file given, else the paper's for the
+    /// embedded paper lattice, else none.
+    pub fn request_for(lattice: &str, path: Option<&Path>) -> Result<Option<DesignRequest>> {
+        match (path, lattice == crate::inputs::BUILTIN_LATTICE) {
+            (Some(p), _) => Ok(Some(Self::request(Some(p))?)),
+            (None, true) => Ok(Some(Self::request(None)?)),
+            (None, false) => Ok(None),
+        }
+    }
 }
 
 /// The rear-wall normal energy of one path, as fractions of the incident kinetic energy.

@@ -241,20 +241,13 @@ pub fn section_diagram(l: &Lattice, sc: &Scene, t: &Trace, title: &str) -> Diagr
     for c in l.cells_x() {
         let dx = c as Real * l.cell_width;
         for p in &l.plates {
-            let pts: Vec<(f64, f64)> = p
-                .section_corners(dx)
-                .iter()
-                .map(|q| (to_mm(q.x), to_mm(q.y)))
-                .collect();
-            if pts.iter().all(|q| q.0 < x0 - 1.0) || pts.iter().all(|q| q.0 > x1 + 1.0) {
+            let poly = plate_polygon(p, dx);
+            if poly.points.iter().all(|q| q.0 < x0 - 1.0)
+                || poly.points.iter().all(|q| q.0 > x1 + 1.0)
+            {
                 continue;
             }
-            let fill = match p.role {
-                Role::Bumper | Role::RearWall => (90, 90, 90),
-                Role::Side => (70, 110, 170),
-                Role::Inclined => (140, 140, 140),
-            };
-            polygons.push(Polygon { points: pts, fill });
+            polygons.push(poly);
         }
     }
     let strokes = t
@@ -710,27 +703,34 @@ pub fn calibration_chart(
     }
 }
 
+/// A plate's section shifted by `dx` (m) across, in mm, shaded by its role.
+fn plate_polygon(p: &ricochet_lattice::Plate, dx: Real) -> Polygon {
+    Polygon {
+        points: p
+            .section_corners(dx)
+            .iter()
+            .map(|q| (to_mm(q.x), to_mm(q.y)))
+            .collect(),
+        fill: match p.role {
+            Role::Bumper | Role::RearWall => (90, 90, 90),
+            Role::Side => (70, 110, 170),
+            Role::Inclined => (140, 140, 140),
+        },
+    }
+}
+
 /// The centre cell's plates of a lattice, without rays: a design's section at equal scales.
 pub fn lattice_diagram(l: &Lattice, title: &str) -> Diagram {
     let half = to_mm(l.cell_width) / 2.0;
     let mut polygons = Vec::new();
     let (mut z0, mut z1) = (Real::INFINITY, Real::NEG_INFINITY);
     for p in &l.plates {
-        let pts: Vec<(f64, f64)> = p
-            .section_corners(0.0)
-            .iter()
-            .map(|q| (to_mm(q.x), to_mm(q.y)))
-            .collect();
-        for q in &pts {
+        let poly = plate_polygon(p, 0.0);
+        for q in &poly.points {
             z0 = z0.min(q.1);
             z1 = z1.max(q.1);
         }
-        let fill = match p.role {
-            Role::Bumper | Role::RearWall => (90, 90, 90),
-            Role::Side => (70, 110, 170),
-            Role::Inclined => (140, 140, 140),
-        };
-        polygons.push(Polygon { points: pts, fill });
+        polygons.push(poly);
     }
     if !z0.is_finite() {
         (z0, z1) = (0.0, 1.0);

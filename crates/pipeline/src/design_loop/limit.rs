@@ -113,6 +113,26 @@ fn blc_study(
     s
 }
 
+/// `s` swept in `dir` on the plan's workers: its points, and the runs' wall time summed (s). A
+/// run that failed (NaN, a bad state) is an error naming its angle.
+fn searched(
+    plan: &LimitPlan,
+    s: &BlcStudy,
+    dir: &Path,
+    on_run: &mut OnRun<'_>,
+) -> Result<(Vec<crate::blc::curve::CurvePoint>, Real)> {
+    let (r, stats) = crate::blc::run_local(s, dir, false, plan.jobs, None, Some(on_run))?
+        .ok_or_else(|| message("the ballistic-limit search was interrupted"))?;
+    if let Some(e) = r.points.iter().find(|p| p.status == Status::Error) {
+        return Err(message(format!(
+            "an SPH run at {} deg failed (its runs.jsonl in {} names it)",
+            e.angle_deg,
+            dir.display()
+        )));
+    }
+    Ok((r.points, stats.run_wall_time_s))
+}
+
 /// The envelope limit of the lattice file `lattice` (a path or `zheng2025`), its searches kept
 /// in `dir` (resumable: a finished run is never made again by the same build).
 pub fn envelope_limit(
@@ -128,18 +148,9 @@ pub fn envelope_limit(
         blc_study(plan, lattice, angles, plan.diameter_mm, MIN_MM, max_mm)
     };
     let mut run = |s: &BlcStudy, sub: &str| -> Result<(Vec<AngleLimit>, Real)> {
-        let (r, stats) = crate::blc::run_local(
-            s,
-            &dir.join(sub),
-            false,
-            plan.jobs,
-            None,
-            Some(&mut *on_run),
-        )?
-        .ok_or_else(|| message("the ballistic-limit search was interrupted"))?;
+        let (points, wall) = searched(plan, s, &dir.join(sub), on_run)?;
         let d0 = on_grid(plan.diameter_mm.min(s.max_diameter_mm));
-        let limits = r
-            .points
+        let limits = points
             .iter()
             .map(|p| AngleLimit {
                 angle_deg: p.angle_deg,
@@ -155,7 +166,7 @@ pub fn envelope_limit(
                 runs: p.runs,
             })
             .collect();
-        Ok((limits, stats.run_wall_time_s))
+        Ok((limits, wall))
     };
     let (mut angles, mut wall) = run(&study(vec![first], MAX_MM), &format!("a{first}"))?;
     let ceiling = angles[0].fail_mm.unwrap_or(MAX_MM);
@@ -165,12 +176,6 @@ pub fn envelope_limit(
         let (more, w) = run(&study(rest.to_vec(), cap), &format!("others-to-{cap:.3}mm"))?;
         angles.extend(more);
         wall += w;
-    }
-    if let Some(e) = angles.iter().find(|a| a.status == Status::Error) {
-        return Err(message(format!(
-            "a run of the search at {} deg failed (its runs.jsonl names it)",
-            e.angle_deg
-        )));
     }
     let high = angles
         .iter()
@@ -228,23 +233,9 @@ pub fn stops_at(
         // One run a point: the bracket's ends are the diameter itself.
         let mut s = blc_study(plan, lattice, angles, d, d - 1e-4, d);
         s.max_runs_per_point = 1;
-        let (r, _) = crate::blc::run_local(
-            &s,
-            &dir.join(sub),
-            false,
-            plan.jobs,
-            None,
-            Some(&mut *on_run),
-        )?
-        .ok_or_else(|| message("the confirming runs were interrupted"))?;
+        let (points, _) = searched(plan, &s, &dir.join(sub), on_run)?;
         let mut all = true;
-        for p in &r.points {
-            if p.status == Status::Error {
-                return Err(message(format!(
-                    "a confirming run at {} deg failed (its runs.jsonl names it)",
-                    p.angle_deg
-                )));
-            }
+        for p in &points {
             let v = p
                 .verdicts
                 .first()

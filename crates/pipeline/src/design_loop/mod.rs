@@ -252,12 +252,24 @@ struct Loop<'a> {
     fine_plan: Option<LimitPlan>,
     fine: BTreeMap<String, EnvelopeLimit>,
     checks: BTreeMap<String, FineCheckReport>,
+    /// The cheap model's value of each point met, by name (the search asks once, the report
+    /// takes it from here).
+    energies: BTreeMap<String, Real>,
     free: Vec<String>,
     max_areal: Real,
     lib: ricochet_materials::MaterialLibrary,
     report: DesignLoopReport,
     progress: &'a mut dyn FnMut(LoopEvent),
     started: Instant,
+}
+
+/// A limit as the search reads it.
+fn score_of(l: &EnvelopeLimit) -> Score {
+    Score {
+        feasible: l.checks_pass,
+        low: l.low_mm,
+        high: l.high_mm,
+    }
 }
 
 /// The folder name of a point.
@@ -277,8 +289,12 @@ impl Loop<'_> {
         Some(l)
     }
 
-    /// The calibrated trace over the projectile's footprint at each envelope angle.
-    fn trace_energy(&self, l: &LatticeFile) -> Result<Real> {
+    /// The calibrated trace over the projectile's footprint at each envelope angle, once a
+    /// point.
+    fn trace_energy(&mut self, name: &str, l: &LatticeFile) -> Result<Real> {
+        if let Some(&e) = self.energies.get(name) {
+            return Ok(e);
+        }
         let d = self.study.physics.diameter_mm;
         let sweep = SweepStudy {
             lattice_name: self.study.lattice_name.clone(),
@@ -294,10 +310,13 @@ impl Loop<'_> {
             limits: TraceLimits::default(),
         };
         let r = run_sweep(&sweep, None, None)?.report;
-        Ok(r.normal_energy_fraction
+        let e = r
+            .normal_energy_fraction
             .iter()
             .map(|row| row.iter().sum::<Real>() / row.len().max(1) as Real)
-            .fold(0.0, Real::max))
+            .fold(0.0, Real::max);
+        self.energies.insert(name.to_string(), e);
+        Ok(e)
     }
 
     fn write(&self) -> Result<()> {
@@ -313,7 +332,7 @@ impl Problem for Loop<'_> {
         if areal_density_kg_m2(&l, &self.lib)? > self.max_areal * (1.0 + 1e-9) {
             return Ok(None);
         }
-        Ok(Some(self.trace_energy(&l)?))
+        Ok(Some(self.trace_energy(&name_of(&self.free, x), &l)?))
     }
 
     fn evaluate(&mut self, x: &[Real], cx: Context) -> Result<Score> {
@@ -337,17 +356,13 @@ impl Problem for Loop<'_> {
             })
         };
         let limit = envelope_limit(&self.plan, &path.to_string_lossy(), &out, &mut on_run)?;
-        let score = Score {
-            feasible: limit.checks_pass,
-            low: limit.low_mm,
-            high: limit.high_mm,
-        };
+        let score = score_of(&limit);
         let improves = cx.incumbent.is_some_and(|i| score.beats(&i));
         let c = Candidate {
             name: name.clone(),
             inclinations_deg: self.free.iter().cloned().zip(x.iter().copied()).collect(),
             areal_density_kg_m2: areal_density_kg_m2(&l, &self.lib)?,
-            trace_energy_fraction: self.trace_energy(&l)?,
+            trace_energy_fraction: self.trace_energy(&name, &l)?,
             limit,
             fine_limit: None,
             fine_check: None,
@@ -398,12 +413,9 @@ impl Problem for Loop<'_> {
         let Some(fine) = self.fine_plan.clone() else {
             return Ok(None);
         };
-        let l = self.fine_limit(&fine, &name_of(&self.free, x))?;
-        Ok(Some(Score {
-            feasible: l.checks_pass,
-            low: l.low_mm,
-            high: l.high_mm,
-        }))
+        Ok(Some(score_of(
+            &self.fine_limit(&fine, &name_of(&self.free, x))?,
+        )))
     }
 
     fn fine_at_least(&mut self, x: &[Real], above: Real) -> Result<bool> {
@@ -540,6 +552,7 @@ pub fn run(
         fine_plan: fine_plan.clone(),
         fine: BTreeMap::new(),
         checks: BTreeMap::new(),
+        energies: BTreeMap::new(),
         free,
         max_areal,
         lib,
